@@ -1,0 +1,1 @@
+"""BoDiffusion for the browser: motion data, model, training, evaluation and export."""

@@ -1,0 +1,125 @@
+"""The `bodiffusion` command."""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import time
+
+from .skeleton import SKELETON_JSON, Skeleton
+
+
+def _workers(value: str | None) -> int:
+    return int(value) if value else max(1, os.cpu_count() or 1)
+
+
+def cmd_data_check(args) -> int:
+    from .data_check import check_folder, print_report, write_json
+    report = check_folder(args.mocap, Skeleton.load(args.skeleton), _workers(args.workers), args.png)
+    print_report(report)
+    if args.json:
+        write_json(report, args.json)
+    return 0
+
+
+def cmd_data_build(args) -> int:
+    from .dataset import build_cache
+    start = time.time()
+    summary = build_cache(args.mocap, args.out, Skeleton.load(args.skeleton), args.fps, args.window,
+                          args.stride, _workers(args.workers))
+    print(f"built {args.out} in {time.time() - start:.0f} s")
+    for msg in summary["failed"]:
+        print(f"  FAILED {msg}")
+    if summary["too_short_for_a_window"]:
+        print(f"  {len(summary['too_short_for_a_window'])} clips shorter than {args.window + 1} frames give no window: "
+              + ", ".join(summary["too_short_for_a_window"][:10]))
+    print(f"{'split':6s} {'source':10s} {'hours':>7s}")
+    for split, s in sorted(summary["splits"].items()):
+        for source, hours in s["hours"].items():
+            print(f"{split:6s} {source:10s} {hours:7.3f}")
+        print(f"{split:6s} {'all':10s} {sum(s['hours'].values()):7.3f}  ({s['clips']} clips, {s['windows']} windows)")
+    return 0
+
+
+def cmd_data_skeleton(args) -> int:
+    from .catalog import list_clips
+    from .dataset import map_clips
+    from .skeleton_fit import fit_skeleton
+    entries = [e for e in list_clips(args.mocap) if e.split == "train"]
+    motions = [m for _, m in map_clips(_read_or_none, entries, _workers(args.workers), "skeleton") if m is not None]
+    skeleton, provenance = fit_skeleton(motions)
+    provenance["clips"] = len(motions)
+    provenance["split"] = "train"
+    with open(args.out, "w") as f:
+        json.dump(skeleton.to_json(provenance), f, indent=1)
+    print(f"wrote {args.out} from {len(motions)} training clips")
+    return 0
+
+
+def _read_or_none(entry):
+    from .source import MocapFormatError
+    try:
+        motion = entry.read()
+        motion.rotations = motion.rotations[:1]  # only the skeleton is needed
+        motion.translations = motion.translations[:1]
+        return motion
+    except MocapFormatError:
+        return None
+
+
+def cmd_fixtures(args) -> int:
+    from .fixtures import write_fixtures
+    for path in write_fixtures(args.mocap, args.out):
+        print(f"wrote {path}")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="bodiffusion", description="BoDiffusion: full body from 3-point tracking")
+    sub = parser.add_subparsers(dest="command", required=True)
+    data = sub.add_parser("data", help="motion capture: check retargeting, build training windows").add_subparsers(
+        dest="data_command", required=True)
+
+    def common(p):
+        p.add_argument("--mocap", required=True, help="folder of BVH / ASF+AMC clips (MANIFEST.tsv optional)")
+        p.add_argument("--skeleton", default=str(SKELETON_JSON), help="skeleton JSON (default: the shipped one)")
+        p.add_argument("--workers", default=None, help="processes (default: all cores)")
+
+    check = data.add_parser("check", help="retarget every clip, report bone-direction error per source")
+    common(check)
+    check.add_argument("--json", help="write the report here")
+    check.add_argument("--png", help="write stick-figure PNGs of a few clips per source into this folder")
+    check.set_defaults(func=cmd_data_check)
+
+    build = data.add_parser("build", help="cache 30 Hz clips and window starts per split")
+    common(build)
+    build.add_argument("--out", required=True)
+    build.add_argument("--fps", type=float, default=30.0)
+    build.add_argument("--window", type=int, default=41)
+    build.add_argument("--stride", type=int, default=1)
+    build.set_defaults(func=cmd_data_build)
+
+    skel = data.add_parser("skeleton", help="derive the fixed skeleton from the training clips")
+    common(skel)
+    skel.add_argument("--out", default=str(SKELETON_JSON))
+    skel.set_defaults(func=cmd_data_skeleton)
+
+    fix = sub.add_parser("fixtures", help="write the shared Python/TypeScript test vectors")
+    fix.add_argument("--mocap", required=True, help="folder with the clip the feature fixture is cut from")
+    fix.add_argument("--out", default="tests/fixtures")
+    fix.set_defaults(func=cmd_fixtures)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except (FileNotFoundError, ValueError) as err:
+        print(f"bodiffusion: error: {err}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,136 @@
+"""Turning a mocap folder into cached 30 Hz clips on our skeleton, and training windows from them.
+
+The cache holds, per split, every clip's local rotations as float32 quaternions and its root
+path (compact: windows overlap almost entirely, so they are cut on the fly): `<split>.npz` with
+quat (N, 22, 4), root (N, 3), clip_start (C + 1,), clip names/sources/subjects, and starts
+(K,) of the windows at the configured stride. A window starting at s uses frames s … s + W:
+the first only provides the velocities of the W frames that follow.
+"""
+from __future__ import annotations
+
+import json
+import multiprocessing
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from tqdm import tqdm
+
+from .catalog import ClipEntry, list_clips
+from .resample import resample
+from .retarget import retarget
+from .rotations import matrix_to_quat, quat_to_matrix
+from .skeleton import Skeleton
+from .source import MocapFormatError
+
+CACHE_FORMAT = 1
+
+
+@dataclass
+class PreparedClip:
+    entry: ClipEntry
+    local_rot: np.ndarray  # (F, 22, 3, 3) at the model rate
+    root_pos: np.ndarray  # (F, 3)
+
+    @property
+    def frames(self) -> int:
+        return self.local_rot.shape[0]
+
+
+def prepare_clip(entry: ClipEntry, skeleton: Skeleton, fps: float) -> PreparedClip:
+    clip = retarget(entry.read(), skeleton)
+    rot, root = resample(clip.local_rot, clip.root_pos, clip.fps, fps)
+    return PreparedClip(entry, rot, root)
+
+
+def map_clips(func, entries: list[ClipEntry], workers: int, desc: str):
+    """Yields (entry, result or error message) in order, with a progress bar; bad files don't stop it."""
+    with multiprocessing.get_context("fork").Pool(workers) if workers > 1 else _Serial() as pool:
+        results = pool.imap(func, entries, chunksize=4)
+        for entry, result in tqdm(zip(entries, results), total=len(entries), desc=desc, unit="clip"):
+            yield entry, result
+
+
+class _Serial:
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        return False
+
+    def imap(self, func, items, chunksize=1):
+        return map(func, items)
+
+
+class _Preparer:
+    def __init__(self, skeleton: Skeleton, fps: float):
+        self.skeleton, self.fps = skeleton, fps
+
+    def __call__(self, entry: ClipEntry):
+        try:
+            clip = prepare_clip(entry, self.skeleton, self.fps)
+            return matrix_to_quat(clip.local_rot).astype(np.float32), clip.root_pos.astype(np.float32)
+        except (MocapFormatError, ValueError) as err:
+            return str(err)
+
+
+def build_cache(mocap: str | Path, out: str | Path, skeleton: Skeleton, fps: float, window: int,
+                stride: int, workers: int) -> dict:
+    entries = list_clips(mocap)
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    splits: dict[str, dict[str, list]] = {}
+    failed, too_short = [], []
+    for entry, result in map_clips(_Preparer(skeleton, fps), entries, workers, "build"):
+        if isinstance(result, str):
+            failed.append(result)
+            continue
+        quat, root = result
+        if quat.shape[0] < window + 1:
+            too_short.append(entry.name)
+        s = splits.setdefault(entry.split, {k: [] for k in ("quat", "root", "name", "source", "subject")})
+        s["quat"].append(quat)
+        s["root"].append(root)
+        s["name"].append(entry.name)
+        s["source"].append(entry.source)
+        s["subject"].append(entry.subject)
+    summary = {"format": CACHE_FORMAT, "fps": fps, "window": window, "stride": stride, "failed": failed,
+               "too_short_for_a_window": too_short, "splits": {}}
+    for split, s in splits.items():
+        lengths = np.array([q.shape[0] for q in s["quat"]])
+        clip_start = np.concatenate([[0], np.cumsum(lengths)])
+        starts = np.concatenate([clip_start[c] + np.arange(0, n - window, stride)
+                                 for c, n in enumerate(lengths) if n >= window + 1] or [np.zeros(0, int)])
+        np.savez(out / f"{split}.npz", quat=np.concatenate(s["quat"]), root=np.concatenate(s["root"]),
+                 clip_start=clip_start, names=np.array(s["name"]), sources=np.array(s["source"]),
+                 subjects=np.array(s["subject"]), starts=starts.astype(np.int64))
+        hours = {}
+        for src, n in zip(s["source"], lengths):
+            hours[src] = hours.get(src, 0.0) + n / fps / 3600
+        summary["splits"][split] = {"clips": len(lengths), "windows": int(len(starts)),
+                                    "hours": {k: round(v, 3) for k, v in sorted(hours.items())},
+                                    "subjects": sorted(set(f"{a}/{b}" for a, b in zip(s["source"], s["subject"])))}
+    (out / "meta.json").write_text(json.dumps(summary, indent=1))
+    return summary
+
+
+class WindowCache:
+    """One split of a built cache: cut windows and their (condition, target) pairs."""
+
+    def __init__(self, path: str | Path):
+        with np.load(path) as data:
+            self.quat, self.root = data["quat"], data["root"]
+            self.starts, self.clip_start = data["starts"], data["clip_start"]
+            self.names, self.sources = list(data["names"]), list(data["sources"])
+        meta = json.loads((Path(path).parent / "meta.json").read_text())
+        if meta.get("format") != CACHE_FORMAT:
+            raise ValueError(f"{path}: cache format {meta.get('format')!r}, expected {CACHE_FORMAT}; rebuild it")
+        self.window, self.fps = meta["window"], meta["fps"]
+
+    def __len__(self) -> int:
+        return len(self.starts)
+
+    def poses(self, index: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Local rotations (N, W + 1, 22, 3, 3) and root (N, W + 1, 3) of the windows at `index`."""
+        frames = self.starts[index][:, None] + np.arange(self.window + 1)
+        return quat_to_matrix(self.quat[frames].astype(np.float64)), self.root[frames].astype(np.float64)
