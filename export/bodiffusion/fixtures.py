@@ -1,0 +1,104 @@
+"""Shared test vectors: Python writes them, pytest and vitest both check against them.
+
+rotations.json: Euler → matrix, 6D ↔ matrix, quaternions, slerp, axis-angle.
+fk.json: forward kinematics of hand-built poses on the shipped skeleton.
+features.json: a short real clip (CMU 02_01, walking; free for all uses) cut into one window:
+tracking, the 54-D condition, the canonical frame and the targets.
+"""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from .catalog import list_clips
+from .dataset import prepare_clip
+from .features import condition, tracked_from_pose, window_sample
+from .rotations import (axis_angle_to_matrix, euler_to_matrix, matrix_to_6d, matrix_to_axis_angle,
+                        matrix_to_quat, quat_slerp, quat_to_matrix, sixd_to_matrix)
+from .skeleton import NUM_JOINTS, Skeleton
+
+FIXTURE_CLIP = "02_01"
+FIXTURE_START = 20
+FIXTURE_FPS = 30.0
+FIXTURE_WINDOW = 41
+
+
+def _round(a) -> list:
+    return np.round(np.asarray(a, dtype=np.float64), 9).tolist()
+
+
+def rotation_vectors(rng: np.random.Generator) -> dict:
+    orders = ["XYZ", "ZXY", "ZYX", "YXZ"]
+    euler = [{"order": o, "deg": _round(a), "matrix": _round(euler_to_matrix(a, o))}
+             for o in orders for a in rng.uniform(-180, 180, (2, 3))]
+    mats = euler_to_matrix(rng.uniform(-180, 180, (6, 3)), "ZXY")
+    noisy_6d = matrix_to_6d(mats) + rng.normal(0, 0.05, (6, 6))
+    q0, q1 = matrix_to_quat(mats[:3]), matrix_to_quat(mats[3:])
+    t = np.array([0.0, 0.3, 1.0])
+    return {
+        "euler": euler,
+        "matrices": _round(mats),
+        "sixd": _round(matrix_to_6d(mats)),
+        "noisy_sixd": _round(noisy_6d),
+        "noisy_sixd_matrix": _round(sixd_to_matrix(noisy_6d)),
+        "quat": _round(matrix_to_quat(mats)),
+        "quat_to_matrix": _round(quat_to_matrix(matrix_to_quat(mats))),
+        "slerp": {"q0": _round(q0), "q1": _round(q1), "t": _round(t), "out": _round(quat_slerp(q0, q1, t))},
+        "axis_angle": _round(matrix_to_axis_angle(mats)),
+        "axis_angle_matrix": _round(axis_angle_to_matrix(matrix_to_axis_angle(mats))),
+    }
+
+
+def fk_vectors(skeleton: Skeleton, rng: np.random.Generator) -> dict:
+    poses = []
+    tpose = np.broadcast_to(np.eye(3), (NUM_JOINTS, 3, 3)).copy()
+    bent = tpose.copy()
+    bent[18] = euler_to_matrix(np.array([0.0, 90.0, 0.0]), "XYZ")  # left elbow bent forward
+    bent[4] = euler_to_matrix(np.array([90.0, 0.0, 0.0]), "XYZ")  # left knee bent
+    turned = bent.copy()
+    turned[0] = euler_to_matrix(np.array([0.0, 135.0, 0.0]), "XYZ")
+    random = euler_to_matrix(rng.uniform(-60, 60, (NUM_JOINTS, 3)), "ZXY")
+    for name, local, root in (("tpose", tpose, [0, 0.96, 0]), ("bent", bent, [0.2, 0.9, -0.3]),
+                              ("turned", turned, [1.0, 0.8, 2.0]), ("random", random, [-0.5, 1.0, 0.25])):
+        glob_r, glob_p = skeleton.forward_kinematics(local, np.array(root, dtype=np.float64))
+        poses.append({"name": name, "local_rot": _round(local), "root_pos": _round(root),
+                      "global_rot": _round(glob_r), "global_pos": _round(glob_p),
+                      "head_to_pelvis": _round(skeleton.head_to_pelvis(glob_r))})
+    return {"offsets": _round(skeleton.offsets), "poses": poses}
+
+
+def feature_vectors(mocap: str | Path, skeleton: Skeleton) -> dict:
+    entry = next(e for e in list_clips(mocap) if e.name == FIXTURE_CLIP)
+    clip = prepare_clip(entry, skeleton, FIXTURE_FPS)
+    sl = slice(FIXTURE_START, FIXTURE_START + FIXTURE_WINDOW + 1)
+    local, root = clip.local_rot[sl], clip.root_pos[sl]
+    track_rot, track_pos = tracked_from_pose(skeleton, local, root)
+    cond, rot_c, trans_c = condition(track_rot, track_pos, FIXTURE_FPS)
+    cond2, target = window_sample(skeleton, local, root, FIXTURE_FPS)
+    assert np.allclose(cond, cond2)
+    return {
+        "source": f"CMU Graphics Lab Motion Capture Database, clip {FIXTURE_CLIP} (mocap.cs.cmu.edu), "
+                  f"frames {FIXTURE_START}..{FIXTURE_START + FIXTURE_WINDOW} at {FIXTURE_FPS:g} Hz on our skeleton",
+        "fps": FIXTURE_FPS, "window": FIXTURE_WINDOW,
+        "local_rot": _round(local), "root_pos": _round(root),
+        "track_rot": _round(track_rot), "track_pos": _round(track_pos),
+        "condition": _round(cond), "canonical_rot": _round(rot_c), "canonical_trans": _round(trans_c),
+        "target": _round(target),
+    }
+
+
+def write_fixtures(mocap: str | Path, out: str | Path) -> list[Path]:
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    rng = np.random.default_rng(20230101)
+    skeleton = Skeleton.load()
+    files = {"rotations.json": rotation_vectors(rng), "fk.json": fk_vectors(skeleton, rng),
+             "features.json": feature_vectors(mocap, skeleton)}
+    paths = []
+    for name, data in files.items():
+        path = out / name
+        path.write_text(json.dumps(data, separators=(",", ":")))
+        paths.append(path)
+    return paths

@@ -1,0 +1,46 @@
+"""The shared test vectors are what the Python code computes now (vitest checks the TypeScript)."""
+import json
+
+import numpy as np
+
+from bodiffusion.features import condition, window_sample
+from bodiffusion.fixtures import feature_vectors
+from bodiffusion.skeleton import Skeleton
+
+from conftest import FIXTURES, MOCAP, needs_mocap
+
+SKELETON = Skeleton.load()
+
+
+def load(name):
+    return json.loads((FIXTURES / name).read_text())
+
+
+def test_fk_vectors_match_the_shipped_skeleton():
+    fx = load("fk.json")
+    np.testing.assert_allclose(fx["offsets"], SKELETON.offsets, atol=1e-9,
+                               err_msg="skeleton.json changed: run `bodiffusion fixtures` again")
+    for pose in fx["poses"]:
+        glob_r, glob_p = SKELETON.forward_kinematics(np.array(pose["local_rot"]), np.array(pose["root_pos"]))
+        np.testing.assert_allclose(glob_r, pose["global_rot"], atol=1e-8)
+        np.testing.assert_allclose(glob_p, pose["global_pos"], atol=1e-8)
+        np.testing.assert_allclose(SKELETON.head_to_pelvis(glob_r), pose["head_to_pelvis"], atol=1e-8)
+
+
+def test_feature_vectors_match():
+    fx = load("features.json")
+    local, root = np.array(fx["local_rot"]), np.array(fx["root_pos"])
+    cond, target = window_sample(SKELETON, local, root, fx["fps"])
+    # The fixture's poses are rounded to 1e-9; velocities multiply that by the frame rate.
+    np.testing.assert_allclose(cond, fx["condition"], atol=1e-6)
+    np.testing.assert_allclose(target, fx["target"], atol=1e-8)
+    cond2, rot_c, trans_c = condition(np.array(fx["track_rot"]), np.array(fx["track_pos"]), fx["fps"])
+    np.testing.assert_allclose(cond2, fx["condition"], atol=1e-8)
+    np.testing.assert_allclose(rot_c, fx["canonical_rot"], atol=1e-8)
+    np.testing.assert_allclose(trans_c, fx["canonical_trans"], atol=1e-8)
+
+
+@needs_mocap
+def test_feature_fixture_is_what_the_pipeline_makes_from_the_real_clip():
+    fresh = feature_vectors(MOCAP, SKELETON)
+    np.testing.assert_allclose(fresh["condition"], load("features.json")["condition"], atol=1e-7)

@@ -1,0 +1,63 @@
+import numpy as np
+import pytest
+
+from bodiffusion.bone_check import clip_mean_angle_deg
+from bodiffusion.bvh import read_bvh
+from bodiffusion.kinds import detect_kind
+from bodiffusion.retarget import FOOT_JOINT_CLEARANCE_M, retarget
+from bodiffusion.rotations import geodesic_angle
+from bodiffusion.skeleton import FOOT_JOINTS, Skeleton
+from bodiffusion.source import MocapFormatError
+
+from conftest import MOCAP, needs_mocap
+from synthetic import bvh_text, random_motion, write_bvh
+
+SKELETON = Skeleton.load()
+
+
+@pytest.fixture(scope="module")
+def synthetic(tmp_path_factory):
+    local, root = random_motion(90)
+    path = write_bvh(tmp_path_factory.mktemp("bvh") / "s.bvh.gz", bvh_text(SKELETON, local, root))
+    return local, root, read_bvh(path)
+
+
+def test_recovers_a_known_motion_through_units_and_an_arms_down_rest(synthetic):
+    local, root, motion = synthetic
+    clip = retarget(motion, SKELETON)
+    assert clip.kind == "cmu-cgspeed"
+    assert clip.unit_m == 0.01  # centimetres, found from the body's height
+    err = np.rad2deg(geodesic_angle(clip.local_rot, local))
+    assert err.max() < 1e-3
+    # Floor at y = 0: the root keeps its path, shifted so that the planted foot is at the clearance.
+    _, pos = SKELETON.forward_kinematics(clip.local_rot, clip.root_pos)
+    assert np.percentile(pos[:, FOOT_JOINTS, 1].min(axis=1), 5) == pytest.approx(FOOT_JOINT_CLEARANCE_M, abs=1e-9)
+    np.testing.assert_allclose(clip.root_pos[:, [0, 2]], root[:, [0, 2]], atol=1e-5)
+    assert clip_mean_angle_deg(clip, SKELETON) < 1e-3
+
+
+def test_leading_tpose_frames_are_dropped(tmp_path):
+    local, root = random_motion(60, seed=3)
+    local[:2] = np.eye(3)  # two calibration frames in the T-pose
+    clip = retarget(read_bvh(write_bvh(tmp_path / "t.bvh", bvh_text(SKELETON, local, root), compress=False)), SKELETON)
+    assert clip.dropped_tpose_frames == 2
+    assert clip.local_rot.shape[0] == 58
+
+
+def test_unknown_skeleton_lists_missing_joints(tmp_path, synthetic):
+    local, root, _ = synthetic
+    text = bvh_text(SKELETON, local[:3], root[:3]).replace("LeftForeArm", "LeftElbowJoint")
+    motion = read_bvh(write_bvh(tmp_path / "u.bvh", text, compress=False))
+    with pytest.raises(MocapFormatError, match="unknown skeleton: closest kind is 'cmu-cgspeed'.*LeftForeArm"):
+        detect_kind(motion)
+
+
+@needs_mocap
+@pytest.mark.parametrize("path", [
+    "bandai/dataset-1/dataset-1_walk_normal_001.bvh.gz", "cmu/01/01_01.bvh.gz", "cmu/10/10_04.bvh.gz",
+    "cmu/131/131_01.bvh.gz", "cmu/16/16_01.bvh.gz", "reactidle/acted/001_acted.bvh.gz",
+])
+def test_every_real_kind_retargets_faithfully(path):
+    clip = retarget(read_bvh(MOCAP / path), SKELETON)
+    assert np.all(np.isfinite(clip.local_rot))
+    assert clip_mean_angle_deg(clip, SKELETON) < 10.0
