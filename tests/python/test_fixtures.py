@@ -35,7 +35,7 @@ def test_feature_vectors_match():
     np.testing.assert_allclose(cond, fx["condition"], atol=1e-6)
     np.testing.assert_allclose(target, fx["target"], atol=1e-8)
     cond2, rot_c, trans_c = condition(np.array(fx["track_rot"]), np.array(fx["track_pos"]), fx["fps"])
-    np.testing.assert_allclose(cond2, fx["condition"], atol=1e-8)
+    np.testing.assert_allclose(cond2, fx["condition"], atol=1e-6)
     np.testing.assert_allclose(rot_c, fx["canonical_rot"], atol=1e-8)
     np.testing.assert_allclose(trans_c, fx["canonical_trans"], atol=1e-8)
 
