@@ -1,0 +1,20 @@
+// `npm test`: every suite (vitest, pytest); fails if any fails.
+import { spawnSync } from 'node:child_process';
+import { dirname, join } from 'node:path';
+import { fileURLToPath } from 'node:url';
+import { ensurePython } from './python.mjs';
+
+const root = join(dirname(fileURLToPath(import.meta.url)), '..');
+const suites = [
+  ['typecheck', 'npx', ['tsc', '--noEmit', '-p', '.']],
+  ['vitest', 'npx', ['vitest', 'run']],
+  ['pytest', ensurePython(), ['-m', 'pytest', '-q']],
+];
+const failed = [];
+for (const [name, cmd, args] of suites) {
+  console.log(`\n=== ${name} ===`);
+  const r = spawnSync(cmd, args, { cwd: root, stdio: 'inherit' });
+  if (r.status !== 0) failed.push(name);
+}
+console.log(failed.length ? `\nFAILED: ${failed.join(', ')}` : '\nall suites passed');
+process.exit(failed.length ? 1 : 0);
