@@ -8,7 +8,9 @@ zero pose is not a body pose (Bandai: every bone lies along its local ±X).
 
 Where a source bends its lower back or neck at a joint placed on its parent (cgspeed LowerBack
 and Neck, ASF lowerback and lowerneck), that joint stands for our spine1 or neck: the bend stays
-a bend of that joint rather than tilting the pelvis or spine3.
+a bend of that joint rather than tilting the pelvis or spine3. Our pelvis joint sits about 9 cm
+above the hip joints, as in most sources; where a file's root is on the hip line (Bandai,
+ReActIdle) or below it (DAZ), the pelvis is the point that far up the first spine bone.
 """
 from __future__ import annotations
 
@@ -67,7 +69,7 @@ _X, _Y, _Z = "+X", "+Y", "+Z"
 
 KINDS = [
     SkeletonKind("bandai-22", {
-        "pelvis": "Hips", "left_hip": "UpperLeg_L", "left_knee": "LowerLeg_L", "left_ankle": "Foot_L",
+        "pelvis": ("lerp", "Hips", "Spine", 0.6), "left_hip": "UpperLeg_L", "left_knee": "LowerLeg_L", "left_ankle": "Foot_L",
         "left_foot": "Toes_L", "spine1": "Spine", "spine2": ("lerp", "Spine", "Chest", 0.5),
         "spine3": "Chest", "neck": "Neck", "head": "Head", "left_collar": "Shoulder_L",
         "left_shoulder": "UpperArm_L", "left_elbow": "LowerArm_L", "left_wrist": "Hand_L",
@@ -94,7 +96,7 @@ KINDS = [
         "left_shoulder": "LeftShoulder", "left_elbow": "LeftElbow", "left_wrist": "LeftWrist",
     }, ("Left", "Right")),
     SkeletonKind("cmu-daz", {
-        "pelvis": "hip", "left_hip": "lThigh", "left_knee": "lShin", "left_ankle": "lFoot",
+        "pelvis": ("lerp", "hip", "abdomen", 0.55), "left_hip": "lThigh", "left_knee": "lShin", "left_ankle": "lFoot",
         "left_foot": "lFoot_end", "spine1": "abdomen", "spine2": ("lerp", "abdomen", "chest", 0.5),
         "spine3": "chest", "neck": "neck", "head": "head", "left_collar": "lCollar",
         "left_shoulder": "lShldr", "left_elbow": "lForeArm", "left_wrist": "lHand",
@@ -102,9 +104,10 @@ KINDS = [
     SkeletonKind("cmu-asf-names", {"pelvis": "hip", **_ASF_NAMES}, ("^l", "r")),
     SkeletonKind("asf-amc", {"pelvis": "root", **_ASF_NAMES}, ("^l", "r")),
     SkeletonKind("reactidle-19", {
-        "pelvis": "pelvis", "left_hip": "thigh.L", "left_knee": "shin.L", "left_ankle": "foot.L",
-        "left_foot": "foot.L_end", "spine1": "spine",
-        "spine2": ("lerp", "spine", "spine.001", 0.5), "spine3": "spine.001", "neck": "neck",
+        "pelvis": ("lerp", "pelvis", "spine.001", 0.35), "left_hip": "thigh.L", "left_knee": "shin.L", "left_ankle": "foot.L",
+        "left_foot": "foot.L_end",
+        "spine1": ("lerp", "spine", "spine.001", 0.65), "spine2": ("lerp", "spine", "spine.001", 0.85),
+        "spine3": "spine.001", "neck": "neck",
         "head": "face", "left_collar": "shoulder.L", "left_shoulder": "upper_arm.L",
         "left_elbow": "forearm.L", "left_wrist": "forearm.L_end",
     }, (".L", ".R")),
