@@ -75,6 +75,16 @@ def cmd_fixtures(args) -> int:
     return 0
 
 
+def cmd_train(args) -> int:
+    from .train import TrainConfig, train
+    config = TrainConfig.load(args.config)
+    for key in ("out", "cache", "max_hours", "max_steps", "threads"):
+        if getattr(args, key) is not None:
+            setattr(config, key, getattr(args, key))
+    train(config)
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="bodiffusion", description="BoDiffusion: full body from 3-point tracking")
     sub = parser.add_subparsers(dest="command", required=True)
@@ -104,6 +114,15 @@ def build_parser() -> argparse.ArgumentParser:
     common(skel)
     skel.add_argument("--out", default=str(SKELETON_JSON))
     skel.set_defaults(func=cmd_data_skeleton)
+
+    tr = sub.add_parser("train", help="train the denoiser (or the regression baseline); resumes from OUT/checkpoint")
+    tr.add_argument("--config", required=True, help="JSON training config (see configs/)")
+    tr.add_argument("--out", help="override the config's output folder")
+    tr.add_argument("--cache", help="override the config's window cache")
+    tr.add_argument("--max-hours", dest="max_hours", type=float)
+    tr.add_argument("--max-steps", dest="max_steps", type=int)
+    tr.add_argument("--threads", type=int, help="torch CPU threads")
+    tr.set_defaults(func=cmd_train)
 
     fix = sub.add_parser("fixtures", help="write the shared Python/TypeScript test vectors")
     fix.add_argument("--mocap", required=True, help="folder with the clip the feature fixture is cut from")

@@ -94,7 +94,8 @@ def build_cache(mocap: str | Path, out: str | Path, skeleton: Skeleton, fps: flo
         s["name"].append(entry.name)
         s["source"].append(entry.source)
         s["subject"].append(entry.subject)
-    summary = {"format": CACHE_FORMAT, "fps": fps, "window": window, "stride": stride, "failed": failed,
+    summary = {"format": CACHE_FORMAT, "skeleton": skeleton.fingerprint(), "fps": fps, "window": window,
+               "stride": stride, "failed": failed,
                "too_short_for_a_window": too_short, "splits": {}}
     for split, s in splits.items():
         lengths = np.array([q.shape[0] for q in s["quat"]])
@@ -117,7 +118,7 @@ def build_cache(mocap: str | Path, out: str | Path, skeleton: Skeleton, fps: flo
 class WindowCache:
     """One split of a built cache: cut windows and their (condition, target) pairs."""
 
-    def __init__(self, path: str | Path):
+    def __init__(self, path: str | Path, skeleton: Skeleton):
         with np.load(path) as data:
             self.quat, self.root = data["quat"], data["root"]
             self.starts, self.clip_start = data["starts"], data["clip_start"]
@@ -125,6 +126,8 @@ class WindowCache:
         meta = json.loads((Path(path).parent / "meta.json").read_text())
         if meta.get("format") != CACHE_FORMAT:
             raise ValueError(f"{path}: cache format {meta.get('format')!r}, expected {CACHE_FORMAT}; rebuild it")
+        if meta.get("skeleton") != skeleton.fingerprint():
+            raise ValueError(f"{path} was built for another skeleton.json; rebuild it with `bodiffusion data build`")
         self.window, self.fps = meta["window"], meta["fps"]
 
     def __len__(self) -> int:

@@ -5,6 +5,7 @@ live in skeleton.json beside this file, which the browser reads too (web/src/kin
 """
 from __future__ import annotations
 
+import hashlib
 import json
 from dataclasses import dataclass
 from pathlib import Path
@@ -65,6 +66,10 @@ class Skeleton:
                        for n, p, o in zip(JOINT_NAMES, PARENTS, self.offsets)],
             "provenance": provenance,
         }
+
+    def fingerprint(self) -> str:
+        """Identifies the offsets, so that data made for another skeleton is not used with this one."""
+        return hashlib.sha256(np.round(self.offsets, 6).tobytes()).hexdigest()[:16]
 
     def rest_positions(self) -> np.ndarray:
         pos = np.zeros((NUM_JOINTS, 3))

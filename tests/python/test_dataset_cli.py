@@ -29,7 +29,7 @@ def test_build_writes_windows_per_split(tmp_path, capsys):
     assert "07_01" in out  # too short for a window: reported
     meta = json.loads((tmp_path / "cache/meta.json").read_text())
     assert meta["splits"]["val"]["clips"] == 1 and meta["splits"]["train"]["clips"] == 2
-    cache = WindowCache(tmp_path / "cache/train.npz")
+    cache = WindowCache(tmp_path / "cache/train.npz", SKELETON)
     frames_05 = 130  # 260 frames at 60 Hz → 130 at 30 Hz (first frame kept)
     assert len(cache) == len(range(0, frames_05 - 41, 5))
     rot, root = cache.poses(np.arange(len(cache)))

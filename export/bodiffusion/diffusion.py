@@ -1,0 +1,122 @@
+"""Gaussian diffusion for the denoiser, apart from the network (as improved-diffusion keeps it).
+
+T = 1000 steps of linear β, ε-prediction with learned variance (Nichol & Dhariwal):
+log Σ = f · log β_t + (1 − f) · log β̃_t with f = (v + 1) / 2. The loss is L_simple + λ · L_vlb,
+the vlb term seeing the mean through a stop-gradient. Sampling is DDIM over any respaced subset of
+the timesteps with any η (0: deterministic from the starting noise). The TypeScript sampler
+(web/src) runs the same DDIM loop from the schedule this module exports.
+"""
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+
+import numpy as np
+import torch
+
+from .model import OUT_CHANNELS
+from .skeleton import NUM_JOINTS
+
+Denoiser = Callable[[torch.Tensor, torch.Tensor, torch.Tensor], torch.Tensor]
+
+
+def linear_betas(steps: int = 1000, start: float = 1e-4, end: float = 0.02) -> np.ndarray:
+    scale = 1000 / steps
+    return np.linspace(scale * start, scale * end, steps, dtype=np.float64)
+
+
+def ddim_timesteps(steps: int, total: int = 1000) -> np.ndarray:
+    """`steps` timesteps spread evenly over [0, total), ascending."""
+    if not 1 <= steps <= total:
+        raise ValueError(f"DDIM steps must be between 1 and {total}, got {steps}")
+    return np.unique(np.round(np.linspace(0, total - 1, steps)).astype(np.int64))
+
+
+def split_output(out: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+    """(B, W, 22 · 12) → ε and v, each (B, W, 132)."""
+    out = out.reshape(*out.shape[:-1], NUM_JOINTS, OUT_CHANNELS)
+    return out[..., :6].flatten(-2), out[..., 6:].flatten(-2)
+
+
+def _normal_kl(mean1, logvar1, mean2, logvar2):
+    return 0.5 * (-1.0 + logvar2 - logvar1 + torch.exp(logvar1 - logvar2) + (mean1 - mean2) ** 2 * torch.exp(-logvar2))
+
+
+class GaussianDiffusion:
+    def __init__(self, steps: int = 1000, vlb_weight: float = 1.0):
+        self.num_timesteps = steps
+        self.vlb_weight = vlb_weight
+        b = linear_betas(steps)
+        ac = np.cumprod(1.0 - b)
+        ac_prev = np.append(1.0, ac[:-1])
+        self.betas = b
+        self.alphas_cumprod = ac
+        post_var = b * (1.0 - ac_prev) / (1.0 - ac)
+        as_t = lambda a: torch.tensor(a, dtype=torch.float32)  # noqa: E731
+        self._sqrt_ac = as_t(np.sqrt(ac))
+        self._sqrt_1m_ac = as_t(np.sqrt(1.0 - ac))
+        self._log_beta = as_t(np.log(b))
+        self._log_post_var = as_t(np.log(np.append(post_var[1], post_var[1:])))  # clipped at t = 0
+        self._post_c0 = as_t(b * np.sqrt(ac_prev) / (1.0 - ac))
+        self._post_ct = as_t((1.0 - ac_prev) * np.sqrt(1.0 - b) / (1.0 - ac))
+
+    @staticmethod
+    def _at(table: torch.Tensor, t: torch.Tensor, like: torch.Tensor) -> torch.Tensor:
+        return table.to(like.device)[t].reshape(-1, *([1] * (like.dim() - 1)))
+
+    def q_sample(self, x0: torch.Tensor, t: torch.Tensor, noise: torch.Tensor) -> torch.Tensor:
+        return self._at(self._sqrt_ac, t, x0) * x0 + self._at(self._sqrt_1m_ac, t, x0) * noise
+
+    def _x0_from_eps(self, x_t, t, eps):
+        return (x_t - self._at(self._sqrt_1m_ac, t, x_t) * eps) / self._at(self._sqrt_ac, t, x_t)
+
+    def _posterior_mean(self, x0, x_t, t):
+        return self._at(self._post_c0, t, x_t) * x0 + self._at(self._post_ct, t, x_t) * x_t
+
+    def training_losses(self, model: Denoiser, x0: torch.Tensor, cond: torch.Tensor,
+                        t: torch.Tensor | None = None) -> dict[str, torch.Tensor]:
+        """Per-sample losses: 'mse' (L_simple), 'vb' (L_vlb, nats per dim) and their sum 'loss'."""
+        if t is None:
+            t = torch.randint(0, self.num_timesteps, (x0.shape[0],), device=x0.device)
+        noise = torch.randn_like(x0)
+        x_t = self.q_sample(x0, t, noise)
+        eps, v = split_output(model(x_t, t.float(), cond))
+        dims = tuple(range(1, x0.dim()))
+        mse = ((eps - noise) ** 2).mean(dim=dims)
+        frac = (v + 1) / 2
+        logvar = frac * self._at(self._log_beta, t, x_t) + (1 - frac) * self._at(self._log_post_var, t, x_t)
+        # Stop-gradient on the mean: the vlb term trains only the variance.
+        model_mean = self._posterior_mean(self._x0_from_eps(x_t, t, eps.detach()), x_t, t)
+        true_mean = self._posterior_mean(x0, x_t, t)
+        kl = _normal_kl(true_mean, self._at(self._log_post_var, t, x_t), model_mean, logvar).mean(dim=dims)
+        nll = (0.5 * (math.log(2 * math.pi) + logvar + (x0 - model_mean) ** 2 * torch.exp(-logvar))).mean(dim=dims)
+        vb = torch.where(t == 0, nll, kl)
+        return {"mse": mse, "vb": vb, "loss": mse + self.vlb_weight * vb}
+
+    @torch.no_grad()
+    def ddim_sample(self, model: Denoiser, cond: torch.Tensor, steps: int, eta: float = 0.0,
+                    noise: torch.Tensor | None = None, generator: torch.Generator | None = None,
+                    step_noise: list[torch.Tensor] | None = None) -> torch.Tensor:
+        """DDIM from x_T = `noise` (B, W, 132) down to x_0. With η > 0, fresh noise per step
+        (`step_noise[k]` if given, so that another implementation can be fed the same)."""
+        shape = (cond.shape[0], cond.shape[1], NUM_JOINTS * 6)
+        x = noise if noise is not None else torch.randn(shape, generator=generator)
+        ts = ddim_timesteps(steps, self.num_timesteps)[::-1]
+        ac = self.alphas_cumprod
+        for k, t in enumerate(ts):
+            t_prev = ts[k + 1] if k + 1 < len(ts) else -1
+            a_t, a_prev = ac[t], (ac[t_prev] if t_prev >= 0 else 1.0)
+            eps, _ = split_output(model(x, torch.full((shape[0],), float(t)), cond))
+            x0 = ((x - math.sqrt(1 - a_t) * eps) / math.sqrt(a_t)).clamp(-1.0, 1.0)
+            eps = (x - math.sqrt(a_t) * x0) / math.sqrt(1 - a_t)  # consistent with the clipped x0
+            sigma = eta * math.sqrt((1 - a_prev) / (1 - a_t)) * math.sqrt(1 - a_t / a_prev)
+            x = math.sqrt(a_prev) * x0 + math.sqrt(max(1 - a_prev - sigma ** 2, 0.0)) * eps
+            if sigma > 0:
+                z = step_noise[k] if step_noise is not None else torch.randn(shape, generator=generator)
+                x = x + sigma * z
+        return x
+
+    def schedule(self) -> dict:
+        """What a sampler elsewhere needs: the ᾱ_t table."""
+        return {"num_timesteps": self.num_timesteps, "beta_schedule": "linear",
+                "alphas_cumprod": [float(a) for a in self.alphas_cumprod]}

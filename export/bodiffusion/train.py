@@ -1,0 +1,247 @@
+"""`bodiffusion train --config <file>`: train the diffusion denoiser or the regression baseline.
+
+AdamW, EMA of the weights, tqdm progress, a JSONL log and a loss-curve PNG, safetensors
+checkpoints with resume. Under `torchrun` it runs DistributedDataParallel (gloo on CPU, nccl on
+GPUs): each process draws its own batches and the gradients are averaged.
+"""
+from __future__ import annotations
+
+import copy
+import json
+import os
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+import torch
+import torch.distributed as dist
+from safetensors.torch import load_file, save_file
+from tqdm import tqdm
+
+from .dataset import WindowCache
+from .diffusion import GaussianDiffusion
+from .features import window_sample
+from .model import MODEL_CONFIGS, BoDiffusionDiT, ModelConfig, parameter_count
+from .regression import RegressionModel, regression_loss
+from .skeleton import Skeleton
+
+
+@dataclass
+class TrainConfig:
+    cache: str = "cache/data"
+    out: str = "runs/web"
+    kind: str = "diffusion"  # or "regression": the same backbone without diffusion
+    model: str | dict = "web"  # a name in MODEL_CONFIGS or the fields of ModelConfig
+    batch_size: int = 128
+    lr: float = 1e-4
+    weight_decay: float = 0.0
+    ema_decay: float = 0.999
+    vlb_weight: float = 1.0
+    max_steps: int = 1_000_000
+    max_hours: float | None = None  # stop after this much wall time (summed over resumes)
+    log_every: int = 25
+    val_every: int = 250
+    checkpoint_every: int = 250
+    threads: int | None = None
+    seed: int = 0
+    extra: dict = field(default_factory=dict)
+
+    @classmethod
+    def load(cls, path: str | Path) -> "TrainConfig":
+        data = json.loads(Path(path).read_text())
+        unknown = set(data) - set(cls.__dataclass_fields__)
+        if unknown:
+            raise ValueError(f"{path}: unknown training options: {', '.join(sorted(unknown))}")
+        return cls(**data)
+
+    def model_config(self) -> ModelConfig:
+        if isinstance(self.model, str):
+            if self.model not in MODEL_CONFIGS:
+                raise ValueError(f"unknown model {self.model!r}; known: {', '.join(MODEL_CONFIGS)}")
+            return MODEL_CONFIGS[self.model]
+        return ModelConfig(**self.model)
+
+
+def build_model(kind: str, config: ModelConfig) -> torch.nn.Module:
+    if kind == "diffusion":
+        return BoDiffusionDiT(config)
+    if kind == "regression":
+        return RegressionModel(config)
+    raise ValueError(f"unknown model kind {kind!r} (diffusion or regression)")
+
+
+class Batches:
+    """Random training pairs (condition, target) cut from the window cache."""
+
+    def __init__(self, cache: WindowCache, skeleton: Skeleton, seed: int):
+        self.cache, self.skeleton = cache, skeleton
+        self.rng = np.random.default_rng(seed)
+
+    def sample(self, size: int, index: np.ndarray | None = None) -> tuple[torch.Tensor, torch.Tensor]:
+        if index is None:
+            index = self.rng.integers(0, len(self.cache), size)
+        rot, root = self.cache.poses(index)
+        cond, target = window_sample(self.skeleton, rot, root, self.cache.fps)
+        return (torch.from_numpy(cond.astype(np.float32)),
+                torch.from_numpy(target.reshape(*target.shape[:-2], -1).astype(np.float32)))
+
+
+def _state_tensors(prefix: str, state: dict) -> dict[str, torch.Tensor]:
+    return {f"{prefix}.{k}": v.detach().contiguous().clone() for k, v in state.items()}
+
+
+def _optimizer_tensors(opt: torch.optim.Optimizer) -> dict[str, torch.Tensor]:
+    out = {}
+    for i, state in opt.state_dict()["state"].items():
+        for k, v in state.items():
+            out[f"optim.{i}.{k}"] = v if torch.is_tensor(v) else torch.tensor(v)
+    return out
+
+
+def save_checkpoint(path: Path, model, ema, opt, meta: dict) -> None:
+    tensors = {**_state_tensors("model", model.state_dict()), **_state_tensors("ema", ema.state_dict()),
+               **_optimizer_tensors(opt)}
+    tmp = path.with_suffix(".tmp")
+    save_file(tensors, str(tmp), metadata={"meta": json.dumps(meta)})
+    os.replace(tmp, path)  # never leave a half-written checkpoint behind
+
+
+def read_checkpoint(path: str | Path) -> tuple[dict[str, torch.Tensor], dict]:
+    from safetensors import safe_open
+    with safe_open(str(path), framework="pt") as f:
+        meta = json.loads(f.metadata()["meta"])
+    return load_file(str(path)), meta
+
+
+def load_weights(path: str | Path, use_ema: bool = True) -> tuple[torch.nn.Module, dict]:
+    """The model of a checkpoint (its EMA weights by default) and the checkpoint's metadata."""
+    tensors, meta = read_checkpoint(path)
+    model = build_model(meta["kind"], ModelConfig(**meta["model"]))
+    prefix = "ema." if use_ema else "model."
+    model.load_state_dict({k[len(prefix):]: v for k, v in tensors.items() if k.startswith(prefix)})
+    return model.eval(), meta
+
+
+def _restore_optimizer(opt: torch.optim.Optimizer, tensors: dict[str, torch.Tensor]) -> None:
+    state = opt.state_dict()
+    for key, value in tensors.items():
+        if key.startswith("optim."):
+            _, i, name = key.split(".", 2)
+            state["state"].setdefault(int(i), {})[name] = value
+    opt.load_state_dict(state)
+
+
+def _plot(log_path: Path, png: Path) -> None:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    rows = [json.loads(line) for line in log_path.read_text().splitlines() if line.strip()]
+    train = [r for r in rows if "loss" in r]
+    val = [r for r in rows if "val_loss" in r]
+    fig, ax = plt.subplots(figsize=(7, 4))
+    ax.plot([r["step"] for r in train], [r["loss"] for r in train], label="train loss", lw=1)
+    if val:
+        ax.plot([r["step"] for r in val], [r["val_loss"] for r in val], "o-", label="validation loss", ms=3)
+    ax.set_yscale("log")
+    ax.set_xlabel("step")
+    ax.legend()
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(png, dpi=90)
+    plt.close(fig)
+
+
+def train(config: TrainConfig) -> Path:
+    distributed = "WORLD_SIZE" in os.environ and int(os.environ["WORLD_SIZE"]) > 1
+    if distributed:
+        dist.init_process_group("nccl" if torch.cuda.is_available() else "gloo")
+    rank = dist.get_rank() if distributed else 0
+    world = dist.get_world_size() if distributed else 1
+    device = torch.device(f"cuda:{int(os.environ.get('LOCAL_RANK', 0))}" if torch.cuda.is_available() else "cpu")
+    if config.threads:
+        torch.set_num_threads(config.threads)
+    torch.manual_seed(config.seed + rank)
+    out = Path(config.out)
+    out.mkdir(parents=True, exist_ok=True)
+    ckpt_path = out / "checkpoint.safetensors"
+    log_path = out / "log.jsonl"
+
+    model_cfg = config.model_config()
+    model = build_model(config.kind, model_cfg).to(device)
+    ema = copy.deepcopy(model).requires_grad_(False)
+    opt = torch.optim.AdamW(model.parameters(), lr=config.lr, weight_decay=config.weight_decay)
+    step, hours_done = 0, 0.0
+    if ckpt_path.exists():
+        tensors, meta = read_checkpoint(ckpt_path)
+        if meta["kind"] != config.kind or meta["model"] != model_cfg.to_dict():
+            raise ValueError(f"{ckpt_path} is a {meta['kind']} {meta['model']}, not this config's model")
+        model.load_state_dict({k[6:]: v for k, v in tensors.items() if k.startswith("model.")})
+        ema.load_state_dict({k[4:]: v for k, v in tensors.items() if k.startswith("ema.")})
+        _restore_optimizer(opt, tensors)
+        step, hours_done = meta["step"], meta["hours"]
+        if rank == 0:
+            print(f"resumed from {ckpt_path} at step {step} ({hours_done:.2f} h trained)")
+    net = torch.nn.parallel.DistributedDataParallel(model) if distributed else model
+
+    skeleton = Skeleton.load()
+    batches = Batches(WindowCache(Path(config.cache) / "train.npz", skeleton), skeleton, config.seed + 1000 * rank + step)
+    val_cache = WindowCache(Path(config.cache) / "val.npz", skeleton)
+    val_index = np.random.default_rng(12345).integers(0, len(val_cache), 512)
+    val_batch = Batches(val_cache, skeleton, 0).sample(0, val_index)
+    diffusion = GaussianDiffusion(vlb_weight=config.vlb_weight)
+
+    def loss_of(module, cond, target, generator_seed=None):
+        if config.kind == "regression":
+            return {"loss": regression_loss(module, cond, target)}
+        if generator_seed is None:
+            return diffusion.training_losses(module, target, cond)
+        saved = torch.get_rng_state()  # the same t and noise at every validation, training RNG untouched
+        torch.manual_seed(generator_seed)
+        t = torch.randint(0, diffusion.num_timesteps, (cond.shape[0],))
+        losses = diffusion.training_losses(module, target, cond, t.to(device))
+        torch.set_rng_state(saved)
+        return losses
+
+    meta = {"kind": config.kind, "model": model_cfg.to_dict(), "train": asdict(config),
+            "parameters": parameter_count(model), "fps": batches.cache.fps, "window": batches.cache.window}
+    start = time.time()
+    stop_hours = config.max_hours if config.max_hours is not None else float("inf")
+    bar = tqdm(total=config.max_steps, initial=step, disable=rank != 0, desc=f"train {config.kind}", unit="step")
+    log = log_path.open("a") if rank == 0 else None
+    while step < config.max_steps and hours_done + (time.time() - start) / 3600 < stop_hours:
+        cond, target = batches.sample(config.batch_size // world)
+        losses = loss_of(net, cond.to(device), target.to(device))
+        loss = losses["loss"].mean()
+        opt.zero_grad(set_to_none=True)
+        loss.backward()
+        opt.step()
+        with torch.no_grad():
+            for p_ema, p in zip(ema.parameters(), model.parameters()):
+                p_ema.lerp_(p, 1 - config.ema_decay)
+        step += 1
+        bar.update(1)
+        hours = hours_done + (time.time() - start) / 3600
+        if rank == 0 and step % config.log_every == 0:
+            row = {"step": step, "hours": round(hours, 4), **{k: float(v.detach().mean()) for k, v in losses.items()}}
+            log.write(json.dumps(row) + "\n")
+            log.flush()
+            bar.set_postfix(loss=f"{row['loss']:.4f}")
+        if rank == 0 and step % config.val_every == 0:
+            with torch.no_grad():
+                val = loss_of(ema, val_batch[0].to(device), val_batch[1].to(device), generator_seed=0)
+            log.write(json.dumps({"step": step, "hours": round(hours, 4), "val_loss": float(val["loss"].mean())}) + "\n")
+            log.flush()
+        if rank == 0 and step % config.checkpoint_every == 0:
+            save_checkpoint(ckpt_path, model, ema, opt, {**meta, "step": step, "hours": hours})
+            _plot(log_path, out / "loss.png")
+    if rank == 0:
+        hours = hours_done + (time.time() - start) / 3600
+        save_checkpoint(ckpt_path, model, ema, opt, {**meta, "step": step, "hours": hours})
+        _plot(log_path, out / "loss.png")
+        log.close()
+        print(f"stopped at step {step} after {hours:.2f} h; checkpoint {ckpt_path}")
+    bar.close()
+    if distributed:
+        dist.destroy_process_group()
+    return ckpt_path
