@@ -85,6 +85,40 @@ def cmd_train(args) -> int:
     return 0
 
 
+def cmd_evaluate(args) -> int:
+    import torch
+
+    from .evaluate import evaluate, print_report, write_json
+    from .inference import load_predictor
+    if args.threads:
+        torch.set_num_threads(args.threads)
+    predictor = load_predictor(args.model, args.steps, args.eta, args.seed)
+    report = evaluate(predictor, args.mocap, Skeleton.load(args.skeleton), args.mode, args.split,
+                      args.clip_seconds, args.save_positions)
+    report["model"] = args.model
+    print_report(report)
+    write_json(report, args.json)
+    return 0
+
+
+def cmd_export(args) -> int:
+    from .export_onnx import export_model
+    onnx_path, json_path, diff = export_model(args.checkpoint, args.out, args.name)
+    print(f"wrote {onnx_path} and {json_path}; onnxruntime vs torch max |diff| = {diff:.2e}")
+    return 0
+
+
+def cmd_bench(args) -> int:
+    from pathlib import Path
+
+    from .bench import print_bench, run_bench
+    results = run_bench(Path(args.model), args.threads, args.repeats)
+    print_bench(results)
+    if args.json:
+        Path(args.json).write_text(json.dumps(results, indent=1))
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="bodiffusion", description="BoDiffusion: full body from 3-point tracking")
     sub = parser.add_subparsers(dest="command", required=True)
@@ -123,6 +157,34 @@ def build_parser() -> argparse.ArgumentParser:
     tr.add_argument("--max-steps", dest="max_steps", type=int)
     tr.add_argument("--threads", type=int, help="torch CPU threads")
     tr.set_defaults(func=cmd_train)
+
+    ev = sub.add_parser("evaluate", help="run a model over a mocap folder and report the field's metrics")
+    ev.add_argument("--model", required=True, help="checkpoint (.safetensors), exported .onnx, or 'standing'")
+    ev.add_argument("--mocap", required=True)
+    ev.add_argument("--steps", type=int, default=50, help="DDIM steps (diffusion models)")
+    ev.add_argument("--eta", type=float, default=0.0)
+    ev.add_argument("--seed", type=int, default=0, help="seed of the starting noise")
+    ev.add_argument("--mode", choices=["offline", "online"], default="offline")
+    ev.add_argument("--split", choices=["all", "train", "val"], default="all")
+    ev.add_argument("--clip-seconds", dest="clip_seconds", type=float, help="use only the first S seconds of each clip")
+    ev.add_argument("--json", required=True)
+    ev.add_argument("--save-positions", dest="save_positions", help="npz of predicted and true joint positions")
+    ev.add_argument("--skeleton", default=str(SKELETON_JSON))
+    ev.add_argument("--threads", type=int)
+    ev.set_defaults(func=cmd_evaluate)
+
+    ex = sub.add_parser("export", help="checkpoint → ONNX + JSON sidecar for the browser (verified against torch)")
+    ex.add_argument("--checkpoint", required=True)
+    ex.add_argument("--out", default="public/models")
+    ex.add_argument("--name", help="file name without extension (default: bodiffusion or regression)")
+    ex.set_defaults(func=cmd_export)
+
+    be = sub.add_parser("bench", help="onnxruntime CPU speed of the shipped and the paper-size model")
+    be.add_argument("--model", default="public/models/bodiffusion.onnx")
+    be.add_argument("--threads", type=int, default=1)
+    be.add_argument("--repeats", type=int, default=50)
+    be.add_argument("--json")
+    be.set_defaults(func=cmd_bench)
 
     fix = sub.add_parser("fixtures", help="write the shared Python/TypeScript test vectors")
     fix.add_argument("--mocap", required=True, help="folder with the clip the feature fixture is cut from")

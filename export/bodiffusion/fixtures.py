@@ -23,6 +23,8 @@ FIXTURE_CLIP = "02_01"
 FIXTURE_START = 20
 FIXTURE_FPS = 30.0
 FIXTURE_WINDOW = 41
+# 6D inputs a network can emit that have no rotation of their own (zero, parallel or clipped columns).
+DEGENERATE_6D = [[0, 0, 0, 0, 0, 0], [1, 1, 1, 1, 1, 1], [0, 0, 0, 0, 1, 0], [1, 0, 0, 2, 0, 0], [0, 1, 0, 0, -3, 0]]
 
 
 def _round(a) -> list:
@@ -43,6 +45,8 @@ def rotation_vectors(rng: np.random.Generator) -> dict:
         "sixd": _round(matrix_to_6d(mats)),
         "noisy_sixd": _round(noisy_6d),
         "noisy_sixd_matrix": _round(sixd_to_matrix(noisy_6d)),
+        "degenerate_sixd": DEGENERATE_6D,
+        "degenerate_sixd_matrix": _round(sixd_to_matrix(np.array(DEGENERATE_6D, dtype=np.float64))),
         "quat": _round(matrix_to_quat(mats)),
         "quat_to_matrix": _round(quat_to_matrix(matrix_to_quat(mats))),
         "slerp": {"q0": _round(q0), "q1": _round(q1), "t": _round(t), "out": _round(quat_slerp(q0, q1, t))},

@@ -43,13 +43,30 @@ def matrix_to_6d(m: np.ndarray) -> np.ndarray:
 
 
 def sixd_to_matrix(d6: np.ndarray) -> np.ndarray:
-    """Gram–Schmidt back to a rotation matrix (Zhou et al. 2019)."""
+    """Gram–Schmidt back to a rotation matrix (Zhou et al. 2019).
+
+    Degenerate input (a zero first column, or a second column parallel to it) still gives a
+    rotation: the missing direction is taken from +X, then +Y or +Z, never a NaN.
+    """
     a, b = d6[..., 0:3], d6[..., 3:6]
-    x = a / np.linalg.norm(a, axis=-1, keepdims=True)
-    b = b - np.sum(x * b, axis=-1, keepdims=True) * x
-    y = b / np.linalg.norm(b, axis=-1, keepdims=True)
+    eye = np.eye(3)
+    a_norm = np.linalg.norm(a, axis=-1, keepdims=True)
+    x = np.where(a_norm < _DEGENERATE, eye[0], a / np.maximum(a_norm, _DEGENERATE))
+    y = _orthonormal_to(x, b)
+    y = np.where(np.linalg.norm(y, axis=-1, keepdims=True) > 0, y, _orthonormal_to(x, np.broadcast_to(eye[1], x.shape)))
+    y = np.where(np.linalg.norm(y, axis=-1, keepdims=True) > 0, y, _orthonormal_to(x, np.broadcast_to(eye[2], x.shape)))
     z = np.cross(x, y)
     return np.stack([x, y, z], axis=-1)
+
+
+_DEGENERATE = 1e-8
+
+
+def _orthonormal_to(x: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """b without its component along unit x, normalised; zero where nothing is left."""
+    b = b - np.sum(x * b, axis=-1, keepdims=True) * x
+    n = np.linalg.norm(b, axis=-1, keepdims=True)
+    return np.where(n < _DEGENERATE, 0.0, b / np.maximum(n, _DEGENERATE))
 
 
 def matrix_to_quat(m: np.ndarray) -> np.ndarray:

@@ -107,6 +107,15 @@ def save_checkpoint(path: Path, model, ema, opt, meta: dict) -> None:
     os.replace(tmp, path)  # never leave a half-written checkpoint behind
 
 
+def save_untrained(path: Path, kind: str, config: ModelConfig, fps: float = 30.0) -> torch.nn.Module:
+    """A checkpoint of a freshly initialised model (for speed measurements and tests)."""
+    model = build_model(kind, config)
+    meta = {"kind": kind, "model": config.to_dict(), "parameters": parameter_count(model), "step": 0,
+            "hours": 0.0, "fps": fps, "window": config.window}
+    save_checkpoint(Path(path), model, model, torch.optim.AdamW(model.parameters()), meta)
+    return model
+
+
 def read_checkpoint(path: str | Path) -> tuple[dict[str, torch.Tensor], dict]:
     from safetensors import safe_open
     with safe_open(str(path), framework="pt") as f:

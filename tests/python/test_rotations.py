@@ -26,6 +26,14 @@ def test_6d_round_trip_and_gram_schmidt():
     np.testing.assert_allclose(np.linalg.det(noisy), 1.0)
 
 
+def test_degenerate_6d_still_gives_rotations():
+    fx = json.loads((FIXTURES / "rotations.json").read_text())
+    out = sixd_to_matrix(np.array(fx["degenerate_sixd"], dtype=np.float64))
+    assert np.all(np.isfinite(out))
+    np.testing.assert_allclose(np.linalg.det(out), 1.0)
+    np.testing.assert_allclose(out, fx["degenerate_sixd_matrix"], atol=1e-8)
+
+
 def test_quaternion_and_axis_angle_round_trips():
     q = matrix_to_quat(MATS)
     assert np.all(q[:, 3] >= 0)

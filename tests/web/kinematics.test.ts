@@ -36,6 +36,7 @@ describe('rotations', () => {
       // (the fixture matrices are rounded to 1e-9, so they are orthonormal only to that)
       expectClose(sixdToMatrix(matrixTo6d(m)), m, 1e-8);
     });
+    rotations.degenerate_sixd.forEach((d, i) => expectClose(sixdToMatrix(d), fromRows(rotations.degenerate_sixd_matrix[i])));
     const s = rotations.slerp;
     s.t.forEach((t, i) => expectClose(quatSlerp(s.q0[i], s.q1[i], t), s.out[i]));
   });

@@ -63,16 +63,27 @@ export function matrixTo6d(m: Mat3): number[] {
   return [m[0], m[3], m[6], m[1], m[4], m[7]];
 }
 
-/** Gram–Schmidt back to a rotation matrix (Zhou et al. 2019). */
+const DEGENERATE = 1e-8;
+
+/** b without its component along unit x, normalised; null where nothing is left. */
+function orthonormalTo(x: number[], b: number[]): number[] | null {
+  const dot = x[0] * b[0] + x[1] * b[1] + x[2] * b[2];
+  const o = b.map((v, i) => v - dot * x[i]);
+  const n = Math.hypot(o[0], o[1], o[2]);
+  return n < DEGENERATE ? null : o.map((v) => v / n);
+}
+
+/**
+ * Gram–Schmidt back to a rotation matrix (Zhou et al. 2019). Degenerate input (a zero first
+ * column, or a second column parallel to it) still gives a rotation: the missing direction is
+ * taken from +X, then +Y or +Z, never a NaN.
+ */
 export function sixdToMatrix(d: ArrayLike<number>, offset = 0): Mat3 {
   const a = [d[offset], d[offset + 1], d[offset + 2]];
   const b = [d[offset + 3], d[offset + 4], d[offset + 5]];
   const an = Math.hypot(a[0], a[1], a[2]);
-  const x = a.map((v) => v / an);
-  const dot = x[0] * b[0] + x[1] * b[1] + x[2] * b[2];
-  const bo = b.map((v, i) => v - dot * x[i]);
-  const bn = Math.hypot(bo[0], bo[1], bo[2]);
-  const y = bo.map((v) => v / bn);
+  const x = an < DEGENERATE ? [1, 0, 0] : a.map((v) => v / an);
+  const y = orthonormalTo(x, b) ?? orthonormalTo(x, [0, 1, 0]) ?? (orthonormalTo(x, [0, 0, 1]) as number[]);
   const z = [x[1] * y[2] - x[2] * y[1], x[2] * y[0] - x[0] * y[2], x[0] * y[1] - x[1] * y[0]];
   return Float64Array.of(x[0], y[0], z[0], x[1], y[1], z[1], x[2], y[2], z[2]);
 }

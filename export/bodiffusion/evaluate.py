@@ -1,0 +1,74 @@
+"""`bodiffusion evaluate`: a model on every clip of a mocap folder, with the field's metrics."""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+from tqdm import tqdm
+
+from .catalog import list_clips
+from .dataset import prepare_clip
+from .features import tracked_from_pose
+from .inference import DiffusionPredictor, Predictor, synthesize
+from .metrics import CONTACT_SPEED_M_S, METRIC_KEYS, clip_sums, summarise
+from .skeleton import Skeleton
+from .source import MocapFormatError
+
+
+def evaluate(predictor: Predictor, mocap: str | Path, skeleton: Skeleton, mode: str = "offline",
+             split: str = "all", clip_seconds: float | None = None,
+             save_positions: str | Path | None = None) -> dict:
+    entries = [e for e in list_clips(mocap) if split == "all" or e.split == split]
+    if not entries:
+        raise ValueError(f"{mocap}: no clips in split {split!r}")
+    sums: dict[str, list[dict]] = {}
+    failed, positions = [], {}
+    for entry in tqdm(entries, desc=f"evaluate {mode}", unit="clip"):
+        try:
+            clip = prepare_clip(entry, skeleton, predictor.fps)
+        except (MocapFormatError, ValueError) as err:
+            failed.append(str(err))
+            continue
+        gt_rot, gt_root = clip.local_rot, clip.root_pos
+        if clip_seconds:
+            keep = max(int(round(clip_seconds * predictor.fps)), 4)
+            gt_rot, gt_root = gt_rot[:keep], gt_root[:keep]
+        track_rot, track_pos = tracked_from_pose(skeleton, gt_rot, gt_root)
+        pred_rot, pred_root = synthesize(predictor, skeleton, track_rot, track_pos, mode)
+        if not (np.all(np.isfinite(pred_rot)) and np.all(np.isfinite(pred_root))):
+            raise RuntimeError(f"{entry.path}: the model produced a non-finite pose")
+        sums.setdefault(entry.source, []).append(clip_sums(skeleton, pred_rot, pred_root, gt_rot, gt_root, predictor.fps))
+        if save_positions is not None:
+            _, p = skeleton.forward_kinematics(pred_rot, pred_root)
+            _, g = skeleton.forward_kinematics(gt_rot, gt_root)
+            key = f"{entry.source}/{entry.name}"
+            positions[f"{key}/pred"], positions[f"{key}/gt"] = p.astype(np.float32), g.astype(np.float32)
+    every = [s for group in sums.values() for s in group]
+    if not every:
+        raise ValueError(f"{mocap}: no clip could be read ({len(failed)} failed)")
+    report = {
+        "overall": summarise(every),
+        "per_source": {src: summarise(group) for src, group in sorted(sums.items())},
+        "steps": predictor.steps if isinstance(predictor, DiffusionPredictor) else None,
+        "mode": mode, "clips": len(every), "frames": int(sum(s["frames"] for s in every)),
+        "split": split, "clip_seconds": clip_seconds, "fcacc_threshold_m_s": CONTACT_SPEED_M_S,
+        "failed": failed,
+    }
+    if save_positions is not None:
+        np.savez_compressed(save_positions, fps=np.float32(predictor.fps), **positions)
+    return report
+
+
+def print_report(report: dict) -> None:
+    cols = [k for k in METRIC_KEYS]
+    print(f"{report['clips']} clips, {report['frames']} frames, mode {report['mode']}, steps {report['steps']}")
+    print(f"{'':10s}" + "".join(f"{c.replace('_cm', '').replace('_deg', '').replace('_s', ''):>11s}" for c in cols))
+    for name, row in [("overall", report["overall"]), *report["per_source"].items()]:
+        print(f"{name:10s}" + "".join(f"{row[c]:11.3f}" for c in cols))
+    for msg in report["failed"]:
+        print(f"  FAILED {msg}")
+
+
+def write_json(report: dict, path: str | Path) -> None:
+    Path(path).write_text(json.dumps(report, indent=1))

@@ -1,0 +1,108 @@
+"""`bodiffusion export`: a checkpoint → ONNX (opset 18, dynamic batch) + the JSON sidecar that tells
+the browser everything else it needs; verified against torch before it is written."""
+from __future__ import annotations
+
+import json
+import tempfile
+from pathlib import Path
+
+import numpy as np
+import onnxruntime as ort
+import torch
+
+from .diffusion import GaussianDiffusion
+from .features import CONDITION_DIM, FEATURES_PER_JOINT
+from .inference import OFFLINE_STRIDE
+from .model import OUT_CHANNELS, POSE_DIM
+from .skeleton import JOINT_NAMES, PARENTS, TRACKED, Skeleton
+from .train import load_weights
+
+SIDECAR_FORMAT = 1
+OPSET = 18
+MAX_ABS_DIFF = 1e-4
+DEFAULT_STEPS = 5
+FEATURE_LAYOUT = {
+    "per_joint": ["position", "position", "position", "rot6d", "rot6d", "rot6d", "rot6d", "rot6d", "rot6d",
+                  "velocity", "velocity", "velocity", "angvel6d", "angvel6d", "angvel6d", "angvel6d",
+                  "angvel6d", "angvel6d"],
+    "joints": ["head", "left_wrist", "right_wrist"],
+    "grouping": "per joint: [p(3), R 6D(6), v m/s(3), 6D of R[t-1]^T R[t](6)] for head, left wrist, right wrist",
+    "frame": "canonical window frame: head at the last frame at x = z = 0, its heading along +Z",
+    "rot6d": "first two columns of the rotation matrix: [m00, m10, m20, m01, m11, m21]",
+}
+
+
+def _inputs(kind: str, batch: int, window: int, seed: int = 0) -> dict[str, np.ndarray]:
+    rng = np.random.default_rng(seed)
+    cond = rng.normal(0, 1, (batch, window, CONDITION_DIM)).astype(np.float32)
+    if kind == "regression":
+        return {"cond": cond}
+    return {"x_t": rng.normal(0, 1, (batch, window, POSE_DIM)).astype(np.float32),
+            "timestep": rng.integers(0, 1000, batch).astype(np.float32), "cond": cond}
+
+
+def export_model(checkpoint: str | Path, out_dir: str | Path, name: str | None = None) -> tuple[Path, Path, float]:
+    model, meta = load_weights(checkpoint)
+    kind, window = meta["kind"], meta["window"]
+    name = name or ("bodiffusion" if kind == "diffusion" else "regression")
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    onnx_path, json_path = out_dir / f"{name}.onnx", out_dir / f"{name}.json"
+    example = {k: torch.from_numpy(v) for k, v in _inputs(kind, 2, window).items()}
+    batch = torch.export.Dim("batch", min=1, max=4096)
+    dynamic = {k: {0: batch} for k in example}
+    with tempfile.TemporaryDirectory() as tmp:
+        tmp_path = Path(tmp) / "model.onnx"
+        torch.onnx.export(model, tuple(example.values()), str(tmp_path), dynamo=True, opset_version=OPSET,
+                          input_names=list(example), output_names=["motion" if kind == "regression" else "output"],
+                          dynamic_shapes=tuple(dynamic.values()), external_data=False)
+        diff = verify(model, tmp_path, kind, window)
+        onnx_path.write_bytes(tmp_path.read_bytes())
+    json_path.write_text(json.dumps(sidecar(meta, name), indent=1))
+    return onnx_path, json_path, diff
+
+
+def verify(model: torch.nn.Module, onnx_path: Path, kind: str, window: int) -> float:
+    """Largest |onnxruntime − torch| over random inputs at batch 1 and 5; raises if over 1e-4."""
+    session = ort.InferenceSession(str(onnx_path), providers=["CPUExecutionProvider"])
+    worst = 0.0
+    for batch, seed in ((1, 1), (5, 2)):
+        feed = _inputs(kind, batch, window, seed)
+        with torch.no_grad():
+            ref = model(*(torch.from_numpy(v) for v in feed.values())).numpy()
+        got = session.run(None, feed)[0]
+        worst = max(worst, float(np.max(np.abs(got - ref))))
+    if not worst < MAX_ABS_DIFF:
+        raise RuntimeError(f"exported model differs from torch by {worst:.2e} (limit {MAX_ABS_DIFF:g})")
+    return worst
+
+
+def sidecar(meta: dict, name: str) -> dict:
+    skeleton = Skeleton.load()
+    out = {
+        "format": SIDECAR_FORMAT,
+        "name": name,
+        "kind": meta["kind"],
+        "model": meta["model"],
+        "parameters": meta["parameters"],
+        "trained_steps": meta["step"],
+        "trained_hours": round(meta["hours"], 3),
+        "fps": meta["fps"],
+        "window": meta["window"],
+        "offline_stride": OFFLINE_STRIDE,
+        "inputs": ["cond"] if meta["kind"] == "regression" else ["x_t", "timestep", "cond"],
+        "output": {"name": "motion" if meta["kind"] == "regression" else "output",
+                   "channels_per_joint": 6 if meta["kind"] == "regression" else OUT_CHANNELS,
+                   "layout": "per joint: 6D local rotation (root: in the canonical frame)" if meta["kind"] == "regression"
+                   else "per joint: epsilon 6D, then variance interpolation v 6D"},
+        "condition_dim": CONDITION_DIM,
+        "features_per_joint": FEATURES_PER_JOINT,
+        "feature_layout": FEATURE_LAYOUT,
+        "tracked_joints": TRACKED,
+        "skeleton": {"joints": JOINT_NAMES, "parents": PARENTS, "offsets": np.round(skeleton.offsets, 6).tolist(),
+                     "fingerprint": skeleton.fingerprint()},
+    }
+    if meta["kind"] == "diffusion":
+        out["diffusion"] = {**GaussianDiffusion().schedule(), "prediction": "epsilon", "sampler": "ddim",
+                            "default_steps": DEFAULT_STEPS, "eta": 0.0, "clip_x0": [-1.0, 1.0]}
+    return out

@@ -1,0 +1,66 @@
+"""The field's metrics (AGRoL / AvatarPoser code definitions), on our skeleton's joint positions.
+
+MPJRE [deg]: mean |Δ| of axis-angle components of local rotations, wrapped to [−π, π]
+(also the geodesic angle, which is more honest); MPJPE, Hand/Upper/Lower/Root PE [cm]; MPJVE
+[cm/s]; jitter [m/s³, reported ÷ 100, with the ground truth's beside it]; FCAcc: balanced accuracy
+of foot-contact labels (speed under a threshold) of ankles and feet.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .rotations import geodesic_angle, matrix_to_axis_angle
+from .skeleton import FOOT_JOINTS, HAND_JOINTS, LOWER_BODY, UPPER_BODY, Skeleton
+
+CONTACT_SPEED_M_S = 0.3  # AvatarJLM's 0.005 m per frame at 60 Hz
+METRIC_KEYS = ("mpjre_deg", "mpjre_geodesic_deg", "mpjpe_cm", "mpjve_cm_s", "jitter", "jitter_gt", "hand_pe_cm",
+               "upper_pe_cm", "lower_pe_cm", "root_pe_cm", "fcacc")
+
+
+def clip_sums(skeleton: Skeleton, pred_rot, pred_root, gt_rot, gt_root, fps: float) -> dict:
+    """Sums and counts of one clip, so that clips can be pooled frame-weighted."""
+    _, p = skeleton.forward_kinematics(pred_rot, pred_root)
+    _, g = skeleton.forward_kinematics(gt_rot, gt_root)
+    err = np.linalg.norm(p - g, axis=-1)
+    diff = matrix_to_axis_angle(gt_rot) - matrix_to_axis_angle(pred_rot)
+    diff = (diff + np.pi) % (2 * np.pi) - np.pi
+    vel_p, vel_g = np.diff(p, axis=0) * fps, np.diff(g, axis=0) * fps
+    jerk = lambda x: np.linalg.norm((x[3:] - 3 * x[2:-1] + 3 * x[1:-2] - x[:-3]) * fps ** 3, axis=-1)  # noqa: E731
+    speed_p = np.linalg.norm(vel_p[:, FOOT_JOINTS], axis=-1)
+    speed_g = np.linalg.norm(vel_g[:, FOOT_JOINTS], axis=-1)
+    contact_p, contact_g = speed_p < CONTACT_SPEED_M_S, speed_g < CONTACT_SPEED_M_S
+    return {
+        "frames": len(p),
+        "rot_abs": np.abs(diff).sum(), "rot_n": diff.size,
+        "geo": geodesic_angle(gt_rot, pred_rot).sum(), "geo_n": err.size,
+        "pe": err.sum(), "pe_n": err.size,
+        "hand": err[:, HAND_JOINTS].sum(), "hand_n": err[:, HAND_JOINTS].size,
+        "upper": err[:, UPPER_BODY].sum(), "upper_n": err[:, UPPER_BODY].size,
+        "lower": err[:, LOWER_BODY].sum(), "lower_n": err[:, LOWER_BODY].size,
+        "root": err[:, 0].sum(), "root_n": len(err),
+        "ve": np.linalg.norm(vel_p - vel_g, axis=-1).sum(), "ve_n": vel_p.shape[0] * vel_p.shape[1],
+        "jit": jerk(p).sum(), "jit_gt": jerk(g).sum(), "jit_n": max(len(p) - 3, 0) * p.shape[1],
+        "tp": np.sum(contact_p & contact_g), "pos": np.sum(contact_g),
+        "tn": np.sum(~contact_p & ~contact_g), "neg": np.sum(~contact_g),
+    }
+
+
+def summarise(sums: list[dict]) -> dict:
+    """Pooled metrics of several clips' sums."""
+    total = {k: sum(s[k] for s in sums) for k in sums[0]}
+    ratio = lambda a, n: float(total[a] / total[n]) if total[n] else float("nan")  # noqa: E731
+    tpr = ratio("tp", "pos")
+    tnr = ratio("tn", "neg")
+    return {
+        "mpjre_deg": ratio("rot_abs", "rot_n") * 57.2958,
+        "mpjre_geodesic_deg": float(np.rad2deg(ratio("geo", "geo_n"))),
+        "mpjpe_cm": ratio("pe", "pe_n") * 100,
+        "mpjve_cm_s": ratio("ve", "ve_n") * 100,
+        "jitter": ratio("jit", "jit_n") / 100,
+        "jitter_gt": ratio("jit_gt", "jit_n") / 100,
+        "hand_pe_cm": ratio("hand", "hand_n") * 100,
+        "upper_pe_cm": ratio("upper", "upper_n") * 100,
+        "lower_pe_cm": ratio("lower", "lower_n") * 100,
+        "root_pe_cm": ratio("root", "root_n") * 100,
+        "fcacc": float(np.nanmean([tpr, tnr])) * 100,
+    }

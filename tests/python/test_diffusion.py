@@ -1,0 +1,89 @@
+import numpy as np
+import pytest
+import torch
+
+from bodiffusion.diffusion import GaussianDiffusion, ddim_timesteps, split_output
+from bodiffusion.model import MODEL_CONFIGS, OUT_CHANNELS, BoDiffusionDiT, parameter_count
+
+DIFFUSION = GaussianDiffusion()
+
+
+def oracle(x0: torch.Tensor):
+    """A denoiser that knows the answer: returns the exact ε of x_t for the clean x0."""
+    ac = torch.tensor(DIFFUSION.alphas_cumprod, dtype=torch.float64)
+
+    def model(x, t, cond):
+        a = ac[t.long()].reshape(-1, 1, 1)
+        eps = (x.double() - a.sqrt() * x0.double()) / (1 - a).sqrt()
+        out = torch.zeros(*x.shape[:2], 22, OUT_CHANNELS, dtype=torch.float64)
+        out[..., :6] = eps.reshape(*x.shape[:2], 22, 6)
+        return out.reshape(*x.shape[:2], -1).float()
+    return model
+
+
+@pytest.mark.parametrize("steps, eta", [(1, 0.0), (5, 0.0), (50, 0.0), (20, 1.0)])
+def test_ddim_with_the_true_noise_recovers_the_clean_motion(steps, eta):
+    x0 = torch.rand(3, 41, 132) * 1.6 - 0.8
+    out = DIFFUSION.ddim_sample(oracle(x0), torch.zeros(3, 41, 54), steps, eta, generator=torch.Generator().manual_seed(1))
+    assert torch.allclose(out, x0, atol=1e-4)
+
+
+def test_ddim_is_deterministic_at_eta_zero():
+    model = BoDiffusionDiT(MODEL_CONFIGS["tiny"])
+    for p in model.parameters():
+        p.data.normal_(0, 0.05)
+    cond, noise = torch.randn(2, 41, 54), torch.randn(2, 41, 132)
+    a = DIFFUSION.ddim_sample(model, cond, 10, 0.0, noise=noise.clone())
+    b = DIFFUSION.ddim_sample(model, cond, 10, 0.0, noise=noise.clone())
+    assert torch.equal(a, b) and a.abs().max() <= 1.0 + 1e-6
+
+
+def test_respaced_timesteps():
+    ts = ddim_timesteps(5)
+    assert ts.tolist() == [0, 250, 500, 749, 999]
+    assert len(ddim_timesteps(50)) == 50 and len(ddim_timesteps(1000)) == 1000
+    with pytest.raises(ValueError):
+        ddim_timesteps(0)
+
+
+def test_losses_of_a_zero_model():
+    model = BoDiffusionDiT(MODEL_CONFIGS["tiny"])  # adaLN-Zero: outputs exactly 0 at init
+    x0 = torch.rand(64, 41, 132) * 2 - 1
+    t = torch.arange(64) * 15 + 1
+    losses = DIFFUSION.training_losses(model, x0, torch.randn(64, 41, 54), t)
+    assert losses["mse"].mean().item() == pytest.approx(1.0, abs=0.02)  # predicting ε = 0 costs E[ε²]
+    assert torch.all(losses["vb"] >= 0)  # a KL for t > 0
+    assert torch.allclose(losses["loss"], losses["mse"] + losses["vb"])
+
+
+def test_vlb_trains_only_the_variance():
+    model = BoDiffusionDiT(MODEL_CONFIGS["tiny"])
+    for p in model.parameters():
+        p.data.normal_(0, 0.05)
+    x0, cond, t = torch.rand(8, 41, 132), torch.randn(8, 41, 54), torch.full((8,), 300)
+    DIFFUSION.training_losses(model, x0, cond, t)["vb"].sum().backward()
+    grad = model.final_layer.linear.weight.grad.reshape(22, OUT_CHANNELS, -1)
+    assert grad[:, :6].abs().max() == 0 and grad[:, 6:].abs().max() > 0
+
+
+def test_model_sizes_and_output():
+    # 12 blocks × 384 is DiT-S's shape (33M there); the ≈22M quoted for the paper is what 8 × 384 gives.
+    assert 32e6 < parameter_count(BoDiffusionDiT(MODEL_CONFIGS["paper"])) < 34e6
+    model = BoDiffusionDiT(MODEL_CONFIGS["tiny"])
+    out = model(torch.randn(2, 41, 132), torch.tensor([3.0, 700.0]), torch.randn(2, 41, 54))
+    assert out.shape == (2, 41, 22 * 12) and out.abs().max() == 0  # adaLN-Zero start
+    eps, v = split_output(out)
+    assert eps.shape == v.shape == (2, 41, 132)
+
+
+def test_frames_are_told_apart():
+    """The temporal encoding: the same tokens in another order give another output."""
+    model = BoDiffusionDiT(MODEL_CONFIGS["tiny"])
+    for p in model.parameters():
+        p.data.normal_(0, 0.05)
+    x, cond = torch.randn(1, 41, 132), torch.randn(1, 41, 54)
+    perm = torch.randperm(41)
+    a = model(x, torch.tensor([10.0]), cond)[:, perm]
+    b = model(x[:, perm], torch.tensor([10.0]), cond[:, perm])
+    assert not torch.allclose(a, b, atol=1e-4)
+    assert np.isfinite(b.detach().numpy()).all()

@@ -1,0 +1,99 @@
+"""Sliding-window synthesis, metrics, evaluation, ONNX export and its verification."""
+import json
+
+import numpy as np
+import pytest
+import torch
+
+from bodiffusion.cli import main
+from bodiffusion.evaluate import evaluate
+from bodiffusion.export_onnx import export_model
+from bodiffusion.features import tracked_from_pose
+from bodiffusion.inference import StandingPredictor, load_predictor, synthesize
+from bodiffusion.metrics import clip_sums, summarise
+from bodiffusion.model import MODEL_CONFIGS
+from bodiffusion.rotations import axis_rotation, geodesic_angle, yaw_rotation
+from bodiffusion.skeleton import Skeleton
+from bodiffusion.train import read_checkpoint, save_checkpoint, save_untrained
+
+from test_dataset_cli import folder
+
+SKELETON = Skeleton.load()
+
+
+def standing_walk(frames=137):
+    """A standing body (the trivial baseline's pose) walking and turning on the floor."""
+    local = np.broadcast_to(np.eye(3), (frames, 22, 3, 3)).copy()
+    local[:, 16] = axis_rotation("Z", np.deg2rad(-75.0))
+    local[:, 17] = axis_rotation("Z", np.deg2rad(75.0))
+    local[:, 0] = yaw_rotation(np.linspace(0, 4, frames))
+    root = np.stack([np.linspace(0, 3, frames), np.full(frames, 0.95), np.sin(np.linspace(0, 3, frames))], -1)
+    return local, root
+
+
+@pytest.mark.parametrize("mode", ["offline", "online"])
+def test_windows_are_cut_mapped_back_and_blended_exactly(mode):
+    local, root = standing_walk()
+    track_rot, track_pos = tracked_from_pose(SKELETON, local, root)
+    pred_rot, pred_root = synthesize(StandingPredictor(), SKELETON, track_rot, track_pos, mode)
+    assert np.rad2deg(geodesic_angle(pred_rot, local)).max() < 1e-4  # the predictor speaks float32
+    np.testing.assert_allclose(pred_root, root, atol=1e-6)
+
+
+def test_metrics_of_a_perfect_and_an_offset_prediction():
+    local, root = standing_walk()
+    perfect = summarise([clip_sums(SKELETON, local, root, local, root, 30.0)])
+    assert perfect["mpjpe_cm"] == 0 and perfect["mpjre_deg"] == 0 and perfect["fcacc"] == 100
+    assert perfect["jitter"] == perfect["jitter_gt"]
+    shifted = summarise([clip_sums(SKELETON, local, root + [0, 0.05, 0], local, root, 30.0)])
+    assert shifted["mpjpe_cm"] == pytest.approx(5.0) and shifted["root_pe_cm"] == pytest.approx(5.0)
+    assert shifted["mpjve_cm_s"] == pytest.approx(0.0, abs=1e-9)
+
+
+@pytest.fixture(scope="module")
+def exported(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("export")
+    model = save_untrained(tmp / "untrained.safetensors", "diffusion", MODEL_CONFIGS["tiny"])
+    torch.manual_seed(0)
+    for p in model.parameters():  # away from adaLN-Zero's all-zero output, so the check means something
+        p.data.normal_(0, 0.1)
+    _, meta = read_checkpoint(tmp / "untrained.safetensors")
+    save_checkpoint(tmp / "model.safetensors", model, model, torch.optim.AdamW(model.parameters()), meta)
+    onnx_path, json_path, diff = export_model(tmp / "model.safetensors", tmp / "models")
+    return tmp, onnx_path, json_path, diff
+
+
+def test_export_matches_torch_and_describes_itself(exported):
+    _, onnx_path, json_path, diff = exported
+    assert 0 < diff < 1e-4
+    side = json.loads(json_path.read_text())
+    assert side["format"] == 1 and side["kind"] == "diffusion" and side["window"] == 41 and side["fps"] == 30.0
+    assert side["tracked_joints"] == [15, 20, 21] and len(side["skeleton"]["offsets"]) == 22
+    assert len(side["diffusion"]["alphas_cumprod"]) == 1000 and side["inputs"] == ["x_t", "timestep", "cond"]
+    import onnx
+    model = onnx.load(str(onnx_path))
+    assert model.opset_import[0].version == 18
+    assert model.graph.input[0].type.tensor_type.shape.dim[0].dim_param  # dynamic batch
+
+
+def test_evaluate_through_onnx_equals_torch(exported, tmp_path):
+    tmp, onnx_path, _, _ = exported
+    mocap = folder(tmp_path)
+    reports = [evaluate(load_predictor(str(p), steps=5), mocap, SKELETON, "offline")
+               for p in (str(tmp / "model.safetensors"), str(onnx_path))]
+    for key, value in reports[0]["overall"].items():
+        assert reports[1]["overall"][key] == pytest.approx(value, rel=1e-4, abs=1e-6), key
+
+
+def test_evaluate_command_writes_every_metric(tmp_path):
+    out, npz = tmp_path / "ev.json", tmp_path / "pos.npz"
+    assert main(["evaluate", "--model", "standing", "--mocap", str(folder(tmp_path)), "--mode", "online",
+                 "--json", str(out), "--save-positions", str(npz)]) == 0
+    report = json.loads(out.read_text())
+    assert set(report["overall"]) >= {"mpjre_deg", "mpjpe_cm", "mpjve_cm_s", "jitter", "jitter_gt", "hand_pe_cm",
+                                      "upper_pe_cm", "lower_pe_cm", "root_pe_cm", "fcacc"}
+    assert report["clips"] == 3 and report["mode"] == "online" and len(report["failed"]) == 1
+    assert set(report["per_source"]) == {"cmu"}
+    data = np.load(npz)
+    assert float(data["fps"]) == 30.0 and data["cmu/02_01/pred"].shape == data["cmu/02_01/gt"].shape
+    assert data["cmu/02_01/pred"].shape[1:] == (22, 3)

@@ -1,0 +1,61 @@
+"""Training end to end on a small synthetic cache: logs, checkpoints, resume, and DDP on gloo."""
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from bodiffusion.cli import main
+from bodiffusion.train import TrainConfig, load_weights, read_checkpoint, train
+
+from test_dataset_cli import folder
+
+
+@pytest.fixture(scope="module")
+def cache(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("train")
+    assert main(["data", "build", "--mocap", str(folder(tmp)), "--out", str(tmp / "cache"), "--workers", "1"]) == 0
+    return tmp / "cache"
+
+
+def config(cache, out, **kw):
+    return TrainConfig(cache=str(cache), out=str(out), model="tiny", batch_size=8, log_every=2, val_every=4,
+                       checkpoint_every=4, threads=1, **kw)
+
+
+@pytest.mark.parametrize("kind", ["diffusion", "regression"])
+def test_trains_logs_checkpoints_and_resumes(cache, tmp_path, kind):
+    out = tmp_path / kind
+    train(config(cache, out, kind=kind, max_steps=6))
+    tensors, meta = read_checkpoint(out / "checkpoint.safetensors")
+    assert meta["step"] == 6 and meta["kind"] == kind
+    assert any(k.startswith("ema.") for k in tensors) and any(k.startswith("optim.") for k in tensors)
+    rows = [json.loads(line) for line in (out / "log.jsonl").read_text().splitlines()]
+    assert [r["step"] for r in rows if "loss" in r] == [2, 4, 6]
+    assert any("val_loss" in r for r in rows) and (out / "loss.png").exists()
+    train(config(cache, out, kind=kind, max_steps=10))  # resumes at 6
+    _, meta = read_checkpoint(out / "checkpoint.safetensors")
+    assert meta["step"] == 10
+    model, _ = load_weights(out / "checkpoint.safetensors")
+    assert sum(p.numel() for p in model.parameters()) == meta["parameters"]
+
+
+def test_a_mismatched_config_does_not_resume(cache, tmp_path):
+    train(config(cache, tmp_path, max_steps=2))
+    with pytest.raises(ValueError, match="not this config's model"):
+        train(config(cache, tmp_path, kind="regression", max_steps=4))
+
+
+def test_torchrun_two_processes_on_gloo(cache, tmp_path):
+    cfg = config(cache, tmp_path / "ddp", max_steps=4)
+    path = tmp_path / "ddp.json"
+    path.write_text(json.dumps({k: v for k, v in cfg.__dict__.items() if k != "extra"}))
+    torchrun = Path(sys.executable).with_name("torchrun")
+    env = {**os.environ, "OMP_NUM_THREADS": "1"}
+    result = subprocess.run([str(torchrun), "--standalone", "--nproc_per_node", "2", "-m", "bodiffusion", "train",
+                             "--config", str(path)], capture_output=True, text=True, timeout=300, env=env)
+    assert result.returncode == 0, result.stderr[-2000:]
+    _, meta = read_checkpoint(tmp_path / "ddp/checkpoint.safetensors")
+    assert meta["step"] == 4
