@@ -94,7 +94,7 @@ def cmd_evaluate(args) -> int:
         torch.set_num_threads(args.threads)
     predictor = load_predictor(args.model, args.steps, args.eta, args.seed)
     report = evaluate(predictor, args.mocap, Skeleton.load(args.skeleton), args.mode, args.split,
-                      args.clip_seconds, args.save_positions)
+                      args.clip_seconds, args.save_positions, args.max_clips)
     report["model"] = args.model
     print_report(report)
     write_json(report, args.json)
@@ -116,6 +116,13 @@ def cmd_bench(args) -> int:
     print_bench(results)
     if args.json:
         Path(args.json).write_text(json.dumps(results, indent=1))
+    return 0
+
+
+def cmd_card(args) -> int:
+    from .model_card import update_card
+    update_card(args.card, args.evals)
+    print(f"updated the results in {args.card} from {args.evals}")
     return 0
 
 
@@ -167,6 +174,7 @@ def build_parser() -> argparse.ArgumentParser:
     ev.add_argument("--mode", choices=["offline", "online"], default="offline")
     ev.add_argument("--split", choices=["all", "train", "val"], default="all")
     ev.add_argument("--clip-seconds", dest="clip_seconds", type=float, help="use only the first S seconds of each clip")
+    ev.add_argument("--max-clips", dest="max_clips", type=int, help="at most N clips per source, evenly spread")
     ev.add_argument("--json", required=True)
     ev.add_argument("--save-positions", dest="save_positions", help="npz of predicted and true joint positions")
     ev.add_argument("--skeleton", default=str(SKELETON_JSON))
@@ -185,6 +193,11 @@ def build_parser() -> argparse.ArgumentParser:
     be.add_argument("--repeats", type=int, default=50)
     be.add_argument("--json")
     be.set_defaults(func=cmd_bench)
+
+    ca = sub.add_parser("card", help="regenerate a model card's results table from evaluation JSON files")
+    ca.add_argument("--evals", required=True, help="folder of `bodiffusion evaluate` JSON reports")
+    ca.add_argument("--card", default="public/models/MODEL_CARD.md")
+    ca.set_defaults(func=cmd_card)
 
     fix = sub.add_parser("fixtures", help="write the shared Python/TypeScript test vectors")
     fix.add_argument("--mocap", required=True, help="folder with the clip the feature fixture is cut from")

@@ -26,10 +26,10 @@ def linear_betas(steps: int = 1000, start: float = 1e-4, end: float = 0.02) -> n
 
 
 def ddim_timesteps(steps: int, total: int = 1000) -> np.ndarray:
-    """`steps` timesteps spread evenly over [0, total), ascending."""
+    """`steps` timesteps spread evenly over [0, total), ascending (halves round up, as in JavaScript)."""
     if not 1 <= steps <= total:
         raise ValueError(f"DDIM steps must be between 1 and {total}, got {steps}")
-    return np.unique(np.round(np.linspace(0, total - 1, steps)).astype(np.int64))
+    return np.unique(np.floor(np.linspace(0, total - 1, steps) + 0.5).astype(np.int64))
 
 
 def split_output(out: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:

@@ -18,10 +18,12 @@ from .source import MocapFormatError
 
 def evaluate(predictor: Predictor, mocap: str | Path, skeleton: Skeleton, mode: str = "offline",
              split: str = "all", clip_seconds: float | None = None,
-             save_positions: str | Path | None = None) -> dict:
+             save_positions: str | Path | None = None, max_clips: int | None = None) -> dict:
     entries = [e for e in list_clips(mocap) if split == "all" or e.split == split]
     if not entries:
         raise ValueError(f"{mocap}: no clips in split {split!r}")
+    if max_clips:
+        entries = _spread_subset(entries, max_clips)
     sums: dict[str, list[dict]] = {}
     failed, positions = [], {}
     for entry in tqdm(entries, desc=f"evaluate {mode}", unit="clip"):
@@ -52,7 +54,8 @@ def evaluate(predictor: Predictor, mocap: str | Path, skeleton: Skeleton, mode: 
         "per_source": {src: summarise(group) for src, group in sorted(sums.items())},
         "steps": predictor.steps if isinstance(predictor, DiffusionPredictor) else None,
         "mode": mode, "clips": len(every), "frames": int(sum(s["frames"] for s in every)),
-        "split": split, "clip_seconds": clip_seconds, "fcacc_threshold_m_s": CONTACT_SPEED_M_S,
+        "split": split, "clip_seconds": clip_seconds, "max_clips_per_source": max_clips,
+        "fcacc_threshold_m_s": CONTACT_SPEED_M_S,
         "failed": failed,
     }
     if save_positions is not None:
@@ -60,10 +63,21 @@ def evaluate(predictor: Predictor, mocap: str | Path, skeleton: Skeleton, mode: 
     return report
 
 
+def _spread_subset(entries: list, per_source: int) -> list:
+    """At most `per_source` clips of each source, evenly spread over its list (deterministic)."""
+    out = []
+    for source in sorted({e.source for e in entries}):
+        mine = [e for e in entries if e.source == source]
+        picks = np.unique(np.linspace(0, len(mine) - 1, min(per_source, len(mine))).astype(int))
+        out.extend(mine[i] for i in picks)
+    return out
+
+
 def print_report(report: dict) -> None:
-    cols = [k for k in METRIC_KEYS]
+    cols = list(METRIC_KEYS)
+    short = {"mpjre_geodesic_deg": "geodesic"}
     print(f"{report['clips']} clips, {report['frames']} frames, mode {report['mode']}, steps {report['steps']}")
-    print(f"{'':10s}" + "".join(f"{c.replace('_cm', '').replace('_deg', '').replace('_s', ''):>11s}" for c in cols))
+    print(f"{'':10s}" + "".join(f"{short.get(c, c.split('_')[0]) if c != 'jitter_gt' else 'jitter_gt':>11s}" for c in cols))
     for name, row in [("overall", report["overall"]), *report["per_source"].items()]:
         print(f"{name:10s}" + "".join(f"{row[c]:11.3f}" for c in cols))
     for msg in report["failed"]:

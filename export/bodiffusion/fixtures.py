@@ -4,6 +4,8 @@ rotations.json: Euler → matrix, 6D ↔ matrix, quaternions, slerp, axis-angle.
 fk.json: forward kinematics of hand-built poses on the shipped skeleton.
 features.json: a short real clip (CMU 02_01, walking; free for all uses) cut into one window:
 tracking, the 54-D condition, the canonical frame and the targets.
+sampler.json (+ tiny-denoiser.onnx/.json): DDIM through a small random-weight denoiser, for given
+noise, and the respaced timesteps.
 """
 from __future__ import annotations
 
@@ -93,13 +95,53 @@ def feature_vectors(mocap: str | Path, skeleton: Skeleton) -> dict:
     }
 
 
+def sampler_vectors(out: Path, condition_window: np.ndarray) -> dict:
+    """A small denoiser with random weights, exported to ONNX, and what the Python sampler makes
+    of one real condition window through it, for given noise (η = 0 and η > 0)."""
+    import tempfile
+
+    import torch
+
+    from .diffusion import GaussianDiffusion, ddim_timesteps
+    from .export_onnx import export_model
+    from .inference import _OnnxDenoiser
+    from .model import MODEL_CONFIGS
+    from .train import read_checkpoint, save_checkpoint, save_untrained
+    import onnxruntime as ort
+
+    torch.manual_seed(7)
+    with tempfile.TemporaryDirectory() as tmp:
+        ckpt = Path(tmp) / "tiny.safetensors"
+        model = save_untrained(ckpt, "diffusion", MODEL_CONFIGS["tiny"])
+        for p in model.parameters():  # away from adaLN-Zero's all-zero start
+            p.data.normal_(0, 0.05)
+        _, meta = read_checkpoint(ckpt)
+        save_checkpoint(ckpt, model, model, torch.optim.AdamW(model.parameters()), meta)
+        onnx_path, _, _ = export_model(ckpt, out, "tiny-denoiser")
+    denoiser = _OnnxDenoiser(ort.InferenceSession(str(onnx_path), providers=["CPUExecutionProvider"]))
+    cond = torch.from_numpy(condition_window[None].astype(np.float32))
+    gen = torch.Generator().manual_seed(11)
+    noise = torch.randn(1, cond.shape[1], 132, generator=gen)
+    step_noise = [torch.randn(1, cond.shape[1], 132, generator=gen) for _ in range(4)]
+    diffusion = GaussianDiffusion()
+    cases = []
+    for steps, eta in ((5, 0.0), (4, 0.5)):
+        x = diffusion.ddim_sample(denoiser, cond, steps, eta, noise=noise.clone(), step_noise=step_noise)
+        cases.append({"steps": steps, "eta": eta, "output": _round(x[0].numpy())})
+    return {"model": onnx_path.name, "condition": _round(condition_window), "noise": _round(noise[0].numpy()),
+            "step_noise": [_round(z[0].numpy()) for z in step_noise], "cases": cases,
+            "timesteps": {str(n): ddim_timesteps(n).tolist() for n in (1, 2, 3, 5, 7, 10, 20, 33, 50, 1000)}}
+
+
 def write_fixtures(mocap: str | Path, out: str | Path) -> list[Path]:
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     rng = np.random.default_rng(20230101)
     skeleton = Skeleton.load()
+    features = feature_vectors(mocap, skeleton)
     files = {"rotations.json": rotation_vectors(rng), "fk.json": fk_vectors(skeleton, rng),
-             "features.json": feature_vectors(mocap, skeleton)}
+             "features.json": features,
+             "sampler.json": sampler_vectors(out, np.array(features["condition"]))}
     paths = []
     for name, data in files.items():
         path = out / name
