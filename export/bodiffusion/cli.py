@@ -126,6 +126,15 @@ def cmd_card(args) -> int:
     return 0
 
 
+def cmd_recording(args) -> int:
+    from .recording import make_recording, write_recording
+    rec = make_recording(args.mocap, Skeleton.load(args.skeleton), start_s=args.start, seconds=args.seconds,
+                         true_fps=args.true_fps, licence=args.licence)
+    write_recording(rec, args.out)
+    print(f"wrote {args.out}: {rec['frames']} frames at {rec['fps']:g} Hz from {rec['source']}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="bodiffusion", description="BoDiffusion: full body from 3-point tracking")
     sub = parser.add_subparsers(dest="command", required=True)
@@ -198,6 +207,16 @@ def build_parser() -> argparse.ArgumentParser:
     ca.add_argument("--evals", required=True, help="folder of `bodiffusion evaluate` JSON reports")
     ca.add_argument("--card", default="public/models/MODEL_CARD.md")
     ca.set_defaults(func=cmd_card)
+
+    rec = sub.add_parser("recording", help="make a demo recording (tracking + ground truth) from a mocap clip")
+    rec.add_argument("--mocap", required=True, help="one BVH or AMC file (an AMC finds its ASF in ../asf)")
+    rec.add_argument("--out", required=True)
+    rec.add_argument("--start", type=float, default=0.0, help="seconds into the clip")
+    rec.add_argument("--seconds", type=float, help="length (default: to the end)")
+    rec.add_argument("--true-fps", dest="true_fps", type=float, help="the capture's real rate, if the file's is wrong")
+    rec.add_argument("--licence", default="", help="the data's licence and attribution, stored in the file")
+    rec.add_argument("--skeleton", default=str(SKELETON_JSON))
+    rec.set_defaults(func=cmd_recording)
 
     fix = sub.add_parser("fixtures", help="write the shared Python/TypeScript test vectors")
     fix.add_argument("--mocap", required=True, help="folder with the clip the feature fixture is cut from")

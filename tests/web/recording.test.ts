@@ -1,0 +1,47 @@
+import { readFileSync, readdirSync } from 'node:fs';
+import { join } from 'node:path';
+import { describe, expect, it } from 'vitest';
+import { MAX_BYTES, RecordingError, parseRecording } from '../../web/src/recording/recording';
+import { defaultSkeleton, TRACKED } from '../../web/src/kinematics/skeleton';
+
+const dir = join(__dirname, '../../public/recordings');
+const walk = readFileSync(join(dir, 'walk.json'), 'utf8');
+
+describe('recordings', () => {
+  it('every shipped demo recording parses, and its tracking is the FK of its ground truth', () => {
+    const files = readdirSync(dir).filter((f) => f !== 'index.json');
+    expect(files.length).toBeGreaterThanOrEqual(5);
+    for (const file of files) {
+      const rec = parseRecording(readFileSync(join(dir, file), 'utf8'));
+      expect(rec.tracking.length).toBe(rec.frames);
+      const gt = rec.groundTruth!;
+      const { globalPos } = defaultSkeleton.forwardKinematics(gt.localRot[10], gt.rootPos[10]);
+      TRACKED.forEach((j, k) => {
+        for (let i = 0; i < 3; i++) expect(Math.abs(globalPos[j][i] - rec.tracking[10].pos[k][i])).toBeLessThan(1e-3);
+      });
+    }
+  });
+
+  const broken: [string, (d: any) => unknown, RegExp][] = [
+    ['wrong format', (d) => ({ ...d, format: 'something-else' }), /format is "something-else"/],
+    ['wrong version', (d) => ({ ...d, version: 2 }), /version 2 is not supported/],
+    ['bad fps', (d) => ({ ...d, fps: -3 }), /fps must be a positive number/],
+    ['frame count mismatch', (d) => ({ ...d, frames: d.frames + 1 }), /tracking.head.pos has 86 entries but the recording says 87 frames/],
+    ['missing joint', (d) => ({ ...d, tracking: { head: d.tracking.head, left_wrist: d.tracking.left_wrist } }), /tracking.right_wrist.pos is missing/],
+    ['non-numeric', (d) => { d.tracking.head.pos[5] = [0, 'x', 1]; return d; }, /tracking.head.pos\[5\] holds a value that is not a finite number/],
+    ['zero quaternion', (d) => { d.tracking.left_wrist.quat[3] = [0, 0, 0, 0]; return d; }, /tracking.left_wrist.quat\[3\] is a zero quaternion/],
+    ['bad ground truth joints', (d) => { d.ground_truth.joints = ['hips']; return d; }, /ground_truth.joints is not the 22-joint layout/],
+  ];
+  for (const [name, edit, message] of broken) {
+    it(`rejects ${name} with a specific message`, () => {
+      const text = JSON.stringify(edit(JSON.parse(walk)));
+      expect(() => parseRecording(text)).toThrow(RecordingError);
+      expect(() => parseRecording(text)).toThrow(message);
+    });
+  }
+
+  it('rejects truncated and oversized files', () => {
+    expect(() => parseRecording(walk.slice(0, walk.length / 2))).toThrow(/not valid JSON \(the file may be truncated\)/);
+    expect(() => parseRecording('{}', MAX_BYTES + 1)).toThrow(/limited to 64 MiB/);
+  });
+});

@@ -1,0 +1,96 @@
+/**
+ * Reading recorded tracking (docs/recording-format.md, version 1), with a specific message for
+ * every way a file can be wrong. The writer is export/bodiffusion/recording.py.
+ */
+import type { TrackingFrame } from '../kinematics/features';
+import { type Mat3, type Vec3, quatToMatrix } from '../kinematics/rotations';
+import { NUM_JOINTS, defaultSkeleton } from '../kinematics/skeleton';
+
+export const FORMAT_NAME = 'bodiffusion-recording';
+export const FORMAT_VERSION = 1;
+export const MAX_BYTES = 64 * 1024 * 1024;
+export const MAX_FRAMES = 108_000;
+const TRACKED = ['head', 'left_wrist', 'right_wrist'] as const;
+
+export interface GroundTruth {
+  rootPos: Vec3[];
+  localRot: Mat3[][];
+}
+
+export interface Recording {
+  fps: number;
+  frames: number;
+  source: string;
+  licence: string;
+  tracking: TrackingFrame[];
+  groundTruth?: GroundTruth;
+}
+
+export class RecordingError extends Error {}
+
+function fail(message: string): never {
+  throw new RecordingError(message);
+}
+
+function vectors(value: unknown, frames: number, size: number, where: string): number[][] {
+  if (!Array.isArray(value)) fail(`${where} is missing or not a list`);
+  if (value.length !== frames) fail(`${where} has ${value.length} entries but the recording says ${frames} frames`);
+  value.forEach((v, f) => {
+    if (!Array.isArray(v) || v.length !== size) fail(`${where}[${f}] must be ${size} numbers`);
+    for (const n of v) if (typeof n !== 'number' || !Number.isFinite(n)) fail(`${where}[${f}] holds a value that is not a finite number`);
+  });
+  return value as number[][];
+}
+
+function rotation(q: number[], where: string): Mat3 {
+  if (Math.hypot(q[0], q[1], q[2], q[3]) < 1e-8) fail(`${where} is a zero quaternion`);
+  return quatToMatrix(q);
+}
+
+/** Parses and checks a recording; `byteLength` is the file's size (checked before parsing). */
+export function parseRecording(text: string, byteLength = text.length): Recording {
+  if (byteLength > MAX_BYTES) fail(`file is ${(byteLength / 2 ** 20).toFixed(1)} MiB; recordings are limited to ${MAX_BYTES / 2 ** 20} MiB`);
+  let data: Record<string, unknown>;
+  try {
+    data = JSON.parse(text);
+  } catch (err) {
+    fail(`not valid JSON (the file may be truncated): ${(err as Error).message}`);
+  }
+  if (typeof data !== 'object' || data === null || Array.isArray(data)) fail('not a recording: expected a JSON object');
+  if (data.format !== FORMAT_NAME) fail(`not a recording: format is ${JSON.stringify(data.format)}, expected "${FORMAT_NAME}"`);
+  if (data.version !== FORMAT_VERSION) fail(`recording version ${JSON.stringify(data.version)} is not supported (this page reads version ${FORMAT_VERSION})`);
+  const fps = data.fps;
+  if (typeof fps !== 'number' || !(fps > 0) || !Number.isFinite(fps)) fail(`fps must be a positive number, got ${JSON.stringify(fps)}`);
+  const frames = data.frames;
+  if (!Number.isInteger(frames) || (frames as number) < 2) fail(`frames must be a whole number ≥ 2, got ${JSON.stringify(frames)}`);
+  const n = frames as number;
+  if (n > MAX_FRAMES) fail(`${n} frames is over the limit of ${MAX_FRAMES}`);
+  const tracking = data.tracking as Record<string, { pos?: unknown; quat?: unknown }> | undefined;
+  if (typeof tracking !== 'object' || tracking === null) fail('tracking is missing');
+  const pos = TRACKED.map((name) => vectors(tracking[name]?.pos, n, 3, `tracking.${name}.pos`));
+  const quat = TRACKED.map((name) => vectors(tracking[name]?.quat, n, 4, `tracking.${name}.quat`));
+  const frameList: TrackingFrame[] = [];
+  for (let f = 0; f < n; f++) {
+    frameList.push({
+      rot: TRACKED.map((name, k) => rotation(quat[k][f], `tracking.${name}.quat[${f}]`)) as TrackingFrame['rot'],
+      pos: pos.map((p) => [p[f][0], p[f][1], p[f][2]]) as TrackingFrame['pos'],
+    });
+  }
+  return {
+    fps, frames: n, tracking: frameList,
+    source: typeof data.source === 'string' ? data.source : '',
+    licence: typeof data.licence === 'string' ? data.licence : '',
+    groundTruth: data.ground_truth === undefined ? undefined : groundTruth(data.ground_truth, n),
+  };
+}
+
+function groundTruth(value: unknown, frames: number): GroundTruth {
+  const gt = value as { joints?: unknown; root_pos?: unknown; local_quat?: unknown };
+  if (typeof gt !== 'object' || gt === null) fail('ground_truth must be an object');
+  if (JSON.stringify(gt.joints) !== JSON.stringify(defaultSkeleton.names)) fail('ground_truth.joints is not the 22-joint layout of skeleton.json');
+  const rootPos = vectors(gt.root_pos, frames, 3, 'ground_truth.root_pos').map((p) => [p[0], p[1], p[2]] as Vec3);
+  if (!Array.isArray(gt.local_quat) || gt.local_quat.length !== frames) fail(`ground_truth.local_quat must have ${frames} entries`);
+  const localRot = gt.local_quat.map((joints: unknown, f: number) =>
+    vectors(joints, NUM_JOINTS, 4, `ground_truth.local_quat[${f}]`).map((q, j) => rotation(q, `ground_truth.local_quat[${f}][${j}]`)));
+  return { rootPos, localRot };
+}
