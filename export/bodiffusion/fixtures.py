@@ -6,6 +6,8 @@ features.json: a short real clip (CMU 02_01, walking; free for all uses) cut int
 tracking, the 54-D condition, the canonical frame and the targets.
 sampler.json (+ tiny-denoiser.onnx/.json): DDIM through a small random-weight denoiser, for given
 noise, and the respaced timesteps.
+synthesis.json (+ tiny-regression.onnx/.json): offline and online sliding-window synthesis of the
+features clip's tracking.
 """
 from __future__ import annotations
 
@@ -95,29 +97,37 @@ def feature_vectors(mocap: str | Path, skeleton: Skeleton) -> dict:
     }
 
 
-def sampler_vectors(out: Path, condition_window: np.ndarray) -> dict:
-    """A small denoiser with random weights, exported to ONNX, and what the Python sampler makes
-    of one real condition window through it, for given noise (η = 0 and η > 0)."""
+def _random_onnx(out: Path, kind: str, name: str, seed: int) -> Path:
+    """A small model of `kind` with random weights (away from adaLN-Zero's all-zero start), exported."""
     import tempfile
 
     import torch
 
-    from .diffusion import GaussianDiffusion, ddim_timesteps
     from .export_onnx import export_model
-    from .inference import _OnnxDenoiser
     from .model import MODEL_CONFIGS
     from .train import read_checkpoint, save_checkpoint, save_untrained
-    import onnxruntime as ort
 
-    torch.manual_seed(7)
+    torch.manual_seed(seed)
     with tempfile.TemporaryDirectory() as tmp:
-        ckpt = Path(tmp) / "tiny.safetensors"
-        model = save_untrained(ckpt, "diffusion", MODEL_CONFIGS["tiny"])
-        for p in model.parameters():  # away from adaLN-Zero's all-zero start
+        ckpt = Path(tmp) / "model.safetensors"
+        model = save_untrained(ckpt, kind, MODEL_CONFIGS["tiny"])
+        for p in model.parameters():
             p.data.normal_(0, 0.05)
         _, meta = read_checkpoint(ckpt)
         save_checkpoint(ckpt, model, model, torch.optim.AdamW(model.parameters()), meta)
-        onnx_path, _, _ = export_model(ckpt, out, "tiny-denoiser")
+        return export_model(ckpt, out, name)[0]
+
+
+def sampler_vectors(out: Path, condition_window: np.ndarray) -> dict:
+    """What the Python sampler makes of one real condition window through a small random-weight
+    denoiser exported to ONNX, for given noise (η = 0 and η > 0)."""
+    import onnxruntime as ort
+    import torch
+
+    from .diffusion import GaussianDiffusion, ddim_timesteps
+    from .inference import _OnnxDenoiser
+
+    onnx_path = _random_onnx(out, "diffusion", "tiny-denoiser", 7)
     denoiser = _OnnxDenoiser(ort.InferenceSession(str(onnx_path), providers=["CPUExecutionProvider"]))
     cond = torch.from_numpy(condition_window[None].astype(np.float32))
     gen = torch.Generator().manual_seed(11)
@@ -133,6 +143,23 @@ def sampler_vectors(out: Path, condition_window: np.ndarray) -> dict:
             "timesteps": {str(n): ddim_timesteps(n).tolist() for n in (1, 2, 3, 5, 7, 10, 20, 33, 50, 1000)}}
 
 
+def synthesis_vectors(out: Path, skeleton: Skeleton, track_rot: np.ndarray, track_pos: np.ndarray) -> dict:
+    """Offline and online sliding-window synthesis through a small random-weight regression model
+    (deterministic, so the TypeScript windowing can be compared exactly)."""
+    import onnxruntime as ort
+
+    from .inference import RegressionPredictor, synthesize
+
+    onnx_path = _random_onnx(out, "regression", "tiny-regression", 8)
+    predictor = RegressionPredictor(ort.InferenceSession(str(onnx_path), providers=["CPUExecutionProvider"]),
+                                    FIXTURE_WINDOW, FIXTURE_FPS)
+    modes = {}
+    for mode in ("offline", "online"):
+        local, root = synthesize(predictor, skeleton, track_rot, track_pos, mode)
+        modes[mode] = {"local_rot": _round(local), "root_pos": _round(root)}
+    return {"model": onnx_path.name, "modes": modes}
+
+
 def write_fixtures(mocap: str | Path, out: str | Path) -> list[Path]:
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -141,7 +168,9 @@ def write_fixtures(mocap: str | Path, out: str | Path) -> list[Path]:
     features = feature_vectors(mocap, skeleton)
     files = {"rotations.json": rotation_vectors(rng), "fk.json": fk_vectors(skeleton, rng),
              "features.json": features,
-             "sampler.json": sampler_vectors(out, np.array(features["condition"]))}
+             "sampler.json": sampler_vectors(out, np.array(features["condition"])),
+             "synthesis.json": synthesis_vectors(out, skeleton, np.array(features["track_rot"]),
+                                                 np.array(features["track_pos"]))}
     paths = []
     for name, data in files.items():
         path = out / name

@@ -1,0 +1,57 @@
+// Sliding-window synthesis in TypeScript against Python's, through the same (deterministic) model.
+import { readFileSync } from 'node:fs';
+import { join } from 'node:path';
+import * as ort from 'onnxruntime-web';
+import { describe, expect, it } from 'vitest';
+import features from '../fixtures/features.json';
+import synthesis from '../fixtures/synthesis.json';
+import sidecarJson from '../fixtures/tiny-regression.json';
+import type { TrackingFrame } from '../../web/src/kinematics/features';
+import { fromRows } from '../../web/src/kinematics/rotations';
+import { defaultSkeleton } from '../../web/src/kinematics/skeleton';
+import { checkSidecar, gaussian, RegressionModel } from '../../web/src/model/models';
+import { type PoseFrame, synthesizeLatest, synthesizeOffline, synthesizeOnline } from '../../web/src/model/synthesis';
+
+ort.env.wasm.numThreads = 1;
+
+const tracking: TrackingFrame[] = features.track_rot.map((rot, f) => ({
+  rot: rot.map((m) => fromRows(m)) as TrackingFrame['rot'],
+  pos: features.track_pos[f] as TrackingFrame['pos'],
+}));
+
+function worstDiff(poses: PoseFrame[], expected: { local_rot: number[][][][]; root_pos: number[][] }): number {
+  let worst = 0;
+  poses.forEach((p, f) => {
+    p.rootPos.forEach((v, i) => { worst = Math.max(worst, Math.abs(v - expected.root_pos[f][i])); });
+    p.localRot.forEach((m, j) => fromRows(expected.local_rot[f][j]).forEach((v, i) => { worst = Math.max(worst, Math.abs(v - m[i])); }));
+  });
+  return worst;
+}
+
+describe('synthesis', async () => {
+  const bytes = readFileSync(join(__dirname, '../fixtures', synthesis.model));
+  const session = await ort.InferenceSession.create(bytes, { executionProviders: ['wasm'] });
+  const model = new RegressionModel(session, ort.Tensor, checkSidecar(sidecarJson));
+
+  it('offline windows, blended, match Python', async () => {
+    expect(worstDiff(await synthesizeOffline(model, defaultSkeleton, tracking), synthesis.modes.offline)).toBeLessThan(1e-4);
+  });
+
+  it('online windows match Python, batched or one frame at a time', async () => {
+    const online = await synthesizeOnline(model, defaultSkeleton, tracking);
+    expect(worstDiff(online, synthesis.modes.online)).toBeLessThan(1e-4);
+    for (const f of [0, 5, 41]) {
+      const latest = await synthesizeLatest(model, defaultSkeleton, tracking.slice(0, f + 1));
+      expect(worstDiff([latest], { local_rot: [synthesis.modes.online.local_rot[f]], root_pos: [synthesis.modes.online.root_pos[f]] })).toBeLessThan(1e-4);
+    }
+  });
+
+  it('seeded noise is standard normal', () => {
+    const z = gaussian(3)(20000);
+    const mean = z.reduce((a, b) => a + b, 0) / z.length;
+    const variance = z.reduce((a, b) => a + (b - mean) ** 2, 0) / z.length;
+    expect(Math.abs(mean)).toBeLessThan(0.03);
+    expect(Math.abs(variance - 1)).toBeLessThan(0.05);
+    expect(gaussian(3)(5)).toEqual(gaussian(3)(5));
+  });
+});

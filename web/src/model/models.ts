@@ -1,0 +1,92 @@
+/**
+ * The two shipped models behind MotionModel: the diffusion denoiser sampled with DDIM, and the
+ * regression baseline. Both read their window, rate and schedule from the JSON sidecar.
+ */
+import type { InferenceSession, Tensor } from 'onnxruntime-web';
+import { ddimSample, POSE_DIM, type Schedule } from './ddim';
+import { onnxDenoiser } from './onnxDenoiser';
+import type { MotionModel } from './synthesis';
+
+type TensorCtor = new (type: 'float32', data: Float32Array, dims: readonly number[]) => Tensor;
+
+export interface Sidecar {
+  format: number;
+  kind: 'diffusion' | 'regression';
+  window: number;
+  fps: number;
+  parameters: number;
+  model: Record<string, number>;
+  diffusion?: Schedule & { default_steps: number; eta: number };
+  skeleton: { fingerprint: string; offsets: number[][] };
+}
+
+export const SIDECAR_FORMAT = 1;
+
+export function checkSidecar(value: unknown): Sidecar {
+  const s = value as Sidecar;
+  if (typeof s !== 'object' || s === null || s.format !== SIDECAR_FORMAT) throw new Error(`model description: format ${JSON.stringify(s?.format)}, expected ${SIDECAR_FORMAT}`);
+  if (s.kind !== 'diffusion' && s.kind !== 'regression') throw new Error(`model description: unknown kind ${JSON.stringify(s.kind)}`);
+  if (!(s.window > 1) || !(s.fps > 0)) throw new Error('model description: window and fps must be positive');
+  if (s.kind === 'diffusion' && s.diffusion?.alphas_cumprod?.length !== s.diffusion?.num_timesteps) throw new Error('model description: the noise schedule is incomplete');
+  return s;
+}
+
+/** Standard normal numbers from a seeded generator (mulberry32 + Box–Muller). */
+export function gaussian(seed: number): (n: number) => Float32Array {
+  let a = seed >>> 0;
+  const uniform = () => {
+    a = (a + 0x6d2b79f5) >>> 0;
+    let t = a;
+    t = Math.imul(t ^ (t >>> 15), t | 1);
+    t ^= t + Math.imul(t ^ (t >>> 7), t | 61);
+    return ((t ^ (t >>> 14)) >>> 0) / 4294967296;
+  };
+  return (n) => {
+    const out = new Float32Array(n);
+    for (let i = 0; i < n; i += 2) {
+      const r = Math.sqrt(-2 * Math.log(1 - uniform()));
+      const th = 2 * Math.PI * uniform();
+      out[i] = r * Math.cos(th);
+      if (i + 1 < n) out[i + 1] = r * Math.sin(th);
+    }
+    return out;
+  };
+}
+
+export class DiffusionModel implements MotionModel {
+  readonly window: number;
+  readonly fps: number;
+  steps: number;
+  eta: number;
+  private readonly noise: (n: number) => Float32Array;
+
+  constructor(private readonly session: InferenceSession, private readonly TensorClass: TensorCtor,
+    private readonly sidecar: Sidecar, seed = 0) {
+    this.window = sidecar.window;
+    this.fps = sidecar.fps;
+    this.steps = sidecar.diffusion!.default_steps;
+    this.eta = sidecar.diffusion!.eta;
+    this.noise = gaussian(seed);
+  }
+
+  predict(cond: Float32Array, batch: number): Promise<Float32Array> {
+    const n = batch * this.window * POSE_DIM;
+    return ddimSample(onnxDenoiser(this.session, this.TensorClass, this.window), this.sidecar.diffusion!, cond, batch,
+      { steps: this.steps, eta: this.eta, noise: this.noise(n), stepNoise: () => this.noise(n) });
+  }
+}
+
+export class RegressionModel implements MotionModel {
+  readonly window: number;
+  readonly fps: number;
+
+  constructor(private readonly session: InferenceSession, private readonly TensorClass: TensorCtor, sidecar: Sidecar) {
+    this.window = sidecar.window;
+    this.fps = sidecar.fps;
+  }
+
+  async predict(cond: Float32Array, batch: number): Promise<Float32Array> {
+    const out = await this.session.run({ cond: new this.TensorClass('float32', cond, [batch, this.window, 54]) });
+    return out.motion.data as Float32Array;
+  }
+}

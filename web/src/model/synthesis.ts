@@ -1,0 +1,111 @@
+/**
+ * Tracking of any length → full-body motion, window by window: the TypeScript twin of
+ * export/bodiffusion/inference.py. The first tracking frame is repeated W times in front, so that
+ * every frame has a full window (and a previous frame for velocities).
+ * - offline: windows every 20 frames plus one ending at the last, blended with tent weights;
+ * - online (causal): the window ending at each frame gives that frame.
+ */
+import { condition, type CanonicalFrame, type TrackingFrame } from '../kinematics/features';
+import { type Mat3, type Vec3, matrixTo6d, multiply, sixdToMatrix, transpose } from '../kinematics/rotations';
+import { NUM_JOINTS, type Skeleton } from '../kinematics/skeleton';
+import { POSE_DIM } from './ddim';
+
+export const OFFLINE_STRIDE = 20;
+const COND_DIM = 54;
+
+/** Conditions (B · W · 54) → motions (B · W · 132): 6D local rotations, the root's canonical. */
+export interface MotionModel {
+  readonly window: number;
+  readonly fps: number;
+  predict(cond: Float32Array, batch: number): Promise<Float32Array>;
+}
+
+export interface PoseFrame {
+  localRot: Mat3[];
+  rootPos: Vec3;
+}
+
+function padded(tracking: TrackingFrame[], pad: number): TrackingFrame[] {
+  return [...Array(pad).fill(tracking[0]), ...tracking];
+}
+
+/** One window's conditions for the padded frames end − W … end. */
+function windowCondition(frames: TrackingFrame[], end: number, window: number, fps: number) {
+  return condition(frames.slice(end - window, end + 1), fps);
+}
+
+/** Frame `t` of a predicted window in world terms: 22 rotations as 6D, root out of the canonical frame. */
+function worldSixd(motion: Float32Array, offset: number, frame: CanonicalFrame): number[][] {
+  const out: number[][] = [];
+  for (let j = 0; j < NUM_JOINTS; j++) {
+    const m = sixdToMatrix(motion, offset + j * 6);
+    out.push(matrixTo6d(j === 0 ? multiply(transpose(frame.rot), m) : m));
+  }
+  return out;
+}
+
+function poseFromSixd(skeleton: Skeleton, sixd: number[][], headPos: Vec3): PoseFrame {
+  const localRot = sixd.map((d) => sixdToMatrix(d));
+  const { globalRot } = skeleton.forwardKinematics(localRot, [0, 0, 0]);
+  const d = skeleton.headToPelvis(globalRot);
+  return { localRot, rootPos: [headPos[0] + d[0], headPos[1] + d[1], headPos[2] + d[2]] };
+}
+
+async function predictWindows(model: MotionModel, frames: TrackingFrame[], ends: number[], batch: number) {
+  const w = model.window;
+  const results: { motion: Float32Array; offset: number; frame: CanonicalFrame }[] = [];
+  for (let start = 0; start < ends.length; start += batch) {
+    const chunk = ends.slice(start, start + batch);
+    const cond = new Float32Array(chunk.length * w * COND_DIM);
+    const canon = chunk.map((end, b) => {
+      const c = windowCondition(frames, end, w, model.fps);
+      cond.set(c.cond, b * w * COND_DIM);
+      return c.frame;
+    });
+    const motion = await model.predict(cond, chunk.length);
+    canon.forEach((frame, b) => results.push({ motion, offset: b * w * POSE_DIM, frame }));
+  }
+  return results;
+}
+
+export async function synthesizeOffline(model: MotionModel, skeleton: Skeleton, tracking: TrackingFrame[],
+  batch = 16): Promise<PoseFrame[]> {
+  const w = model.window;
+  const frames = padded(tracking, w);
+  const last = frames.length - 1;
+  const ends: number[] = [];
+  for (let e = Math.min(2 * w - 1, last); e <= last; e += OFFLINE_STRIDE) ends.push(e);
+  if (ends[ends.length - 1] !== last) ends.push(last);
+  const windows = await predictWindows(model, frames, ends, batch);
+  const acc = frames.map(() => Array.from({ length: NUM_JOINTS }, () => new Float64Array(6)));
+  const weight = new Float64Array(frames.length);
+  windows.forEach(({ motion, offset, frame }, k) => {
+    for (let i = 0; i < w; i++) {
+      const tent = Math.min(i + 1, w - i);
+      const f = ends[k] - w + 1 + i;
+      const six = worldSixd(motion, offset + i * POSE_DIM, frame);
+      for (let j = 0; j < NUM_JOINTS; j++) for (let c = 0; c < 6; c++) acc[f][j][c] += tent * six[j][c];
+      weight[f] += tent;
+    }
+  });
+  return tracking.map((t, f) => poseFromSixd(skeleton, acc[f + w].map((d) => Array.from(d, (v) => v / weight[f + w])), t.pos[0]));
+}
+
+/** Online: the pose of the newest frame from the window of W + 1 tracking frames ending there. */
+export async function synthesizeLatest(model: MotionModel, skeleton: Skeleton, recent: TrackingFrame[]): Promise<PoseFrame> {
+  const w = model.window;
+  const frames = recent.length > w ? recent.slice(recent.length - w - 1) : padded(recent, w + 1 - recent.length);
+  const [{ motion, offset, frame }] = await predictWindows(model, frames, [w], 1);
+  return poseFromSixd(skeleton, worldSixd(motion, offset + (w - 1) * POSE_DIM, frame), frames[w].pos[0]);
+}
+
+/** Online over a whole recording, as live tracking would see it, batched for speed. */
+export async function synthesizeOnline(model: MotionModel, skeleton: Skeleton, tracking: TrackingFrame[],
+  batch = 16): Promise<PoseFrame[]> {
+  const w = model.window;
+  const frames = padded(tracking, w);
+  const ends = tracking.map((_, f) => f + w);
+  const windows = await predictWindows(model, frames, ends, batch);
+  return windows.map(({ motion, offset, frame }, f) =>
+    poseFromSixd(skeleton, worldSixd(motion, offset + (w - 1) * POSE_DIM, frame), tracking[f].pos[0]));
+}
