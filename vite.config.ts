@@ -9,7 +9,10 @@ const isolation = {
 export default defineConfig({
   root: 'web',
   publicDir: '../public',
-  build: { outDir: '../dist', emptyOutDir: true },
+  build: { outDir: '../dist', emptyOutDir: true, target: 'es2022' },
+  worker: { format: 'es' },
+  // onnxruntime-web finds its .wasm next to its own module; pre-bundling would move it.
+  optimizeDeps: { exclude: ['onnxruntime-web'] },
   server: { headers: isolation, fs: { allow: ['..'] } },
   preview: { headers: isolation },
   test: {

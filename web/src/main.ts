@@ -1,69 +1,290 @@
 /**
- * Placeholder demo until the model and avatar land: plays one real captured window through the
- * TypeScript forward kinematics and draws it as a stick figure, with the three tracked points.
+ * The demo page: plays recorded 3-point tracking through the shipped model (in a worker) and shows
+ * the synthesised body on a skinned avatar, beside the ground truth when the recording has it.
  */
-import clip from '../../tests/fixtures/features.json';
-import { condition, type TrackingFrame } from './kinematics/features';
-import { type Mat3, type Vec3, fromRows } from './kinematics/rotations';
-import { TRACKED, defaultSkeleton } from './kinematics/skeleton';
+import GUI from 'lil-gui';
+import * as THREE from 'three';
+import { GlbAvatar } from './avatar/GlbAvatar';
+import { Mannequin } from './avatar/Mannequin';
+import { TrackerMarkers } from './avatar/TrackerMarkers';
+import { Engine } from './app/Engine';
+import { Hud } from './app/Hud';
+import { jitter, jointErrors, LOWER_BODY, mean } from './app/liveMetrics';
+import { Stage } from './app/Stage';
+import { writeBvh } from './export/bvh';
+import type { Vec3 } from './kinematics/rotations';
+import { defaultSkeleton as skeleton } from './kinematics/skeleton';
+import type { PoseFrame } from './model/synthesis';
+import { MAX_BYTES, parseRecording, type Recording } from './recording/recording';
+import type { Backend, ModelName, Timing } from './worker/protocol';
 
-const canvas = document.querySelector<HTMLCanvasElement>('#view')!;
-const status = document.querySelector<HTMLParagraphElement>('#status')!;
-const ctx = canvas.getContext('2d')!;
+// Absolute: the worker resolves relative URLs against its own script, not the page.
+const url = (path: string) => new URL(path, document.baseURI).href;
+const MODELS = {
+  diffusion: { onnx: url('models/bodiffusion.onnx'), json: url('models/bodiffusion.json') },
+  regression: { onnx: url('models/regression.onnx'), json: url('models/regression.json') },
+};
+const GHOST_OFFSET = new THREE.Vector3(1.0, 0, 0);
 
-const poses = clip.local_rot.map((frame, f) => {
-  const localRot: Mat3[] = frame.map((rows) => fromRows(rows));
-  return defaultSkeleton.forwardKinematics(localRot, clip.root_pos[f]);
-});
-const tracking: TrackingFrame[] = poses.map((p) => ({
-  rot: TRACKED.map((j) => p.globalRot[j]) as TrackingFrame['rot'],
-  pos: TRACKED.map((j) => p.globalPos[j]) as TrackingFrame['pos'],
-}));
-const { frame } = condition(tracking, clip.fps);
-status.textContent = `${poses.length} frames at ${clip.fps} Hz · canonical frame: head at ` +
-  `(${frame.trans[0].toFixed(2)}, ${frame.trans[2].toFixed(2)}) m · source: ${clip.source}`;
+const app = document.querySelector<HTMLDivElement>('#app')!;
+const statusBox = document.querySelector<HTMLDivElement>('#status')!;
+const stage = new Stage(app);
+const hud = new Hud(document.body);
+const engine = new Engine();
+const avatar = new Mannequin(skeleton);
+const ghost = new Mannequin(skeleton, { color: 0x8fb8ff, opacity: 0.35 });
+const markers = new TrackerMarkers();
+stage.scene.add(avatar, ghost, markers);
+let glb: GlbAvatar | null = null;
 
-// Three-quarter view: x to the right, depth foreshortened, y up; centred on the first pelvis.
-const centre = poses[0].globalPos[0];
-function project(p: Vec3): [number, number] {
-  const x = p[0] - centre[0];
-  const z = p[2] - centre[2];
-  return [canvas.width / 2 + 260 * (x + 0.5 * z), canvas.height - 40 - 260 * (p[1] + 0.25 * z)];
+const state = {
+  recording: 'walk.json',
+  mode: 'offline' as 'offline' | 'streaming',
+  model: 'diffusion' as ModelName,
+  steps: 5,
+  speed: 1,
+  playing: true,
+  time: 0,
+  ghost: 'beside' as 'beside' | 'overlaid' | 'hidden',
+  errorColours: true,
+  backend: (new URLSearchParams(location.search).get('backend') ?? 'auto') as Backend | 'auto',
+};
+
+let recording: Recording | null = null;
+let timeSlider: { max(v: number): unknown } | null = null;
+let offlinePoses: PoseFrame[] | null = null;
+let streamPose: { frame: number; pose: PoseFrame } | null = null;
+let streamBusy = false;
+let streamCollected: PoseFrame[] = [];
+let timing: Timing | null = null;
+let backendLabel = 'loading…';
+let modelReady = false;
+let computeToken = 0;
+const consoleErrors: string[] = [];
+const recentPositions: Vec3[][] = [];
+let lastShownFrame = -1;
+let lastNow = performance.now();
+let renderFps = 0;
+
+function showStatus(message: string, kind: 'info' | 'error' = 'info'): void {
+  statusBox.textContent = message;
+  statusBox.className = message ? kind : '';
 }
 
-function draw(f: number): void {
-  ctx.clearRect(0, 0, canvas.width, canvas.height);
-  ctx.strokeStyle = '#3a3f4b';
-  ctx.beginPath();
-  ctx.moveTo(0, canvas.height - 40);
-  ctx.lineTo(canvas.width, canvas.height - 40);
-  ctx.stroke();
-  const pos = poses[f].globalPos;
-  ctx.strokeStyle = '#f0a04b';
-  ctx.lineWidth = 4;
-  defaultSkeleton.parents.forEach((p, j) => {
-    if (p < 0) return;
-    const [x0, y0] = project(pos[p]);
-    const [x1, y1] = project(pos[j]);
-    ctx.beginPath();
-    ctx.moveTo(x0, y0);
-    ctx.lineTo(x1, y1);
-    ctx.stroke();
-  });
-  ctx.fillStyle = '#5ab0ff';
-  for (const j of TRACKED) {
-    const [x, y] = project(pos[j]);
-    ctx.beginPath();
-    ctx.arc(x, y, 8, 0, 2 * Math.PI);
-    ctx.fill();
+async function loadRecordingText(text: string, size: number, name: string): Promise<void> {
+  try {
+    const rec = parseRecording(text, size);
+    recording = rec;
+    state.time = 0;
+    timeSlider?.max(rec.frames / rec.fps);
+    streamCollected = [];
+    showStatus(`${name}: ${rec.frames} frames at ${rec.fps} Hz${rec.source ? ` — ${rec.source}` : ''}`);
+    await recompute();
+  } catch (err) {
+    showStatus(`Could not load ${name}: ${(err as Error).message}. Still playing the previous recording.`, 'error');
   }
 }
 
-let start = performance.now();
-function tick(now: number): void {
-  const f = Math.floor(((now - start) / 1000) * clip.fps);
-  if (f >= poses.length) start = now;
-  draw(Math.min(f, poses.length - 1));
-  requestAnimationFrame(tick);
+async function loadShippedRecording(file: string): Promise<void> {
+  const response = await fetch(`recordings/${file}`);
+  if (!response.ok) {
+    showStatus(`recordings/${file}: ${response.status} ${response.statusText}`, 'error');
+    return;
+  }
+  const text = await response.text();
+  await loadRecordingText(text, text.length, file);
 }
-requestAnimationFrame(tick);
+
+async function loadUserFile(file: File): Promise<void> {
+  if (file.size > MAX_BYTES) {
+    showStatus(`Could not load ${file.name}: file is ${(file.size / 2 ** 20).toFixed(1)} MiB; recordings are limited to ${MAX_BYTES / 2 ** 20} MiB. Still playing the previous recording.`, 'error');
+    return;
+  }
+  if (/\.(glb|gltf)$/i.test(file.name)) {
+    await loadAvatar(file);
+    return;
+  }
+  await loadRecordingText(await file.text(), file.size, file.name);
+}
+
+async function loadAvatar(file: File): Promise<void> {
+  try {
+    const loaded = await GlbAvatar.load(await file.arrayBuffer(), skeleton);
+    if (glb) stage.scene.remove(glb.root);
+    glb = loaded;
+    stage.scene.add(glb.root);
+    avatar.visible = false;
+    showStatus(`Avatar ${file.name}: ${glb.mappedCount} of 22 joints mapped (${glb.rigName})`);
+  } catch (err) {
+    showStatus(`Could not use ${file.name} as an avatar: ${(err as Error).message}`, 'error');
+  }
+}
+
+async function startEngine(): Promise<void> {
+  modelReady = false;
+  backendLabel = 'loading…';
+  engine.onProgress = (file, loaded, total) => {
+    const pct = total ? ` ${Math.round((100 * loaded) / total)}%` : ` ${(loaded / 2 ** 20).toFixed(1)} MiB`;
+    showStatus(`Loading ${file}…${pct}`);
+  };
+  try {
+    const ready = await engine.start(state.backend, MODELS);
+    backendLabel = `${ready.backend} — ${ready.note}`;
+    modelReady = true;
+    showStatus(`Model ready on ${ready.backend}. ${ready.note}.`);
+    await recompute();
+  } catch (err) {
+    backendLabel = 'none';
+    showStatus(`The model could not be loaded: ${(err as Error).message}`, 'error');
+  }
+}
+
+async function recompute(): Promise<void> {
+  offlinePoses = null;
+  streamPose = null;
+  streamCollected = [];
+  recentPositions.length = 0;
+  if (!recording || !modelReady || state.mode !== 'offline') return;
+  const token = ++computeToken;
+  const rec = recording;
+  showStatus(`Synthesising ${rec.frames} frames offline (${state.model}${state.model === 'diffusion' ? `, ${state.steps} steps` : ''})…`);
+  try {
+    const result = await engine.offline(state.model, state.steps, rec.tracking);
+    if (token !== computeToken || rec !== recording) return;
+    offlinePoses = result.poses;
+    timing = result.timing;
+    showStatus('');
+  } catch (err) {
+    if (token === computeToken) showStatus(`Synthesis failed: ${(err as Error).message}`, 'error');
+  }
+}
+
+function requestStreamFrame(frame: number): void {
+  if (!recording || !modelReady || streamBusy || streamPose?.frame === frame) return;
+  streamBusy = true;
+  const rec = recording;
+  const recent = rec.tracking.slice(Math.max(0, frame - 41), frame + 1);
+  engine.online(state.model, state.steps, recent, frame).then((result) => {
+    if (rec === recording && state.mode === 'streaming') {
+      streamPose = { frame, pose: result.poses[0] };
+      streamCollected.push(result.poses[0]);
+      timing = result.timing;
+    }
+  }).catch((err: Error) => showStatus(`Streaming failed: ${err.message}`, 'error')).finally(() => { streamBusy = false; });
+}
+
+function shownPose(frame: number): PoseFrame | null {
+  if (state.mode === 'offline') return offlinePoses?.[frame] ?? null;
+  requestStreamFrame(frame);
+  return streamPose?.pose ?? null;
+}
+
+stage.setFrameCallback((now) => {
+  const dt = Math.min(0.1, (now - lastNow) / 1000);
+  lastNow = now;
+  renderFps = renderFps ? 0.95 * renderFps + 0.05 / Math.max(dt, 1e-3) : 1 / Math.max(dt, 1e-3);
+  if (!recording) return;
+  const duration = recording.frames / recording.fps;
+  if (state.playing) state.time = (state.time + dt * state.speed) % duration;
+  const frame = Math.min(recording.frames - 1, Math.floor(state.time * recording.fps));
+  markers.setTracking(recording.tracking[frame]);
+  const gt = recording.groundTruth;
+  ghost.visible = !!gt && state.ghost !== 'hidden';
+  const offset = state.ghost === 'beside' ? GHOST_OFFSET : new THREE.Vector3();
+  ghost.position.copy(offset);
+  if (gt) ghost.setPose(gt.localRot[frame], gt.rootPos[frame]);
+  const pose = shownPose(frame);
+  avatar.visible = !!pose && !glb;
+  let values = { mpjpeCm: NaN, lowerPeCm: NaN, jitter: NaN };
+  if (pose) {
+    avatar.setPose(pose.localRot, pose.rootPos);
+    glb?.setPose(pose.localRot, pose.rootPos);
+    const pred = skeleton.forwardKinematics(pose.localRot, pose.rootPos).globalPos;
+    if (frame !== lastShownFrame) {
+      recentPositions.push(pred);
+      if (recentPositions.length > 4) recentPositions.shift();
+    }
+    if (gt) {
+      const errors = jointErrors(pred, skeleton.forwardKinematics(gt.localRot[frame], gt.rootPos[frame]).globalPos);
+      avatar.setErrors(state.errorColours ? errors : null);
+      values = { mpjpeCm: 100 * mean(errors), lowerPeCm: 100 * mean(errors, LOWER_BODY), jitter: jitter(recentPositions, recording.fps) };
+    }
+    stage.follow(new THREE.Vector3(pose.rootPos[0] + (ghost.visible ? offset.x / 2 : 0), 0, pose.rootPos[2]));
+  }
+  hud.update({ renderFps, msPerForward: timing?.msPerForward ?? NaN, msPerWindow: timing?.msPerWindow ?? NaN, backend: backendLabel, ...values },
+    frame !== lastShownFrame);
+  lastShownFrame = frame;
+});
+
+function downloadBvh(): void {
+  const poses = state.mode === 'offline' ? offlinePoses : streamCollected;
+  if (!recording || !poses?.length) {
+    showStatus('Nothing synthesised yet to export.', 'error');
+    return;
+  }
+  const blob = new Blob([writeBvh(skeleton, poses, recording.fps)], { type: 'text/plain' });
+  const a = document.createElement('a');
+  a.href = URL.createObjectURL(blob);
+  a.download = `bodiffusion-${state.mode}.bvh`;
+  a.click();
+  URL.revokeObjectURL(a.href);
+}
+
+function pickFile(accept: string): void {
+  const input = document.createElement('input');
+  input.type = 'file';
+  input.accept = accept;
+  input.onchange = () => { if (input.files?.[0]) void loadUserFile(input.files[0]); };
+  input.click();
+}
+
+async function buildGui(): Promise<void> {
+  const index: { file: string; title: string }[] = await fetch('recordings/index.json').then((r) => r.json()).catch(() => []);
+  const gui = new GUI({ title: 'bodiffusion' });
+  gui.add(state, 'recording', Object.fromEntries(index.map((r) => [r.title, r.file]))).name('recording').onChange((f: string) => void loadShippedRecording(f));
+  gui.add({ open: () => pickFile('.json,application/json') }, 'open').name('open recording…');
+  gui.add(state, 'playing').name('play').listen();
+  timeSlider = gui.add(state, 'time', 0, 60, 0.01).name('time (s)').listen().onChange(() => { streamPose = null; });
+  gui.add(state, 'speed', 0.1, 2, 0.05).name('speed');
+  gui.add(state, 'mode', { 'offline (whole clip)': 'offline', 'streaming (causal)': 'streaming' }).name('mode').onChange(() => void recompute());
+  gui.add(state, 'model', { 'BoDiffusion': 'diffusion', 'regression baseline': 'regression' }).name('model').onChange(() => void recompute());
+  gui.add(state, 'steps', 1, 50, 1).name('DDIM steps').onFinishChange(() => void recompute());
+  gui.add(state, 'backend', { automatic: 'auto', WebGPU: 'webgpu', WASM: 'wasm' }).name('backend').onChange(() => void startEngine());
+  gui.add(state, 'ghost', { beside: 'beside', overlaid: 'overlaid', hidden: 'hidden' }).name('ground truth');
+  gui.add(state, 'errorColours').name('error colours');
+  gui.add({ bvh: downloadBvh }, 'bvh').name('export BVH');
+  gui.add({ glb: () => pickFile('.glb,.gltf') }, 'glb').name('load GLB avatar…');
+}
+
+window.addEventListener('dragover', (e) => { e.preventDefault(); document.body.classList.add('dragging'); });
+window.addEventListener('dragleave', () => document.body.classList.remove('dragging'));
+window.addEventListener('drop', (e) => {
+  e.preventDefault();
+  document.body.classList.remove('dragging');
+  const file = e.dataTransfer?.files[0];
+  if (file) void loadUserFile(file);
+});
+window.addEventListener('error', (e) => consoleErrors.push(String(e.message)));
+
+// For the browser tests: the state of the page, read-only.
+Object.assign(window, {
+  __bodiffusion: {
+    state,
+    ready: () => modelReady && (state.mode === 'streaming' || offlinePoses !== null),
+    backend: () => backendLabel,
+    timing: () => timing,
+    recordingFrames: () => recording?.frames ?? 0,
+    frameAt: () => (recording ? Math.min(recording.frames - 1, Math.floor(state.time * recording.fps)) : -1),
+    offlinePoses: () => offlinePoses?.map((p) => ({ localRot: p.localRot.map((m) => Array.from(m)), rootPos: p.rootPos })),
+    avatarJoints: () => avatar.jointPositions(),
+    glbJoints: () => glb?.jointPositions() ?? null,
+    status: () => statusBox.textContent,
+    loadRecordingText: (text: string, name: string) => loadRecordingText(text, text.length, name),
+    loadAvatarBytes: async (bytes: ArrayBuffer, name: string) => loadAvatar(new File([bytes], name)),
+    bvh: () => (offlinePoses && recording ? writeBvh(skeleton, offlinePoses, recording.fps) : null),
+    errors: consoleErrors,
+  },
+});
+
+void buildGui();
+void loadShippedRecording(state.recording).then(startEngine);

@@ -58,7 +58,7 @@ export class DiffusionModel implements MotionModel {
   readonly fps: number;
   steps: number;
   eta: number;
-  private readonly noise: (n: number) => Float32Array;
+  private noise: (n: number) => Float32Array;
 
   constructor(private readonly session: InferenceSession, private readonly TensorClass: TensorCtor,
     private readonly sidecar: Sidecar, seed = 0) {
@@ -66,6 +66,11 @@ export class DiffusionModel implements MotionModel {
     this.fps = sidecar.fps;
     this.steps = sidecar.diffusion!.default_steps;
     this.eta = sidecar.diffusion!.eta;
+    this.noise = gaussian(seed);
+  }
+
+  /** Restarts the noise sequence: the same seed and inputs give the same motion. */
+  reseed(seed: number): void {
     this.noise = gaussian(seed);
   }
 

@@ -1,0 +1,65 @@
+/** The heads-up display: timings, backend, live errors and a small rolling plot of MPJPE. */
+export interface HudValues {
+  renderFps: number;
+  msPerForward: number;
+  msPerWindow: number;
+  backend: string;
+  mpjpeCm: number;
+  lowerPeCm: number;
+  jitter: number;
+}
+
+export class Hud {
+  private readonly text: HTMLPreElement;
+  private readonly plot: HTMLCanvasElement;
+  private readonly history: number[] = [];
+
+  constructor(container: HTMLElement) {
+    const panel = document.createElement('div');
+    panel.id = 'hud';
+    this.text = document.createElement('pre');
+    this.plot = document.createElement('canvas');
+    this.plot.width = 220;
+    this.plot.height = 60;
+    panel.append(this.text, this.plot);
+    container.append(panel);
+  }
+
+  update(v: HudValues, pushSample: boolean): void {
+    const f = (x: number, d = 1) => (Number.isFinite(x) ? x.toFixed(d) : '–');
+    this.text.textContent = [
+      `render     ${f(v.renderFps, 0)} fps`,
+      `denoiser   ${f(v.msPerForward, 2)} ms / call`,
+      `window     ${f(v.msPerWindow, 1)} ms`,
+      `backend    ${v.backend}`,
+      `MPJPE      ${f(v.mpjpeCm)} cm`,
+      `Lower PE   ${f(v.lowerPeCm)} cm`,
+      `jitter     ${f(v.jitter / 100, 2)} (m/s³ ÷ 100)`,
+    ].join('\n');
+    if (pushSample && Number.isFinite(v.mpjpeCm)) {
+      this.history.push(v.mpjpeCm);
+      if (this.history.length > 220) this.history.shift();
+      this.draw();
+    }
+  }
+
+  private draw(): void {
+    const ctx = this.plot.getContext('2d')!;
+    const { width: w, height: h } = this.plot;
+    ctx.clearRect(0, 0, w, h);
+    ctx.fillStyle = 'rgba(20,22,28,0.6)';
+    ctx.fillRect(0, 0, w, h);
+    const top = Math.max(10, ...this.history);
+    ctx.strokeStyle = '#f0a04b';
+    ctx.beginPath();
+    this.history.forEach((v, i) => {
+      const x = (i / 219) * w;
+      const y = h - (v / top) * (h - 12) - 2;
+      if (i === 0) ctx.moveTo(x, y); else ctx.lineTo(x, y);
+    });
+    ctx.stroke();
+    ctx.fillStyle = '#9aa3b2';
+    ctx.font = '10px system-ui';
+    ctx.fillText(`MPJPE (cm), max ${top.toFixed(0)}`, 4, 10);
+  }
+}

@@ -1,0 +1,62 @@
+/** The three.js scene: renderer, orbit camera, lights with shadows, floor; calls back every frame. */
+import * as THREE from 'three';
+import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
+
+export class Stage {
+  readonly renderer: THREE.WebGLRenderer;
+  readonly scene = new THREE.Scene();
+  readonly camera = new THREE.PerspectiveCamera(45, 1, 0.05, 100);
+  readonly controls: OrbitControls;
+  private onFrame: ((now: number) => void) | null = null;
+
+  constructor(container: HTMLElement) {
+    this.renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
+    this.renderer.setPixelRatio(Math.min(window.devicePixelRatio, 2));
+    this.renderer.shadowMap.enabled = true;
+    this.renderer.shadowMap.type = THREE.PCFShadowMap;
+    container.appendChild(this.renderer.domElement);
+    this.scene.background = new THREE.Color(0x1b1e24);
+    this.scene.fog = new THREE.Fog(0x1b1e24, 8, 20);
+    this.camera.position.set(1.8, 1.6, 3.6);
+    this.controls = new OrbitControls(this.camera, this.renderer.domElement);
+    this.controls.target.set(0, 0.95, 0);
+    this.controls.enableDamping = true;
+    this.scene.add(new THREE.HemisphereLight(0xe8eefc, 0x3a3026, 1.4));
+    const sun = new THREE.DirectionalLight(0xffffff, 2.2);
+    sun.position.set(2.5, 5, 3);
+    sun.castShadow = true;
+    sun.shadow.mapSize.set(2048, 2048);
+    Object.assign(sun.shadow.camera, { left: -4, right: 4, top: 4, bottom: -4, near: 0.5, far: 15 });
+    this.scene.add(sun);
+    const floor = new THREE.Mesh(new THREE.PlaneGeometry(40, 40), new THREE.MeshStandardMaterial({ color: 0x2a2f38, roughness: 0.95 }));
+    floor.rotation.x = -Math.PI / 2;
+    floor.receiveShadow = true;
+    this.scene.add(floor, new THREE.GridHelper(40, 40, 0x4a5262, 0x353b46));
+    new ResizeObserver(() => this.resize(container)).observe(container);
+    this.resize(container);
+    this.renderer.setAnimationLoop((now) => {
+      this.onFrame?.(now);
+      this.controls.update();
+      this.renderer.render(this.scene, this.camera);
+    });
+  }
+
+  setFrameCallback(fn: (now: number) => void): void {
+    this.onFrame = fn;
+  }
+
+  /** Keeps the camera's target on the body as it walks away. */
+  follow(point: THREE.Vector3): void {
+    const delta = new THREE.Vector3(point.x, 0.95, point.z).sub(this.controls.target);
+    this.controls.target.add(delta);
+    this.camera.position.add(delta);
+  }
+
+  private resize(container: HTMLElement): void {
+    const w = Math.max(container.clientWidth, 1);
+    const h = Math.max(container.clientHeight, 1);
+    this.renderer.setSize(w, h);
+    this.camera.aspect = w / h;
+    this.camera.updateProjectionMatrix();
+  }
+}

@@ -1,0 +1,128 @@
+/**
+ * The inference worker: loads the ONNX models with progress, runs onnxruntime-web on WebGPU or
+ * WASM, and answers synthesis requests, so that the render loop is never blocked by the model.
+ */
+import * as ort from 'onnxruntime-web/webgpu';
+import { defaultSkeleton } from '../kinematics/skeleton';
+import { checkSidecar, DiffusionModel, RegressionModel, type Sidecar } from '../model/models';
+import { synthesizeLatest, synthesizeOffline, type MotionModel } from '../model/synthesis';
+import { type Backend, type ModelFiles, type ModelName, type Reply, type Request, packPoses, unpackTracking } from './protocol';
+
+const scope = self as unknown as { postMessage(m: Reply, transfer?: Transferable[]): void; onmessage: ((e: MessageEvent<Request>) => void) | null };
+const models = new Map<ModelName, { model: MotionModel; sidecar: Sidecar }>();
+
+async function fetchWithProgress(url: string): Promise<Uint8Array> {
+  const response = await fetch(url);
+  if (!response.ok) throw new Error(`${url}: ${response.status} ${response.statusText || 'not found'}`);
+  const total = Number(response.headers.get('content-length') ?? 0);
+  const reader = response.body!.getReader();
+  const chunks: Uint8Array[] = [];
+  let loaded = 0;
+  for (;;) {
+    const { done, value } = await reader.read();
+    if (done) break;
+    chunks.push(value);
+    loaded += value.length;
+    scope.postMessage({ type: 'progress', file: url, loaded, total });
+  }
+  const out = new Uint8Array(loaded);
+  let at = 0;
+  for (const c of chunks) { out.set(c, at); at += c.length; }
+  return out;
+}
+
+async function chooseBackend(requested: Backend | 'auto'): Promise<{ backend: Backend; note: string }> {
+  if (requested === 'wasm') return { backend: 'wasm', note: 'WASM chosen' };
+  const gpu = (navigator as Navigator & { gpu?: { requestAdapter(): Promise<unknown> } }).gpu;
+  if (!gpu) return { backend: 'wasm', note: 'WebGPU unavailable (no navigator.gpu): using WASM' };
+  const adapter = await gpu.requestAdapter().catch(() => null);
+  if (!adapter) return { backend: 'wasm', note: 'WebGPU has no adapter here: using WASM' };
+  return { backend: 'webgpu', note: requested === 'auto' ? 'WebGPU available: using it' : 'WebGPU chosen' };
+}
+
+async function createSession(bytes: Uint8Array, backend: Backend, file: string) {
+  try {
+    return await ort.InferenceSession.create(bytes, { executionProviders: [backend], graphOptimizationLevel: 'all' });
+  } catch (err) {
+    throw new Error(`${file} could not be loaded as an ONNX model on ${backend} (${(err as Error).message})`);
+  }
+}
+
+async function init(requested: Backend | 'auto', files: Record<ModelName, ModelFiles>): Promise<Reply> {
+  ort.env.wasm.numThreads = 1;
+  let { backend, note } = await chooseBackend(requested);
+  if (!self.crossOriginIsolated && backend === 'wasm') note += ' (single-threaded: the page is not cross-origin isolated)';
+  models.clear();
+  for (const name of Object.keys(files) as ModelName[]) {
+    const { onnx, json } = files[name];
+    const response = await fetch(json);
+    if (!response.ok) throw new Error(`${json}: ${response.status} ${response.statusText || 'not found'}`);
+    let sidecar: Sidecar;
+    try {
+      sidecar = checkSidecar(await response.json());
+    } catch (err) {
+      throw new Error(`${json} is not a valid model description: ${(err as Error).message}`);
+    }
+    if (sidecar.skeleton.fingerprint === undefined) throw new Error(`${json} does not name its skeleton`);
+    const bytes = await fetchWithProgress(onnx);
+    let session;
+    try {
+      session = await createSession(bytes, backend, onnx);
+    } catch (err) {
+      if (backend !== 'webgpu') throw err;
+      backend = 'wasm';
+      note = `WebGPU failed (${(err as Error).message.slice(0, 80)}): using WASM`;
+      session = await createSession(bytes, backend, onnx);
+    }
+    const model = sidecar.kind === 'diffusion' ? new DiffusionModel(session, ort.Tensor, sidecar) : new RegressionModel(session, ort.Tensor, sidecar);
+    models.set(name, { model, sidecar });
+  }
+  const diffusion = models.get('diffusion')?.sidecar;
+  const any = [...models.values()][0].sidecar;
+  return { type: 'ready', backend, note, window: any.window, fps: any.fps,
+    defaultSteps: diffusion?.diffusion?.default_steps ?? 5, models: [...models.keys()] };
+}
+
+/** Times the model's calls: per window (a batch counts as its windows) and per denoiser forward. */
+function timed(model: MotionModel, steps: number) {
+  let ms = 0;
+  let windows = 0;
+  const wrapped: MotionModel = {
+    window: model.window, fps: model.fps,
+    async predict(cond, batch) {
+      const start = performance.now();
+      const out = await model.predict(cond, batch);
+      ms += performance.now() - start;
+      windows += batch;
+      return out;
+    },
+  };
+  const forwards = model instanceof DiffusionModel ? steps : 1;
+  return { wrapped, timing: () => ({ msPerWindow: ms / windows, msPerForward: ms / windows / forwards, windows }) };
+}
+
+async function handle(req: Request): Promise<void> {
+  if (req.type === 'init') {
+    scope.postMessage(await init(req.backend, req.models));
+    return;
+  }
+  const entry = models.get(req.model);
+  if (!entry) throw new Error(`model ${req.model} is not loaded`);
+  if (entry.model instanceof DiffusionModel) {
+    entry.model.steps = req.steps;
+    entry.model.reseed(req.type === 'online' ? req.seed : 0);
+  }
+  const tracking = unpackTracking(req.tracking, req.frames);
+  const { wrapped, timing } = timed(entry.model, req.steps);
+  const poses = req.type === 'offline'
+    ? await synthesizeOffline(wrapped, defaultSkeleton, tracking)
+    : [await synthesizeLatest(wrapped, defaultSkeleton, tracking)];
+  const packed = packPoses(poses);
+  scope.postMessage({ type: 'result', id: req.id, poses: packed, frames: poses.length, timing: timing() }, [packed.buffer]);
+}
+
+scope.onmessage = (event) => {
+  handle(event.data).catch((err: Error) => {
+    scope.postMessage({ type: 'error', id: 'id' in event.data ? event.data.id : undefined, message: err.message });
+  });
+};

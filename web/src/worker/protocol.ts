@@ -1,0 +1,69 @@
+/** Messages between the page and the inference worker, and the flat layouts they carry. */
+import type { TrackingFrame } from '../kinematics/features';
+import type { Mat3, Vec3 } from '../kinematics/rotations';
+import { NUM_JOINTS } from '../kinematics/skeleton';
+import type { PoseFrame } from '../model/synthesis';
+
+export type Backend = 'webgpu' | 'wasm';
+export type ModelName = 'diffusion' | 'regression';
+
+export interface ModelFiles { onnx: string; json: string }
+
+export type Request =
+  | { type: 'init'; backend: Backend | 'auto'; models: Record<ModelName, ModelFiles> }
+  | { type: 'offline'; id: number; model: ModelName; steps: number; tracking: Float32Array; frames: number }
+  | { type: 'online'; id: number; model: ModelName; steps: number; tracking: Float32Array; frames: number; seed: number };
+
+export interface Timing { msPerForward: number; msPerWindow: number; windows: number }
+
+export type Reply =
+  | { type: 'progress'; file: string; loaded: number; total: number }
+  | { type: 'ready'; backend: Backend; note: string; window: number; fps: number; defaultSteps: number; models: ModelName[] }
+  | { type: 'result'; id: number; poses: Float32Array; frames: number; timing: Timing }
+  | { type: 'error'; id?: number; message: string };
+
+const TRACK_FLOATS = 36;
+export const POSE_FLOATS = NUM_JOINTS * 9 + 3;
+
+export function packTracking(frames: TrackingFrame[]): Float32Array {
+  const out = new Float32Array(frames.length * TRACK_FLOATS);
+  frames.forEach((f, i) => {
+    for (let k = 0; k < 3; k++) {
+      out.set(f.rot[k], i * TRACK_FLOATS + k * 12);
+      out.set(f.pos[k], i * TRACK_FLOATS + k * 12 + 9);
+    }
+  });
+  return out;
+}
+
+export function unpackTracking(data: Float32Array, frames: number): TrackingFrame[] {
+  const out: TrackingFrame[] = [];
+  for (let i = 0; i < frames; i++) {
+    const at = (k: number) => i * TRACK_FLOATS + k * 12;
+    out.push({
+      rot: [0, 1, 2].map((k) => Float64Array.from(data.subarray(at(k), at(k) + 9))) as [Mat3, Mat3, Mat3],
+      pos: [0, 1, 2].map((k) => Array.from(data.subarray(at(k) + 9, at(k) + 12))) as [Vec3, Vec3, Vec3],
+    });
+  }
+  return out;
+}
+
+export function packPoses(poses: PoseFrame[]): Float32Array {
+  const out = new Float32Array(poses.length * POSE_FLOATS);
+  poses.forEach((p, i) => {
+    p.localRot.forEach((m, j) => out.set(m, i * POSE_FLOATS + j * 9));
+    out.set(p.rootPos, i * POSE_FLOATS + NUM_JOINTS * 9);
+  });
+  return out;
+}
+
+export function unpackPoses(data: Float32Array, frames: number): PoseFrame[] {
+  const out: PoseFrame[] = [];
+  for (let i = 0; i < frames; i++) {
+    const base = i * POSE_FLOATS;
+    const localRot = Array.from({ length: NUM_JOINTS }, (_, j) => Float64Array.from(data.subarray(base + j * 9, base + j * 9 + 9)));
+    const r = data.subarray(base + NUM_JOINTS * 9, base + POSE_FLOATS);
+    out.push({ localRot, rootPos: [r[0], r[1], r[2]] });
+  }
+  return out;
+}
