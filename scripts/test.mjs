@@ -1,4 +1,4 @@
-// `npm test`: every suite (vitest, pytest); fails if any fails.
+// `npm test`: every suite (typecheck, vitest, pytest, then the built site in headless Chromium).
 import { spawnSync } from 'node:child_process';
 import { dirname, join } from 'node:path';
 import { fileURLToPath } from 'node:url';
@@ -9,6 +9,8 @@ const suites = [
   ['typecheck', 'npx', ['tsc', '--noEmit', '-p', '.']],
   ['vitest', 'npx', ['vitest', 'run']],
   ['pytest', ensurePython(), ['-m', 'pytest', '-q']],
+  ['build', 'npx', ['vite', 'build', '--logLevel', 'warn']],
+  ['browser', 'npx', ['vitest', 'run', '--config', 'tests/browser/vitest.config.ts']],
 ];
 const failed = [];
 for (const [name, cmd, args] of suites) {

@@ -42,16 +42,20 @@ async function chooseBackend(requested: Backend | 'auto'): Promise<{ backend: Ba
 
 async function createSession(bytes: Uint8Array, backend: Backend, file: string) {
   try {
-    return await ort.InferenceSession.create(bytes, { executionProviders: [backend], graphOptimizationLevel: 'all' });
+    // Severity 3: errors only; onnxruntime's notes on CPU-placed shape ops are not errors.
+    return await ort.InferenceSession.create(bytes, { executionProviders: [backend], graphOptimizationLevel: 'all', logSeverityLevel: 3 });
   } catch (err) {
     throw new Error(`${file} could not be loaded as an ONNX model on ${backend} (${(err as Error).message})`);
   }
 }
 
 async function init(requested: Backend | 'auto', files: Record<ModelName, ModelFiles>): Promise<Reply> {
+  // One thread: the bundled runtime cannot start its thread pool from inside a module worker (it
+  // hangs); multi-threaded WASM needs the runtime's .mjs served beside its .wasm (not done yet).
   ort.env.wasm.numThreads = 1;
+  ort.env.logLevel = 'error';
   let { backend, note } = await chooseBackend(requested);
-  if (!self.crossOriginIsolated && backend === 'wasm') note += ' (single-threaded: the page is not cross-origin isolated)';
+  if (backend === 'wasm') note += ' (one thread)';
   models.clear();
   for (const name of Object.keys(files) as ModelName[]) {
     const { onnx, json } = files[name];

@@ -1,0 +1,159 @@
+// The built demo in headless Chromium: WASM and WebGPU, against the Node-side reference.
+import { existsSync, readFileSync } from 'node:fs';
+import * as ort from 'onnxruntime-web';
+import type { Browser, Page } from 'playwright-core';
+import { afterAll, beforeAll, describe, expect, it } from 'vitest';
+import { defaultSkeleton } from '../../web/src/kinematics/skeleton';
+import { checkSidecar, DiffusionModel } from '../../web/src/model/models';
+import { type PoseFrame, synthesizeOffline } from '../../web/src/model/synthesis';
+import { parseRecording } from '../../web/src/recording/recording';
+import { launch, openPage, startPreview, waitFor } from './harness';
+
+ort.env.wasm.numThreads = 1;
+const AVATAR = '../shared/avatar/quaternius-human-male.glb';
+// In the page (see harness.openPage): the demo's read-only test interface.
+declare const api: () => any;
+
+let browser: Browser;
+let preview: { url: string; stop: () => void };
+let reference: PoseFrame[];
+
+beforeAll(async () => {
+  preview = await startPreview();
+  browser = await launch();
+  const sidecar = checkSidecar(JSON.parse(readFileSync('public/models/bodiffusion.json', 'utf8')));
+  const session = await ort.InferenceSession.create(readFileSync('public/models/bodiffusion.onnx'), { executionProviders: ['wasm'] });
+  const model = new DiffusionModel(session, ort.Tensor, sidecar);
+  model.reseed(0);
+  const rec = parseRecording(readFileSync('public/recordings/walk.json', 'utf8'));
+  reference = await synthesizeOffline(model, defaultSkeleton, rec.tracking);
+});
+
+afterAll(async () => {
+  await browser?.close();
+  preview?.stop();
+});
+
+function worstPoseDiff(page: { localRot: number[][]; rootPos: number[] }[], ref: PoseFrame[]): number {
+  let worst = 0;
+  ref.forEach((p, f) => {
+    p.rootPos.forEach((v, i) => { worst = Math.max(worst, Math.abs(v - page[f].rootPos[i])); });
+    p.localRot.forEach((m, j) => m.forEach((v, i) => { worst = Math.max(worst, Math.abs(v - page[f].localRot[j][i])); }));
+  });
+  return worst;
+}
+
+async function canvasStats(page: Page) {
+  return page.evaluate(() => {
+    const src = document.querySelector('#app canvas') as HTMLCanvasElement;
+    const c = document.createElement('canvas');
+    c.width = 160;
+    c.height = 100;
+    const ctx = c.getContext('2d')!;
+    ctx.drawImage(src, 0, 0, c.width, c.height);
+    const px = ctx.getImageData(0, 0, c.width, c.height).data;
+    const colours = new Set<number>();
+    for (let i = 0; i < px.length; i += 4) colours.add((px[i] >> 3) * 1024 + (px[i + 1] >> 3) * 32 + (px[i + 2] >> 3));
+    return { colours: colours.size };
+  });
+}
+
+describe('demo page on WASM', () => {
+  let page: Page;
+  let log: { errors: string[] };
+
+  beforeAll(async () => {
+    ({ page, log } = await openPage(browser, `${preview.url}?backend=wasm`));
+    await waitFor(page, () => api()?.ready(), 'the offline synthesis');
+  });
+
+  it('runs on WASM and shows its timings', async () => {
+    expect(await page.evaluate(() => api().backend())).toMatch(/^wasm/);
+    const hud = await page.locator('#hud pre').textContent();
+    expect(hud).toMatch(/denoiser\s+\d+\.\d+ ms \/ call/);
+    expect(hud).toMatch(/window\s+\d+\.\d+ ms/);
+  });
+
+  it('synthesises what the Node-side reference synthesises', async () => {
+    const poses = await page.evaluate(() => api().offlinePoses());
+    expect(poses.length).toBe(reference.length);
+    expect(worstPoseDiff(poses, reference)).toBeLessThan(1e-3);
+  });
+
+  it('moves the avatar bones along the synthesised motion', async () => {
+    const a = await page.evaluate(() => ({ joints: api().avatarJoints(), frame: api().frameAt() }));
+    await page.waitForTimeout(700);
+    const b = await page.evaluate(() => ({ joints: api().avatarJoints(), frame: api().frameAt() }));
+    expect(b.frame).not.toBe(a.frame);
+    const moved = a.joints.some((p: number[], j: number) => Math.hypot(...p.map((v, i) => v - b.joints[j][i])) > 1e-3);
+    expect(moved).toBe(true);
+    // The skinned bones sit where FK of the reference puts the joints.
+    const frame = await page.evaluate(() => { api().state.playing = false; return api().frameAt(); });
+    await page.waitForTimeout(200);
+    const joints = await page.evaluate(() => api().avatarJoints());
+    const fk = defaultSkeleton.forwardKinematics(reference[frame].localRot, reference[frame].rootPos).globalPos;
+    fk.forEach((p, j) => expect(Math.hypot(...p.map((v, i) => v - joints[j][i]))).toBeLessThan(2e-3));
+    await page.evaluate(() => { api().state.playing = true; });
+  });
+
+  it('renders a picture that is not blank', async () => {
+    expect((await canvasStats(page)).colours).toBeGreaterThan(30);
+  });
+
+  it('reports a corrupt recording and keeps playing the previous one', async () => {
+    const before = await page.evaluate(() => api().recordingFrames());
+    await page.evaluate(() => api().loadRecordingText('{"format": "bodiffusion-recording", "version": 1, "fps": 30, "fra', 'broken.json'));
+    const status = await page.evaluate(() => api().status());
+    expect(status).toMatch(/Could not load broken\.json: not valid JSON/);
+    expect(status).toMatch(/Still playing the previous recording/);
+    expect(await page.evaluate(() => api().recordingFrames())).toBe(before);
+    const f1 = await page.evaluate(() => api().frameAt());
+    await page.waitForTimeout(400);
+    expect(await page.evaluate(() => api().frameAt())).not.toBe(f1);
+    expect(await page.evaluate(() => api().ready())).toBe(true);
+  });
+
+  it.skipIf(!existsSync(AVATAR))('loads a GLB avatar and drives it', async () => {
+    await page.evaluate(() => { api().state.playing = false; });
+    const bytes = [...readFileSync(AVATAR)];
+    await page.evaluate(async (b) => api().loadAvatarBytes(new Uint8Array(b).buffer, 'quaternius-human-male.glb'), bytes);
+    expect(await page.evaluate(() => api().status())).toMatch(/2\d of 22 joints mapped/);
+    const a = await page.evaluate(() => api().glbJoints());
+    await page.evaluate(() => { api().state.time += 0.5; });
+    await page.waitForTimeout(300);
+    const b = await page.evaluate(() => api().glbJoints());
+    expect(a[20]).not.toEqual(b[20]);
+    // Its arm points where ours does: elbow→wrist directions agree.
+    const ours = await page.evaluate(() => api().avatarJoints());
+    for (const [e, w] of [[18, 20], [19, 21], [4, 7]]) {
+      const d1 = b[w].map((v: number, i: number) => v - b[e][i]);
+      const d2 = ours[w].map((v: number, i: number) => v - ours[e][i]);
+      const cos = d1.reduce((s: number, v: number, i: number) => s + v * d2[i], 0) / (Math.hypot(...d1) * Math.hypot(...d2));
+      expect(cos, `bone ${e}→${w}`).toBeGreaterThan(Math.cos((25 * Math.PI) / 180));
+    }
+    await page.evaluate(() => { api().state.playing = true; });
+  });
+
+  it('exports BVH', async () => {
+    const bvh = await page.evaluate(() => api().bvh());
+    expect(bvh).toMatch(/^HIERARCHY\nROOT pelvis/);
+    expect(bvh).toMatch(/Frames: 86/);
+  });
+
+  it('logs no errors to the console', () => {
+    expect(log.errors).toEqual([]);
+  });
+});
+
+describe('demo page on WebGPU', () => {
+  it('runs the model on WebGPU and agrees with WASM', async () => {
+    const { page, log } = await openPage(browser, `${preview.url}?backend=webgpu`);
+    await waitFor(page, () => api()?.ready(), 'the offline synthesis on WebGPU', 230_000);
+    expect(await page.evaluate(() => api().backend())).toMatch(/^webgpu/);
+    const poses = await page.evaluate(() => api().offlinePoses());
+    // Other arithmetic (SwiftShader's WebGPU), compounded over the DDIM steps: a looser tolerance.
+    expect(worstPoseDiff(poses, reference)).toBeLessThan(2e-2);
+    expect(log.errors).toEqual([]);
+    await page.close();
+  });
+});
