@@ -1,0 +1,64 @@
+/**
+ * `npm run bench [-- --json out.json]`: the shipped diffusion model in Node, on onnxruntime-web
+ * (WASM) and onnxruntime-node (CPU): ms per denoiser forward, ms per window at 5/10/20/50 DDIM
+ * steps, and the real-time factor of streaming (causal) mode at the default steps: synthesised
+ * frames per second of compute ÷ 30. Medians over repeats, both runtimes in one run.
+ */
+import { readFileSync, writeFileSync } from 'node:fs';
+import { cpus } from 'node:os';
+import * as ortNode from 'onnxruntime-node';
+import * as ortWeb from 'onnxruntime-web';
+import { defaultSkeleton } from '../web/src/kinematics/skeleton';
+import { checkSidecar, DiffusionModel } from '../web/src/model/models';
+import { synthesizeLatest } from '../web/src/model/synthesis';
+import { parseRecording } from '../web/src/recording/recording';
+
+const STEPS = [5, 10, 20, 50];
+const args = process.argv.slice(2);
+const jsonOut = args.includes('--json') ? args[args.indexOf('--json') + 1] : null;
+const threads = args.includes('--threads') ? Number(args[args.indexOf('--threads') + 1]) : 1;
+const sidecar = checkSidecar(JSON.parse(readFileSync('public/models/bodiffusion.json', 'utf8')));
+const bytes = readFileSync('public/models/bodiffusion.onnx');
+const recording = parseRecording(readFileSync('public/recordings/walk.json', 'utf8'));
+
+async function medianMs(fn: () => Promise<unknown>, repeats: number): Promise<number> {
+  await fn();
+  const times: number[] = [];
+  for (let i = 0; i < repeats; i++) {
+    const start = performance.now();
+    await fn();
+    times.push(performance.now() - start);
+  }
+  times.sort((a, b) => a - b);
+  return times[Math.floor(times.length / 2)];
+}
+
+async function run(name: string, ort: typeof ortWeb, session: ortWeb.InferenceSession) {
+  const model = new DiffusionModel(session, ort.Tensor, sidecar);
+  const w = sidecar.window;
+  const cond = new Float32Array(w * 54).fill(0.1);
+  const feed = { x_t: new ort.Tensor('float32', new Float32Array(w * 132), [1, w, 132]),
+    timestep: new ort.Tensor('float32', Float32Array.of(500), [1]), cond: new ort.Tensor('float32', cond, [1, w, 54]) };
+  const msPerForward = await medianMs(() => session.run(feed), 50);
+  const msPerWindow: Record<string, number> = {};
+  for (const steps of STEPS) {
+    model.steps = steps;
+    msPerWindow[steps] = await medianMs(() => model.predict(cond, 1), Math.max(3, Math.round(200 / steps)));
+  }
+  model.steps = sidecar.diffusion!.default_steps;
+  const frames = Math.min(recording.frames, 90);
+  const start = performance.now();
+  for (let f = 0; f < frames; f++) await synthesizeLatest(model, defaultSkeleton, recording.tracking.slice(Math.max(0, f - w), f + 1));
+  const seconds = (performance.now() - start) / 1000;
+  const result = { ms_per_forward: msPerForward, ms_per_window: msPerWindow, realtime_factor: frames / seconds / sidecar.fps };
+  console.log(`${name.padEnd(6)} forward ${msPerForward.toFixed(2)} ms | window ${STEPS.map((s) => `${s}: ${msPerWindow[s].toFixed(1)}`).join(', ')} ms | streaming at ${model.steps} steps: ${result.realtime_factor.toFixed(2)}× real time`);
+  return result;
+}
+
+ortWeb.env.wasm.numThreads = threads;
+const web = await run('wasm', ortWeb, await ortWeb.InferenceSession.create(bytes, { executionProviders: ['wasm'] }));
+const node = await run('node', ortWeb, await ortNode.InferenceSession.create(bytes, { intraOpNumThreads: threads }) as unknown as ortWeb.InferenceSession);
+const out = { default_steps: sidecar.diffusion!.default_steps, machine: `${cpus()[0]?.model ?? 'unknown CPU'} × ${cpus().length}, ${threads} thread(s)`,
+  model: sidecar.model, wasm: web, node };
+if (jsonOut) writeFileSync(jsonOut, JSON.stringify(out, null, 1));
+console.log(`machine: ${out.machine}`);
