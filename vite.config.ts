@@ -1,4 +1,26 @@
-import { defineConfig } from 'vitest/config';
+import { readFileSync } from 'node:fs';
+import { defineConfig, type Plugin } from 'vitest/config';
+
+// onnxruntime-web's threaded runtime starts its thread pool from its own .mjs, so that file and its
+// .wasm are served as they are, under /ort/ (copied into the build, mapped in the dev server).
+const ORT_FILES = ['ort-wasm-simd-threaded.asyncify.mjs', 'ort-wasm-simd-threaded.asyncify.wasm'];
+const ortDist = (f: string) => `node_modules/onnxruntime-web/dist/${f}`;
+function ortRuntime(): Plugin {
+  return {
+    name: 'ort-runtime',
+    configureServer(server) {
+      server.middlewares.use((req, res, next) => {
+        const file = ORT_FILES.find((f) => req.url?.split('?')[0] === `/ort/${f}`);
+        if (!file) return next();
+        res.setHeader('Content-Type', file.endsWith('.wasm') ? 'application/wasm' : 'text/javascript');
+        res.end(readFileSync(ortDist(file)));
+      });
+    },
+    generateBundle() {
+      for (const f of ORT_FILES) this.emitFile({ type: 'asset', fileName: `ort/${f}`, source: readFileSync(ortDist(f)) });
+    },
+  };
+}
 
 // Cross-origin isolation lets onnxruntime-web use WASM threads (SharedArrayBuffer).
 const isolation = {
@@ -8,6 +30,7 @@ const isolation = {
 
 export default defineConfig({
   root: 'web',
+  plugins: [ortRuntime()],
   publicDir: '../public',
   build: { outDir: '../dist', emptyOutDir: true, target: 'es2022' },
   worker: { format: 'es' },

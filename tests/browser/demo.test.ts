@@ -68,7 +68,8 @@ describe('demo page on WASM', () => {
   });
 
   it('runs on WASM and shows its timings', async () => {
-    expect(await page.evaluate(() => api().backend())).toMatch(/^wasm/);
+    // vite preview sends the cross-origin isolation headers: WASM runs multi-threaded.
+    expect(await page.evaluate(() => api().backend())).toMatch(/^wasm .*\(\d+ threads\)/);
     const hud = await page.locator('#hud pre').textContent();
     expect(hud).toMatch(/denoiser\s+\d+\.\d+ ms \/ call/);
     expect(hud).toMatch(/window\s+\d+\.\d+ ms/);

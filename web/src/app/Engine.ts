@@ -35,7 +35,7 @@ export class Engine {
           }
         }
       };
-      worker.postMessage({ type: 'init', backend, models } satisfies Request);
+      worker.postMessage({ type: 'init', backend, models, baseUrl: document.baseURI } satisfies Request);
     });
   }
 

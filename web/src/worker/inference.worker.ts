@@ -49,13 +49,15 @@ async function createSession(bytes: Uint8Array, backend: Backend, file: string) 
   }
 }
 
-async function init(requested: Backend | 'auto', files: Record<ModelName, ModelFiles>): Promise<Reply> {
-  // One thread: the bundled runtime cannot start its thread pool from inside a module worker (it
-  // hangs); multi-threaded WASM needs the runtime's .mjs served beside its .wasm (not done yet).
-  ort.env.wasm.numThreads = 1;
+async function init(requested: Backend | 'auto', files: Record<ModelName, ModelFiles>, baseUrl: string): Promise<Reply> {
+  // The runtime as served under /ort/ (see vite.config.ts): its thread pool needs its own .mjs.
+  ort.env.wasm.wasmPaths = new URL('ort/', baseUrl).href;
+  ort.env.wasm.numThreads = self.crossOriginIsolated ? Math.min(4, navigator.hardwareConcurrency || 1) : 1;
   ort.env.logLevel = 'error';
   let { backend, note } = await chooseBackend(requested);
-  if (backend === 'wasm') note += ' (one thread)';
+  if (backend === 'wasm') {
+    note += self.crossOriginIsolated ? ` (${ort.env.wasm.numThreads} threads)` : ' (one thread: the page is not cross-origin isolated)';
+  }
   models.clear();
   for (const name of Object.keys(files) as ModelName[]) {
     const { onnx, json } = files[name];
@@ -107,7 +109,7 @@ function timed(model: MotionModel, steps: number) {
 
 async function handle(req: Request): Promise<void> {
   if (req.type === 'init') {
-    scope.postMessage(await init(req.backend, req.models));
+    scope.postMessage(await init(req.backend, req.models, req.baseUrl));
     return;
   }
   const entry = models.get(req.model);

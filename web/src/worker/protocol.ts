@@ -10,7 +10,7 @@ export type ModelName = 'diffusion' | 'regression';
 export interface ModelFiles { onnx: string; json: string }
 
 export type Request =
-  | { type: 'init'; backend: Backend | 'auto'; models: Record<ModelName, ModelFiles> }
+  | { type: 'init'; backend: Backend | 'auto'; models: Record<ModelName, ModelFiles>; baseUrl: string }
   | { type: 'offline'; id: number; model: ModelName; steps: number; tracking: Float32Array; frames: number }
   | { type: 'online'; id: number; model: ModelName; steps: number; tracking: Float32Array; frames: number; seed: number };
 
