@@ -146,6 +146,25 @@ describe('demo page on WASM', () => {
   });
 });
 
+describe('demo page without a usable model', () => {
+  for (const [what, body, message] of [
+    ['missing', null, /The model could not be loaded: .*bodiffusion\.onnx: 404/],
+    ['corrupt', Buffer.from('this is not an onnx model'), /could not be loaded as an ONNX model/],
+  ] as const) {
+    it(`says clearly that the model file is ${what}`, async () => {
+      const page = await browser.newPage();
+      await page.addInitScript(() => { (window as any).api = () => (window as any).__bodiffusion; });
+      await page.route('**/models/bodiffusion.onnx', (route) =>
+        (body ? route.fulfill({ status: 200, body, contentType: 'application/octet-stream' }) : route.fulfill({ status: 404, body: 'not found' })));
+      await page.goto(`${preview.url}?backend=wasm`);
+      const status = await waitFor(page, () => /could not be loaded/.test(api()?.status() ?? '') && api().status(), 'the error message', 60_000);
+      expect(status).toMatch(message);
+      expect(await page.evaluate(() => document.querySelector('#status')!.className)).toBe('error');
+      await page.close();
+    });
+  }
+});
+
 describe('demo page on WebGPU', () => {
   it('runs the model on WebGPU and agrees with WASM', async () => {
     const { page, log } = await openPage(browser, `${preview.url}?backend=webgpu`);
