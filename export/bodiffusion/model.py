@@ -36,7 +36,7 @@ class ModelConfig:
 
 MODEL_CONFIGS = {
     "paper": ModelConfig(depth=12, hidden=384, heads=6),
-    "web": ModelConfig(depth=4, hidden=128, heads=4),
+    "web": ModelConfig(depth=3, hidden=256, heads=4),
     "tiny": ModelConfig(depth=2, hidden=64, heads=2),
 }
 
