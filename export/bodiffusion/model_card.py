@@ -1,7 +1,9 @@
-"""`bodiffusion card`: the model card's results section, generated from evaluation JSON files.
+"""`bodiffusion card`: the model card's generated sections.
 
-The table between the card's `<!-- results:start -->` and `<!-- results:end -->` markers is
-rewritten from every `*.json` report in the evaluation folder, so no number is copied by hand.
+Between `<!-- results:start -->` and `<!-- results:end -->`: the tables of every `*.json`
+evaluation report in the evaluation folder. Between `<!-- training:start -->` and
+`<!-- training:end -->`: size, steps and hours of each shipped model, read from its sidecar. No
+number in them is copied by hand.
 """
 from __future__ import annotations
 
@@ -9,6 +11,7 @@ import json
 from pathlib import Path
 
 START, END = "<!-- results:start -->", "<!-- results:end -->"
+TRAINING = ("<!-- training:start -->", "<!-- training:end -->")
 COLUMNS = [("mpjre_deg", "MPJRE°"), ("mpjre_geodesic_deg", "geodesic°"), ("mpjpe_cm", "MPJPE"),
            ("mpjve_cm_s", "MPJVE"), ("jitter", "Jitter"), ("jitter_gt", "Jitter GT"), ("hand_pe_cm", "Hand PE"),
            ("upper_pe_cm", "Upper PE"), ("lower_pe_cm", "Lower PE"), ("root_pe_cm", "Root PE"), ("fcacc", "FCAcc %")]
@@ -74,11 +77,26 @@ def results_section(eval_dir: str | Path) -> str:
     return "\n".join(lines)
 
 
+def training_section(models_dir: Path) -> str:
+    lines = [TRAINING[0], "", "| file | kind | blocks × hidden (heads) | parameters | steps | hours |", "|---|---|---|---|---|---|"]
+    for path in sorted(models_dir.glob("*.json")):
+        side = json.loads(path.read_text())
+        if "trained_steps" not in side:
+            continue
+        m = side["model"]
+        lines.append(f"| {path.with_suffix('.onnx').name} | {side['kind']} | {m['depth']} × {m['hidden']} ({m['heads']}) | "
+                     f"{side['parameters'] / 1e6:.2f} M | {side['trained_steps']} | {side['trained_hours']:.2f} |")
+    return "\n".join(lines + ["", TRAINING[1]])
+
+
+def _replace(text: str, markers: tuple[str, str], section: str, card: Path) -> str:
+    if markers[0] not in text or markers[1] not in text:
+        raise ValueError(f"{card}: no {markers[0]} … {markers[1]} markers")
+    head, rest = text.split(markers[0], 1)
+    return head + section + rest.split(markers[1], 1)[1]
+
+
 def update_card(card: str | Path, eval_dir: str | Path) -> None:
     card = Path(card)
-    text = card.read_text()
-    if START not in text or END not in text:
-        raise ValueError(f"{card}: no {START} … {END} markers")
-    head, rest = text.split(START, 1)
-    _, tail = rest.split(END, 1)
-    card.write_text(head + results_section(eval_dir) + tail)
+    text = _replace(card.read_text(), (START, END), results_section(eval_dir), card)
+    card.write_text(_replace(text, TRAINING, training_section(card.parent), card))

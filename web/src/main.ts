@@ -37,17 +37,19 @@ const markers = new TrackerMarkers();
 stage.scene.add(avatar, ghost, markers);
 let glb: GlbAvatar | null = null;
 
+// A link can choose what the page starts with: ?recording=salsa.json&model=regression&mode=streaming&backend=wasm
+const query = new URLSearchParams(location.search);
 const state = {
-  recording: 'walk.json',
-  mode: 'offline' as 'offline' | 'streaming',
-  model: 'diffusion' as ModelName,
+  recording: query.get('recording') ?? 'walk.json',
+  mode: (query.get('mode') === 'streaming' ? 'streaming' : 'offline') as 'offline' | 'streaming',
+  model: (query.get('model') === 'regression' ? 'regression' : 'diffusion') as ModelName,
   steps: 5,
   speed: 1,
   playing: true,
   time: 0,
   ghost: 'beside' as 'beside' | 'overlaid' | 'hidden',
   errorColours: true,
-  backend: (new URLSearchParams(location.search).get('backend') ?? 'auto') as Backend | 'auto',
+  backend: (query.get('backend') ?? 'auto') as Backend | 'auto',
 };
 
 let recording: Recording | null = null;
