@@ -99,12 +99,21 @@ def _optimizer_tensors(opt: torch.optim.Optimizer) -> dict[str, torch.Tensor]:
     return out
 
 
-def save_checkpoint(path: Path, model, ema, opt, meta: dict) -> None:
-    tensors = {**_state_tensors("model", model.state_dict()), **_state_tensors("ema", ema.state_dict()),
-               **_optimizer_tensors(opt)}
+def optimizer_path(checkpoint: Path) -> Path:
+    """The optimizer's state lives beside the weights, so that the weights alone can be committed."""
+    return checkpoint.with_name("optimizer.safetensors")
+
+
+def _write(path: Path, tensors: dict, meta: dict) -> None:
     tmp = path.with_suffix(".tmp")
     save_file(tensors, str(tmp), metadata={"meta": json.dumps(meta)})
     os.replace(tmp, path)  # never leave a half-written checkpoint behind
+
+
+def save_checkpoint(path: Path, model, ema, opt, meta: dict) -> None:
+    path = Path(path)
+    _write(path, {**_state_tensors("model", model.state_dict()), **_state_tensors("ema", ema.state_dict())}, meta)
+    _write(optimizer_path(path), _optimizer_tensors(opt), {"step": meta.get("step", 0)})
 
 
 def save_untrained(path: Path, kind: str, config: ModelConfig, fps: float = 30.0) -> torch.nn.Module:
@@ -183,6 +192,8 @@ def train(config: TrainConfig) -> Path:
     step, hours_done = 0, 0.0
     if ckpt_path.exists():
         tensors, meta = read_checkpoint(ckpt_path)
+        if optimizer_path(ckpt_path).exists():  # absent: resume with fresh optimizer moments
+            tensors.update(load_file(str(optimizer_path(ckpt_path))))
         if meta["kind"] != config.kind or meta["model"] != model_cfg.to_dict():
             raise ValueError(f"{ckpt_path} is a {meta['kind']} {meta['model']}, not this config's model")
         model.load_state_dict({k[6:]: v for k, v in tensors.items() if k.startswith("model.")})

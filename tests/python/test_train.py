@@ -8,7 +8,9 @@ from pathlib import Path
 import pytest
 
 from bodiffusion.cli import main
-from bodiffusion.train import TrainConfig, load_weights, read_checkpoint, train
+from safetensors.torch import load_file
+
+from bodiffusion.train import TrainConfig, load_weights, optimizer_path, read_checkpoint, train
 
 from test_dataset_cli import folder
 
@@ -31,7 +33,8 @@ def test_trains_logs_checkpoints_and_resumes(cache, tmp_path, kind):
     train(config(cache, out, kind=kind, max_steps=6))
     tensors, meta = read_checkpoint(out / "checkpoint.safetensors")
     assert meta["step"] == 6 and meta["kind"] == kind
-    assert any(k.startswith("ema.") for k in tensors) and any(k.startswith("optim.") for k in tensors)
+    assert any(k.startswith("ema.") for k in tensors) and not any(k.startswith("optim.") for k in tensors)
+    assert any(k.startswith("optim.") for k in load_file(str(optimizer_path(out / "checkpoint.safetensors"))))
     rows = [json.loads(line) for line in (out / "log.jsonl").read_text().splitlines()]
     assert [r["step"] for r in rows if "loss" in r] == [2, 4, 6]
     assert any("val_loss" in r for r in rows) and (out / "loss.png").exists()
@@ -40,6 +43,9 @@ def test_trains_logs_checkpoints_and_resumes(cache, tmp_path, kind):
     assert meta["step"] == 10
     model, _ = load_weights(out / "checkpoint.safetensors")
     assert sum(p.numel() for p in model.parameters()) == meta["parameters"]
+    optimizer_path(out / "checkpoint.safetensors").unlink()  # the weights alone still resume
+    train(config(cache, out, kind=kind, max_steps=12))
+    assert read_checkpoint(out / "checkpoint.safetensors")[1]["step"] == 12
 
 
 def test_a_mismatched_config_does_not_resume(cache, tmp_path):
