@@ -99,6 +99,8 @@ describe('demo page on WASM', () => {
 
   it('renders a picture that is not blank', async () => {
     expect((await canvasStats(page)).colours).toBeGreaterThan(30);
+    // A blank or single-colour screenshot compresses to a few kilobytes; a rendered scene does not.
+    expect((await page.screenshot()).length).toBeGreaterThan(40_000);
   });
 
   it('reports a corrupt recording and keeps playing the previous one', async () => {

@@ -37,8 +37,10 @@ const ALIASES: Record<string, string[]> = {
 const REQUIRED = ['pelvis', 'spine1', 'head', 'left_hip', 'right_hip', 'left_knee', 'right_knee', 'left_ankle',
   'right_ankle', 'left_shoulder', 'right_shoulder', 'left_elbow', 'right_elbow', 'left_wrist', 'right_wrist'];
 
-function normalise(name: string): string {
-  return name.toLowerCase().replace(/^mixamorig\d*[:_]?/, '').replace(/^(j_bip_c_|j_bip_l_|j_bip_r_|def-|bip01)/, '').replace(/[^a-z0-9]/g, '');
+/** "mixamorig:LeftUpLeg" → "leftupleg", VRoid's "J_Bip_L_UpperLeg" → "leftupperleg", "thigh_l" → "thighl". */
+export function normaliseBoneName(name: string): string {
+  return name.toLowerCase().replace(/^mixamorig\d*[:_]?/, '').replace(/^j_bip_l_/, 'left').replace(/^j_bip_r_/, 'right')
+    .replace(/^(j_bip_c_|def-|bip01)/, '').replace(/[^a-z0-9]/g, '');
 }
 
 function mat3ToQuat(m: Mat3, out: THREE.Quaternion): THREE.Quaternion {
@@ -90,7 +92,7 @@ export class GlbAvatar {
     gltf.scene.traverse((o) => { if (!mesh && (o as THREE.SkinnedMesh).isSkinnedMesh) mesh = o as THREE.SkinnedMesh; });
     if (!mesh) throw new Error('the file has no skinned mesh');
     const all = (mesh as THREE.SkinnedMesh).skeleton.bones;
-    const byName = new Map(all.map((b) => [normalise(b.name), b]));
+    const byName = new Map(all.map((b) => [normaliseBoneName(b.name), b]));
     const bones = skeleton.names.map((name) => ALIASES[name].map((a) => byName.get(a)).find(Boolean) ?? null);
     const missing = REQUIRED.filter((name) => !bones[skeleton.names.indexOf(name)]);
     if (missing.length) throw new Error(`no bone found for ${missing.join(', ')} (bones: ${all.slice(0, 12).map((b) => b.name).join(', ')}…)`);
