@@ -44,8 +44,7 @@ def evaluate(predictor: Predictor, mocap: str | Path, skeleton: Skeleton, mode: 
         if save_positions is not None:
             _, p = skeleton.forward_kinematics(pred_rot, pred_root)
             _, g = skeleton.forward_kinematics(gt_rot, gt_root)
-            key = f"{entry.source}/{entry.name}"
-            positions[f"{key}/pred"], positions[f"{key}/gt"] = p.astype(np.float32), g.astype(np.float32)
+            positions[f"{entry.name}/pred"], positions[f"{entry.name}/gt"] = p.astype(np.float32), g.astype(np.float32)
     every = [s for group in sums.values() for s in group]
     if not every:
         raise ValueError(f"{mocap}: no clip could be read ({len(failed)} failed)")

@@ -95,5 +95,5 @@ def test_evaluate_command_writes_every_metric(tmp_path):
     assert report["clips"] == 3 and report["mode"] == "online" and len(report["failed"]) == 1
     assert set(report["per_source"]) == {"cmu"}
     data = np.load(npz)
-    assert float(data["fps"]) == 30.0 and data["cmu/02_01/pred"].shape == data["cmu/02_01/gt"].shape
-    assert data["cmu/02_01/pred"].shape[1:] == (22, 3)
+    assert float(data["fps"]) == 30.0 and data["02_01/pred"].shape == data["02_01/gt"].shape
+    assert data["02_01/pred"].shape[1:] == (22, 3)
