@@ -6,20 +6,25 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 MOCAP=${MOCAP:-../shared/mocap}
 OUT=public/models/eval
-# Online mode runs one window per frame: evaluated on at most this many clips per source.
-ONLINE_CLIPS=${ONLINE_CLIPS:-12}
+# Evaluating on this CPU is slow (one denoiser call per window and step; online mode has a window
+# per frame), so both modes use clips evenly spread over each source, online only their start.
+OFFLINE_CLIPS=${OFFLINE_CLIPS:-12}
+ONLINE_CLIPS=${ONLINE_CLIPS:-4}
+ONLINE_SECONDS=${ONLINE_SECONDS:-6}
 mkdir -p "$OUT"
 ev() { .venv/bin/bodiffusion evaluate --mocap "$MOCAP" --split val --threads 1 "$@" > /dev/null 2>&1; }
 
+off() { ev --mode offline --max-clips "$OFFLINE_CLIPS" "$@"; }
+on() { ev --mode online --max-clips "$ONLINE_CLIPS" --clip-seconds "$ONLINE_SECONDS" "$@"; }
 (
-  for s in 5 10 20 50; do ev --model public/models/bodiffusion.onnx --steps "$s" --mode offline --json "$OUT/diffusion_offline_$s.json"; done
-  ev --model public/models/regression.onnx --mode offline --json "$OUT/regression_offline.json"
-  ev --model standing --mode offline --json "$OUT/standing_offline.json"
+  off --model standing --json "$OUT/standing_offline.json"
+  off --model public/models/regression.onnx --json "$OUT/regression_offline.json"
+  for s in 5 10 20 50; do off --model public/models/bodiffusion.onnx --steps "$s" --json "$OUT/diffusion_offline_$s.json"; done
 ) &
 (
-  for s in 5 10 20 50; do ev --model public/models/bodiffusion.onnx --steps "$s" --mode online --max-clips "$ONLINE_CLIPS" --json "$OUT/diffusion_online_$s.json"; done
-  ev --model public/models/regression.onnx --mode online --max-clips "$ONLINE_CLIPS" --json "$OUT/regression_online.json"
-  ev --model standing --mode online --max-clips "$ONLINE_CLIPS" --json "$OUT/standing_online.json"
+  on --model standing --json "$OUT/standing_online.json"
+  on --model public/models/regression.onnx --json "$OUT/regression_online.json"
+  for s in 5 10 20 50; do on --model public/models/bodiffusion.onnx --steps "$s" --json "$OUT/diffusion_online_$s.json"; done
 ) &
 wait
 .venv/bin/bodiffusion card --evals "$OUT" --card public/models/MODEL_CARD.md

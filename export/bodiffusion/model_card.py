@@ -66,7 +66,9 @@ def results_section(eval_dir: str | Path) -> str:
         r0 = group[0]
         scope = f"{r0['clips']} validation clips, {r0['frames']} frames at 30 Hz"
         if r0.get("max_clips_per_source"):
-            scope += f" (at most {r0['max_clips_per_source']} clips per source, evenly spread)"
+            scope += f"; at most {r0['max_clips_per_source']} clips per source, evenly spread"
+        if r0.get("clip_seconds"):
+            scope += f"; the first {r0['clip_seconds']:g} s of each"
         lines += [f"**{mode.capitalize()}** ({'stride-20 windows, blended' if mode == 'offline' else 'causal: each window ends at the current frame'}; {scope}). "
                   "Positions in cm, MPJVE in cm/s, jitter in m/s³ ÷ 100; FCAcc threshold "
                   f"{r0['fcacc_threshold_m_s']} m/s.", ""]
