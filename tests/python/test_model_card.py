@@ -1,0 +1,31 @@
+import json
+
+from bodiffusion.evaluate import evaluate
+from bodiffusion.inference import StandingPredictor
+from bodiffusion.model_card import update_card
+from bodiffusion.skeleton import Skeleton
+
+from test_dataset_cli import folder
+
+
+def test_card_tables_come_from_the_reports_and_sidecars(tmp_path):
+    mocap = folder(tmp_path)
+    evals = tmp_path / "models/eval"
+    evals.mkdir(parents=True)
+    report = evaluate(StandingPredictor(), mocap, Skeleton.load(), "offline")
+    for name, steps in (("standing", None), ("models/regression.onnx", None), ("models/bodiffusion.onnx", 5)):
+        (evals / f"{name.split('/')[-1]}.json").write_text(json.dumps({**report, "model": name, "steps": steps}))
+    (tmp_path / "models/bodiffusion.json").write_text(json.dumps(
+        {"kind": "diffusion", "model": {"depth": 3, "hidden": 256, "heads": 4}, "parameters": 4.2e6,
+         "trained_steps": 1234, "trained_hours": 1.5}))
+    card = tmp_path / "models/MODEL_CARD.md"
+    card.write_text("# card\n<!-- training:start -->\nold\n<!-- training:end -->\n"
+                    "<!-- results:start -->\nold\n<!-- results:end -->\ntail\n")
+    update_card(card, evals)
+    text = card.read_text()
+    assert "\nold\n" not in text and text.endswith("tail\n")
+    assert "| bodiffusion.onnx | diffusion | 3 × 256 (4) | 4.20 M | 1234 | 1.50 |" in text
+    mpjpe = f"{report['overall']['mpjpe_cm']:.2f}"
+    assert f"| BoDiffusion (ours), 5 DDIM steps | " in text and mpjpe in text
+    assert "| trivial: standing body |" in text and "| regression baseline |" in text
+    assert "Lower PE" in text and "0% better (minimum 30%)" in text  # the same numbers: no gain
