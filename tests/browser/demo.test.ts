@@ -148,6 +148,31 @@ describe('demo page on WASM', () => {
   });
 });
 
+describe('live path (a recording replayed as a live stream)', () => {
+  it('follows the stream, holds and eases a lost hand, and recovers', async () => {
+    const { page, log } = await openPage(browser, `${preview.url}?backend=wasm&source=stream&recording=salsa.json`);
+    const first = await waitFor(page, () => api()?.live()?.pose && api().live(), 'the first live pose', 120_000);
+    const finite = (x: unknown) => JSON.stringify(x).indexOf('null') < 0;
+    const pelvisUnderHead = (l: any) => Math.hypot(l.pose.rootPos[0] - l.tracking.pos[0][0], l.pose.rootPos[2] - l.tracking.pos[0][2]);
+    expect(pelvisUnderHead(first)).toBeLessThan(0.35);
+    await page.evaluate(() => api().dropJoint(1, true));
+    await page.waitForTimeout(300);
+    expect((await page.evaluate(() => api().live())).state[1]).toBe('holding');
+    await page.waitForTimeout(1500);
+    const lost = await page.evaluate(() => api().live());
+    expect(lost.state[1]).toBe('neutral');
+    expect(finite(lost.pose)).toBe(true);
+    expect(await page.locator('#hud pre').textContent()).toMatch(/LOST: left hand neutral/);
+    await page.evaluate(() => api().dropJoint(1, false));
+    await page.waitForTimeout(800);
+    const back = await page.evaluate(() => api().live());
+    expect(back.state[1]).toBe('tracked');
+    expect(pelvisUnderHead(back)).toBeLessThan(0.35);
+    expect(log.errors).toEqual([]);
+    await page.close();
+  });
+});
+
 describe('demo page without a usable model', () => {
   for (const [what, body, message] of [
     ['missing', null, /The model could not be loaded: .*bodiffusion\.onnx: 404/],

@@ -12,6 +12,9 @@ import { Hud } from './app/Hud';
 import { jitter, jointErrors, LOWER_BODY, mean } from './app/liveMetrics';
 import { Stage } from './app/Stage';
 import { writeBvh } from './export/bvh';
+import { DesktopPuppet } from './live/DesktopPuppet';
+import { LiveSession } from './live/LiveSession';
+import { recordingSample } from './live/recordingStream';
 import type { Vec3 } from './kinematics/rotations';
 import { defaultSkeleton as skeleton } from './kinematics/skeleton';
 import type { PoseFrame } from './model/synthesis';
@@ -40,6 +43,7 @@ let glb: GlbAvatar | null = null;
 // A link can choose what the page starts with: ?recording=salsa.json&model=regression&mode=streaming&backend=wasm
 const query = new URLSearchParams(location.search);
 const state = {
+  source: (['stream', 'puppet'].includes(query.get('source') ?? '') ? query.get('source') : 'recording') as 'recording' | 'stream' | 'puppet',
   recording: query.get('recording') ?? 'walk.json',
   mode: (query.get('mode') === 'streaming' ? 'streaming' : 'offline') as 'offline' | 'streaming',
   model: (query.get('model') === 'regression' ? 'regression' : 'diffusion') as ModelName,
@@ -53,6 +57,10 @@ const state = {
 };
 
 let recording: Recording | null = null;
+let live: LiveSession | null = null;
+const puppet = new DesktopPuppet(app);
+// Live sources can lose a joint on purpose (tests, demos): the replayed stream drops these.
+const droppedJoints = new Set<number>();
 let timeSlider: { max(v: number): unknown } | null = null;
 let offlinePoses: PoseFrame[] | null = null;
 let streamPose: { frame: number; pose: PoseFrame } | null = null;
@@ -141,6 +149,11 @@ async function startEngine(): Promise<void> {
   }
 }
 
+function startLive(): void {
+  live = state.source === 'recording' ? null : new LiveSession(engine, () => ({ model: state.model, steps: state.steps, window: 41 }));
+  if (live) live.onError = (m) => showStatus(`Live synthesis failed: ${m}`, 'error');
+}
+
 async function recompute(): Promise<void> {
   offlinePoses = null;
   streamPose = null;
@@ -181,10 +194,34 @@ function shownPose(frame: number): PoseFrame | null {
   return streamPose?.pose ?? null;
 }
 
+function liveFrame(now: number): void {
+  if (!live || !modelReady) return;
+  const seconds = now / 1000;
+  live.push(state.source === 'puppet' || !recording ? puppet.sample(seconds) : recordingSample(recording, seconds, (k) => droppedJoints.has(k)));
+  const tracking = live.newestTracking();
+  if (tracking) markers.setTracking(tracking, live.resampler.confidence);
+  ghost.visible = false;
+  const pose = live.pose(now);
+  avatar.visible = !!pose && !glb;
+  if (pose) {
+    avatar.setPose(pose.localRot, pose.rootPos);
+    avatar.setErrors(null);
+    glb?.setPose(pose.localRot, pose.rootPos);
+    stage.follow(new THREE.Vector3(pose.rootPos[0], 0, pose.rootPos[2]));
+  }
+  const lost = live.resampler.state.map((s, k) => (s === 'tracked' ? '' : `${['head', 'left hand', 'right hand'][k]} ${s}`)).filter(Boolean);
+  hud.update({ renderFps, msPerForward: live.timing?.msPerForward ?? NaN, msPerWindow: live.timing?.msPerWindow ?? NaN,
+    backend: backendLabel, mpjpeCm: NaN, lowerPeCm: NaN, jitter: NaN, tracking: lost.length ? `LOST: ${lost.join(', ')}` : 'all tracked' }, false);
+}
+
 stage.setFrameCallback((now) => {
   const dt = Math.min(0.1, (now - lastNow) / 1000);
   lastNow = now;
   renderFps = renderFps ? 0.95 * renderFps + 0.05 / Math.max(dt, 1e-3) : 1 / Math.max(dt, 1e-3);
+  if (state.source !== 'recording') {
+    liveFrame(now);
+    return;
+  }
   if (!recording) return;
   const duration = recording.frames / recording.fps;
   if (state.playing) state.time = (state.time + dt * state.speed) % duration;
@@ -243,6 +280,8 @@ function pickFile(accept: string): void {
 async function buildGui(): Promise<void> {
   const index: { file: string; title: string }[] = await fetch('recordings/index.json').then((r) => r.json()).catch(() => []);
   const gui = new GUI({ title: 'bodiffusion' });
+  gui.add(state, 'source', { 'recording (playback)': 'recording', 'live: recording as a stream': 'stream', 'live: desktop puppet (WASDQE C, shift-drag)': 'puppet' })
+    .name('source').onChange(startLive);
   gui.add(state, 'recording', Object.fromEntries(index.map((r) => [r.title, r.file]))).name('recording').onChange((f: string) => void loadShippedRecording(f));
   gui.add({ open: () => pickFile('.json,application/json') }, 'open').name('open recording…');
   gui.add(state, 'playing').name('play').listen();
@@ -284,9 +323,13 @@ Object.assign(window, {
     loadRecordingText: (text: string, name: string) => loadRecordingText(text, text.length, name),
     loadAvatarBytes: async (bytes: ArrayBuffer, name: string) => loadAvatar(new File([bytes], name)),
     bvh: () => (offlinePoses && recording ? writeBvh(skeleton, offlinePoses, recording.fps) : null),
+    live: () => (live ? { state: [...live.resampler.state], pose: live.latestPose(), tracking: live.latestTracking } : null),
+    dropJoint: (k: number, lost: boolean) => { if (lost) droppedJoints.add(k); else droppedJoints.delete(k); },
+    setSource: (source: typeof state.source) => { state.source = source; startLive(); },
     errors: consoleErrors,
   },
 });
 
 void buildGui();
+startLive();
 void loadShippedRecording(state.recording).then(startEngine);

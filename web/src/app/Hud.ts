@@ -7,6 +7,7 @@ export interface HudValues {
   mpjpeCm: number;
   lowerPeCm: number;
   jitter: number;
+  tracking?: string;
 }
 
 export class Hud {
@@ -35,6 +36,7 @@ export class Hud {
       `MPJPE      ${f(v.mpjpeCm)} cm`,
       `Lower PE   ${f(v.lowerPeCm)} cm`,
       `jitter     ${f(v.jitter / 100, 2)} (m/s³ ÷ 100)`,
+      ...(v.tracking ? [`tracking   ${v.tracking}`] : []),
     ].join('\n');
     if (pushSample && Number.isFinite(v.mpjpeCm)) {
       this.history.push(v.mpjpeCm);
