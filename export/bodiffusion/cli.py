@@ -103,7 +103,7 @@ def cmd_evaluate(args) -> int:
 
 def cmd_export(args) -> int:
     from .export_onnx import export_model
-    onnx_path, json_path, diff = export_model(args.checkpoint, args.out, args.name)
+    onnx_path, json_path, diff = export_model(args.checkpoint, args.out, args.name, args.weights == "ema")
     print(f"wrote {onnx_path} and {json_path}; onnxruntime vs torch max |diff| = {diff:.2e}")
     return 0
 
@@ -194,6 +194,8 @@ def build_parser() -> argparse.ArgumentParser:
     ex.add_argument("--checkpoint", required=True)
     ex.add_argument("--out", default="public/models")
     ex.add_argument("--name", help="file name without extension (default: bodiffusion or regression)")
+    ex.add_argument("--weights", choices=["ema", "model"], default="ema",
+                    help="the EMA of the weights (default) or the weights as last trained")
     ex.set_defaults(func=cmd_export)
 
     be = sub.add_parser("bench", help="onnxruntime CPU speed of the shipped and the paper-size model")

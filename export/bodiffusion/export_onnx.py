@@ -41,8 +41,10 @@ def _inputs(kind: str, batch: int, window: int, seed: int = 0) -> dict[str, np.n
             "timestep": rng.integers(0, 1000, batch).astype(np.float32), "cond": cond}
 
 
-def export_model(checkpoint: str | Path, out_dir: str | Path, name: str | None = None) -> tuple[Path, Path, float]:
-    model, meta = load_weights(checkpoint)
+def export_model(checkpoint: str | Path, out_dir: str | Path, name: str | None = None,
+                 use_ema: bool = True) -> tuple[Path, Path, float]:
+    model, meta = load_weights(checkpoint, use_ema)
+    meta = {**meta, "weights": "ema" if use_ema else "model"}
     kind, window = meta["kind"], meta["window"]
     name = name or ("bodiffusion" if kind == "diffusion" else "regression")
     out_dir = Path(out_dir)
@@ -87,6 +89,7 @@ def sidecar(meta: dict, name: str) -> dict:
         "parameters": meta["parameters"],
         "trained_steps": meta["step"],
         "trained_hours": round(meta["hours"], 3),
+        "weights": meta.get("weights", "ema"),
         "fps": meta["fps"],
         "window": meta["window"],
         "offline_stride": OFFLINE_STRIDE,
