@@ -80,14 +80,16 @@ def results_section(eval_dir: str | Path) -> str:
 
 
 def training_section(models_dir: Path) -> str:
-    lines = [TRAINING[0], "", "| file | kind | blocks × hidden (heads) | parameters | steps | hours |", "|---|---|---|---|---|---|"]
+    lines = [TRAINING[0], "", "| file | kind | blocks × hidden (heads) | parameters | steps | hours | weights |",
+             "|---|---|---|---|---|---|---|"]
     for path in sorted(models_dir.glob("*.json")):
         side = json.loads(path.read_text())
         if "trained_steps" not in side:
             continue
         m = side["model"]
         lines.append(f"| {path.with_suffix('.onnx').name} | {side['kind']} | {m['depth']} × {m['hidden']} ({m['heads']}) | "
-                     f"{side['parameters'] / 1e6:.2f} M | {side['trained_steps']} | {side['trained_hours']:.2f} |")
+                     f"{side['parameters'] / 1e6:.2f} M | {side['trained_steps']} | {side['trained_hours']:.2f} | "
+                     f"{side.get('weights', 'ema')} |")
     return "\n".join(lines + ["", TRAINING[1]])
 
 

@@ -17,14 +17,14 @@ def test_card_tables_come_from_the_reports_and_sidecars(tmp_path):
         (evals / f"{name.split('/')[-1]}.json").write_text(json.dumps({**report, "model": name, "steps": steps}))
     (tmp_path / "models/bodiffusion.json").write_text(json.dumps(
         {"kind": "diffusion", "model": {"depth": 3, "hidden": 256, "heads": 4}, "parameters": 4.2e6,
-         "trained_steps": 1234, "trained_hours": 1.5}))
+         "trained_steps": 1234, "trained_hours": 1.5, "weights": "model"}))
     card = tmp_path / "models/MODEL_CARD.md"
     card.write_text("# card\n<!-- training:start -->\nold\n<!-- training:end -->\n"
                     "<!-- results:start -->\nold\n<!-- results:end -->\ntail\n")
     update_card(card, evals)
     text = card.read_text()
     assert "\nold\n" not in text and text.endswith("tail\n")
-    assert "| bodiffusion.onnx | diffusion | 3 × 256 (4) | 4.20 M | 1234 | 1.50 |" in text
+    assert "| bodiffusion.onnx | diffusion | 3 × 256 (4) | 4.20 M | 1234 | 1.50 | model |" in text
     mpjpe = f"{report['overall']['mpjpe_cm']:.2f}"
     assert f"| BoDiffusion (ours), 5 DDIM steps | " in text and mpjpe in text
     assert "| trivial: standing body |" in text and "| regression baseline |" in text
