@@ -122,7 +122,9 @@ def load_predictor(path: str, steps: int = 50, eta: float = 0.0, seed: int = 0) 
 
         import onnxruntime as ort
         meta = json.loads(Path(path).with_suffix(".json").read_text())
-        session = ort.InferenceSession(path, providers=["CPUExecutionProvider"])
+        opts = ort.SessionOptions()
+        opts.intra_op_num_threads = torch.get_num_threads()  # as many as torch was given (--threads)
+        session = ort.InferenceSession(path, opts, providers=["CPUExecutionProvider"])
         if meta["kind"] == "regression":
             return RegressionPredictor(session, meta["window"], meta["fps"])
         return DiffusionPredictor(_OnnxDenoiser(session), meta["window"], meta["fps"], steps, eta, seed)
