@@ -47,7 +47,7 @@ def _checks(offline: list[dict]) -> list[str]:
         f"- Best offline setting: {best['steps']} steps, MPJPE {d['mpjpe_cm']:.2f} cm "
         f"({'under' if d['mpjpe_cm'] < 7 else 'NOT under'} the 7 cm minimum; goal 4.5 cm).",
         f"- Lower PE {d['lower_pe_cm']:.2f} cm against the standing body's {s['lower_pe_cm']:.2f} cm: "
-        f"{gain:.0f}% better (minimum 30%).",
+        f"{abs(gain):.0f}% {'better' if gain >= 0 else 'worse'} (minimum: 30% better).",
         f"- Jitter {d['jitter']:.2f} against the regression baseline's {g['jitter']:.2f} "
         f"({'below' if d['jitter'] < g['jitter'] else 'NOT below'}) and the ground truth's {d['jitter_gt']:.2f} "
         f"({d['jitter'] / d['jitter_gt']:.2f}×; goal within 1.5×).",

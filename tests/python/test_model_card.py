@@ -28,4 +28,4 @@ def test_card_tables_come_from_the_reports_and_sidecars(tmp_path):
     mpjpe = f"{report['overall']['mpjpe_cm']:.2f}"
     assert f"| BoDiffusion (ours), 5 DDIM steps | " in text and mpjpe in text
     assert "| trivial: standing body |" in text and "| regression baseline |" in text
-    assert "Lower PE" in text and "0% better (minimum 30%)" in text  # the same numbers: no gain
+    assert "Lower PE" in text and "0% better (minimum: 30% better)" in text  # the same numbers: no gain
