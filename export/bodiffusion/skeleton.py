@@ -71,12 +71,6 @@ class Skeleton:
         """Identifies the offsets, so that data made for another skeleton is not used with this one."""
         return hashlib.sha256(np.round(self.offsets, 6).tobytes()).hexdigest()[:16]
 
-    def rest_positions(self) -> np.ndarray:
-        pos = np.zeros((NUM_JOINTS, 3))
-        for j, p in enumerate(PARENTS):
-            pos[j] = self.offsets[j] if p < 0 else pos[p] + self.offsets[j]
-        return pos
-
     def forward_kinematics(self, local_rot: np.ndarray, root_pos: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """local_rot (..., 22, 3, 3), root_pos (..., 3) → global rotations and positions (..., 22, 3[, 3])."""
         glob_r = [None] * NUM_JOINTS

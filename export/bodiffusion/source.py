@@ -37,9 +37,6 @@ class SourceMotion:
     def frames(self) -> int:
         return self.rotations.shape[0]
 
-    def index(self, name: str) -> int:
-        return self.names.index(name)
-
     def forward_kinematics(self, rotations: np.ndarray | None = None,
                            translations: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
         """Global rotations (F, J, 3, 3) and positions (F, J, 3) of every joint."""
@@ -55,10 +52,3 @@ class SourceMotion:
                 glob_r[:, j] = glob_r[:, p] @ rot[:, j]
                 glob_p[:, j] = glob_p[:, p] + np.einsum("fij,fj->fi", glob_r[:, p], trans[:, j])
         return glob_r, glob_p
-
-    def rest_positions(self) -> np.ndarray:
-        """(J, 3) joint positions of the rest pose (offsets only, no channels)."""
-        pos = np.zeros((len(self.names), 3))
-        for j, p in enumerate(self.parents):
-            pos[j] = self.offsets[j] if p < 0 else pos[p] + self.offsets[j]
-        return pos
