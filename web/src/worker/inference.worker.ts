@@ -52,11 +52,15 @@ async function createSession(bytes: Uint8Array, backend: Backend, file: string) 
 async function init(requested: Backend | 'auto', files: Record<ModelName, ModelFiles>, baseUrl: string): Promise<Reply> {
   // The runtime as served under /ort/ (see vite.config.ts): its thread pool needs its own .mjs.
   ort.env.wasm.wasmPaths = new URL('ort/', baseUrl).href;
-  ort.env.wasm.numThreads = self.crossOriginIsolated ? Math.min(4, navigator.hardwareConcurrency || 1) : 1;
+  // Under the dev server the runtime's thread workers go through vite's module pipeline and never
+  // start (the session hangs), so `npm run dev` runs on one thread; built sites use up to four.
+  const threaded = self.crossOriginIsolated && !import.meta.env.DEV;
+  ort.env.wasm.numThreads = threaded ? Math.min(4, navigator.hardwareConcurrency || 1) : 1;
   ort.env.logLevel = 'error';
   let { backend, note } = await chooseBackend(requested);
   if (backend === 'wasm') {
-    note += self.crossOriginIsolated ? ` (${ort.env.wasm.numThreads} threads)` : ' (one thread: the page is not cross-origin isolated)';
+    note += threaded ? ` (${ort.env.wasm.numThreads} threads)`
+      : ` (one thread: ${import.meta.env.DEV ? 'dev server; `npm run build && npm run preview` for threads' : 'the page is not cross-origin isolated'})`;
   }
   models.clear();
   for (const name of Object.keys(files) as ModelName[]) {
