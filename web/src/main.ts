@@ -73,6 +73,7 @@ let computeToken = 0;
 const consoleErrors: string[] = [];
 const recentPositions: Vec3[][] = [];
 let lastShownFrame = -1;
+let lastColouring: { pose: PoseFrame | null; on: boolean } = { pose: null, on: true };
 let lastNow = performance.now();
 let renderFps = 0;
 
@@ -245,7 +246,10 @@ stage.setFrameCallback((now) => {
     }
     if (gt) {
       const errors = jointErrors(pred, skeleton.forwardKinematics(gt.localRot[frame], gt.rootPos[frame]).globalPos);
-      avatar.setErrors(state.errorColours ? errors : null);
+      // Recolouring touches every vertex: only when the shown pose changes, not every render frame.
+      const colouring = { pose, on: state.errorColours };
+      if (colouring.pose !== lastColouring.pose || colouring.on !== lastColouring.on) avatar.setErrors(colouring.on ? errors : null);
+      lastColouring = colouring;
       values = { mpjpeCm: 100 * mean(errors), lowerPeCm: 100 * mean(errors, LOWER_BODY), jitter: jitter(recentPositions, recording.fps) };
     }
     stage.follow(new THREE.Vector3(pose.rootPos[0] + (ghost.visible ? offset.x / 2 : 0), 0, pose.rootPos[2]));

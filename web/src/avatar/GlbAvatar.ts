@@ -63,7 +63,7 @@ export class GlbAvatar {
     this.mappedCount = bones.filter(Boolean).length;
     root.updateMatrixWorld(true);
     const world = (b: THREE.Object3D) => b.getWorldPosition(new THREE.Vector3());
-    const rest = restPositions(skeleton);
+    const rest = skeleton.restPositions().map((p) => new THREE.Vector3(...p));
     // Swing each mapped bone so that it points along our T-pose bone to its first mapped child.
     const swing: THREE.Quaternion[] = [];
     for (let j = 0; j < NUM_JOINTS; j++) {
@@ -127,11 +127,6 @@ export class GlbAvatar {
   }
 }
 
-function restPositions(skeleton: Skeleton): THREE.Vector3[] {
-  const out: THREE.Vector3[] = [];
-  skeleton.parents.forEach((p, j) => out.push(p < 0 ? new THREE.Vector3(...skeleton.offsets[j]) : new THREE.Vector3(...skeleton.offsets[j]).add(out[p])));
-  return out;
-}
 
 /** The child of j along the body's main chain that the rig has (spine before the hips and arms). */
 function firstMappedChild(skeleton: Skeleton, bones: (THREE.Bone | null)[], j: number): number {

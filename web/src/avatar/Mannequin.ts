@@ -38,14 +38,6 @@ interface Part {
   errorJoint: number;
 }
 
-function restPositions(skeleton: Skeleton): THREE.Vector3[] {
-  const out: THREE.Vector3[] = [];
-  skeleton.parents.forEach((p, j) => {
-    const o = new THREE.Vector3(...skeleton.offsets[j]);
-    out.push(p < 0 ? o : o.add(out[p]));
-  });
-  return out;
-}
 
 function tube(a: THREE.Vector3, b: THREE.Vector3, r0: number, r1: number): THREE.BufferGeometry {
   const dir = new THREE.Vector3().subVectors(b, a);
@@ -86,7 +78,7 @@ function skin(part: Part): THREE.BufferGeometry {
 }
 
 function buildParts(skeleton: Skeleton): Part[] {
-  const rest = restPositions(skeleton);
+  const rest = skeleton.restPositions().map((p) => new THREE.Vector3(...p));
   const idx = (name: string) => skeleton.names.indexOf(name);
   const parts: Part[] = [];
   const zero = new THREE.Vector3();

@@ -3,7 +3,7 @@
  * (export/bodiffusion/skeleton.py): T-pose facing +Z, left at +X, +Y up, metres.
  */
 import skeletonJson from '../../../export/bodiffusion/skeleton.json';
-import { type Mat3, type Vec3, apply, multiply } from './rotations';
+import { type Mat3, type Vec3, apply, identity, multiply } from './rotations';
 
 export const SKELETON_FORMAT = 1;
 export const NUM_JOINTS = 22;
@@ -49,6 +49,11 @@ export class Skeleton {
       }
     }
     return { globalRot, globalPos };
+  }
+
+  /** Joint positions of the T-pose with the pelvis at the origin. */
+  restPositions(): Vec3[] {
+    return this.forwardKinematics(this.offsets.map(() => identity()), [0, 0, 0]).globalPos;
   }
 
   /** Vector from the head to the pelvis given the global rotations of the chain between them. */

@@ -26,6 +26,7 @@ export class LiveSession {
   private readonly frames: TrackingFrame[] = [];
   private busy = false;
   private frameCount = 0;
+  private requested = -1;
   private previous: { pose: PoseFrame; at: number } | null = null;
   private latest: { pose: PoseFrame; at: number } | null = null;
   /** The tracking frame the newest pose was synthesised for. */
@@ -80,6 +81,4 @@ export class LiveSession {
       this.request();
     });
   }
-
-  private requested = -1;
 }
