@@ -1,4 +1,5 @@
 import { readFileSync } from 'node:fs';
+import basicSsl from '@vitejs/plugin-basic-ssl';
 import { defineConfig, type Plugin } from 'vitest/config';
 
 // onnxruntime-web's threaded runtime starts its thread pool from its own .mjs, so that file and its
@@ -28,9 +29,15 @@ const isolation = {
   'Cross-Origin-Embedder-Policy': 'require-corp',
 };
 
+// `--host` (with no address, or a non-loopback one) serves the local network, where a headset needs
+// HTTPS for WebXR: a self-signed certificate. Loopback stays HTTP (the tests, `adb reverse`).
+const hostAt = process.argv.indexOf('--host');
+const hostAddress = process.argv[hostAt + 1] ?? '';
+const onNetwork = hostAt >= 0 && (hostAddress.startsWith('-') || !/^(127\.|localhost$)/.test(hostAddress));
+
 export default defineConfig({
   root: 'web',
-  plugins: [ortRuntime()],
+  plugins: [ortRuntime(), ...(onNetwork ? [basicSsl()] : [])],
   publicDir: '../public',
   build: { outDir: '../dist', emptyOutDir: true, target: 'es2022' },
   worker: { format: 'es' },

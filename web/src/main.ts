@@ -1,6 +1,7 @@
 /**
  * The demo page: plays recorded 3-point tracking through the shipped model (in a worker) and shows
- * the synthesised body on a skinned avatar, beside the ground truth when the recording has it.
+ * the synthesised body on a skinned avatar, beside the ground truth when the recording has it; or
+ * runs live, from a WebXR headset and controllers, the desktop puppet or a replayed stream.
  */
 import GUI from 'lil-gui';
 import * as THREE from 'three';
@@ -15,11 +16,18 @@ import { writeBvh } from './export/bvh';
 import { DesktopPuppet } from './live/DesktopPuppet';
 import { LiveSession } from './live/LiveSession';
 import { recordingSample } from './live/recordingStream';
+import { RollingStats } from './live/RollingStats';
+import { SessionRecorder } from './live/SessionRecorder';
+import type { LiveSample } from './live/TrackingResampler';
 import type { Vec3 } from './kinematics/rotations';
 import { defaultSkeleton as skeleton } from './kinematics/skeleton';
 import type { PoseFrame } from './model/synthesis';
 import { MAX_BYTES, parseRecording, type Recording } from './recording/recording';
 import type { Backend, ModelName, Timing } from './worker/protocol';
+import { BodyView, type ViewMode } from './xr/BodyView';
+import { calibrationScale } from './xr/calibration';
+import type { EmulatedHeadset } from './xr/EmulatedHeadset';
+import { XrSession } from './xr/XrSession';
 
 // Absolute: the worker resolves relative URLs against its own script, not the page.
 const url = (path: string) => new URL(path, document.baseURI).href;
@@ -37,13 +45,17 @@ const engine = new Engine();
 const avatar = new Mannequin(skeleton);
 const ghost = new Mannequin(skeleton, { color: 0x8fb8ff, opacity: 0.35 });
 const markers = new TrackerMarkers();
-stage.scene.add(avatar, ghost, markers);
+// The body and its markers share one place in the room (mirrored or first person in XR).
+const body = new THREE.Group();
+body.add(avatar, ghost, markers);
+stage.scene.add(body);
+const bodyView = new BodyView(body);
 let glb: GlbAvatar | null = null;
 
 // A link can choose what the page starts with: ?recording=salsa.json&model=regression&mode=streaming&backend=wasm
 const query = new URLSearchParams(location.search);
 const state = {
-  source: (['stream', 'puppet'].includes(query.get('source') ?? '') ? query.get('source') : 'recording') as 'recording' | 'stream' | 'puppet',
+  source: (['stream', 'puppet'].includes(query.get('source') ?? '') ? query.get('source') : 'recording') as 'recording' | 'stream' | 'puppet' | 'xr',
   recording: query.get('recording') ?? 'walk.json',
   mode: (query.get('mode') === 'streaming' ? 'streaming' : 'offline') as 'offline' | 'streaming',
   model: (query.get('model') === 'regression' ? 'regression' : 'diffusion') as ModelName,
@@ -54,6 +66,7 @@ const state = {
   ghost: 'beside' as 'beside' | 'overlaid' | 'hidden',
   errorColours: true,
   backend: (query.get('backend') ?? 'auto') as Backend | 'auto',
+  view: 'mirror' as ViewMode,
 };
 
 let recording: Recording | null = null;
@@ -76,6 +89,34 @@ let lastShownFrame = -1;
 let lastColouring: { pose: PoseFrame | null; on: boolean } = { pose: null, on: true };
 let lastNow = performance.now();
 let renderFps = 0;
+const frameIntervals = new RollingStats(1200);
+const recorder = new SessionRecorder(30);
+// ?xr=emulate: an emulated headset (iwer) stands in for a real one; it must be installed before
+// the VR button looks for WebXR.
+const emulator: EmulatedHeadset | null = query.get('xr') === 'emulate'
+  ? new (await import('./xr/EmulatedHeadset')).EmulatedHeadset() : null;
+let sourceBeforeXr = state.source;
+const xrPending = { calibrate: false, placeMirror: false };
+const xr = new XrSession(stage.renderer, document.body, {
+  start: (mode) => {
+    sourceBeforeXr = state.source;
+    state.source = 'xr';
+    startLive();
+    stage.setPassthrough(mode === 'immersive-ar');
+    xrPending.placeMirror = true;
+    showStatus('Stand straight and pull a trigger (or pinch) to calibrate your height; squeeze to switch mirror / first person.');
+  },
+  end: () => {
+    state.source = sourceBeforeXr;
+    startLive();
+    stage.setPassthrough(false);
+    bodyView.reset();
+    avatar.setHeadVisible(true);
+    glb?.setHeadVisible(true);
+  },
+  calibrate: () => { xrPending.calibrate = true; },
+  toggleView: () => { state.view = bodyView.toggle(); },
+});
 
 function showStatus(message: string, kind: 'info' | 'error' = 'info'): void {
   statusBox.textContent = message;
@@ -121,9 +162,9 @@ async function loadUserFile(file: File): Promise<void> {
 async function loadAvatar(file: File): Promise<void> {
   try {
     const loaded = await GlbAvatar.load(await file.arrayBuffer(), skeleton);
-    if (glb) stage.scene.remove(glb.root);
+    if (glb) body.remove(glb.root);
     glb = loaded;
-    stage.scene.add(glb.root);
+    body.add(glb.root);
     avatar.visible = false;
     showStatus(`Avatar ${file.name}: ${glb.mappedCount} of 22 joints mapped (${glb.rigName})`);
   } catch (err) {
@@ -151,8 +192,59 @@ async function startEngine(): Promise<void> {
 }
 
 function startLive(): void {
-  live = state.source === 'recording' ? null : new LiveSession(engine, () => ({ model: state.model, steps: state.steps, window: 41 }));
-  if (live) live.onError = (m) => showStatus(`Live synthesis failed: ${m}`, 'error');
+  live = null;
+  if (state.source === 'recording') return;
+  const session = new LiveSession(engine, () => ({ model: state.model, steps: state.steps, window: 41 }));
+  session.onError = (m) => showStatus(`Live synthesis failed: ${m}`, 'error');
+  session.onTrackingFrame = (frame) => recorder.add(frame, session.latestPose());
+  live = session;
+}
+
+/** This XR frame's reading; first places the mirror and calibrates when asked to. */
+function xrSample(now: number, frame: XRFrame | undefined): LiveSample | null {
+  const head = xr.head(frame);
+  if (head && (xrPending.placeMirror || xrPending.calibrate)) {
+    const forward = new THREE.Vector3(head.rot[2], head.rot[5], head.rot[8]);  // the head joint faces its +Z
+    bodyView.placeMirror(new THREE.Vector3(...head.pos), forward);
+    xrPending.placeMirror = false;
+  }
+  if (head && xrPending.calibrate) {
+    xrPending.calibrate = false;
+    try {
+      xr.scale = calibrationScale(head.pos[1], skeleton);
+      bodyView.setScale(xr.scale);
+      startLive();  // the scaled tracking jumps: start the window afresh
+      showStatus(`Calibrated: head joint ${head.pos[1].toFixed(2)} m above the floor, tracking scaled by ${xr.scale.toFixed(3)}.`);
+    } catch (err) {
+      showStatus(`Calibration failed: ${(err as Error).message}`, 'error');
+    }
+  }
+  bodyView.mode = state.view;
+  bodyView.update();
+  const firstPerson = state.view === 'first-person';
+  avatar.setHeadVisible(!firstPerson);
+  glb?.setHeadVisible(!firstPerson);
+  return xr.read(frame, now);
+}
+
+function toggleSessionRecording(): void {
+  if (!recorder.recording) {
+    recorder.start();
+    showStatus('Recording the live session (tracking and the synthesised body)… press again to stop and download.');
+    return;
+  }
+  recorder.stop();
+  try {
+    const blob = new Blob([recorder.toJson(`live session (${state.source}, ${state.model}), ${new Date().toISOString()}`)], { type: 'application/json' });
+    const a = document.createElement('a');
+    a.href = URL.createObjectURL(blob);
+    a.download = 'bodiffusion-session.json';
+    a.click();
+    URL.revokeObjectURL(a.href);
+    showStatus(`Saved ${recorder.frames} frames (${(recorder.frames / 30).toFixed(1)} s); open it to replay.`);
+  } catch (err) {
+    showStatus(`Nothing to save: ${(err as Error).message}`, 'error');
+  }
 }
 
 async function recompute(): Promise<void> {
@@ -195,10 +287,16 @@ function shownPose(frame: number): PoseFrame | null {
   return streamPose?.pose ?? null;
 }
 
-function liveFrame(now: number): void {
+function liveSample(now: number, frame: XRFrame | undefined): LiveSample | null {
+  if (state.source === 'xr') return xrSample(now, frame);
+  if (state.source === 'puppet' || !recording) return puppet.sample(now / 1000);
+  return recordingSample(recording, now / 1000, (k) => droppedJoints.has(k));
+}
+
+function liveFrame(now: number, frame: XRFrame | undefined): void {
   if (!live || !modelReady) return;
-  const seconds = now / 1000;
-  live.push(state.source === 'puppet' || !recording ? puppet.sample(seconds) : recordingSample(recording, seconds, (k) => droppedJoints.has(k)));
+  const sample = liveSample(now, frame);
+  if (sample) live.push(sample);
   const tracking = live.newestTracking();
   if (tracking) markers.setTracking(tracking, live.resampler.confidence);
   ghost.visible = false;
@@ -208,19 +306,22 @@ function liveFrame(now: number): void {
     avatar.setPose(pose.localRot, pose.rootPos);
     avatar.setErrors(null);
     glb?.setPose(pose.localRot, pose.rootPos);
-    stage.follow(new THREE.Vector3(pose.rootPos[0], 0, pose.rootPos[2]));
+    if (!xr.active) stage.follow(new THREE.Vector3(pose.rootPos[0], 0, pose.rootPos[2]));
   }
   const lost = live.resampler.state.map((s, k) => (s === 'tracked' ? '' : `${['head', 'left hand', 'right hand'][k]} ${s}`)).filter(Boolean);
   hud.update({ renderFps, msPerForward: live.timing?.msPerForward ?? NaN, msPerWindow: live.timing?.msPerWindow ?? NaN,
-    backend: backendLabel, mpjpeCm: NaN, lowerPeCm: NaN, jitter: NaN, tracking: lost.length ? `LOST: ${lost.join(', ')}` : 'all tracked' }, false);
+    backend: backendLabel, mpjpeCm: NaN, lowerPeCm: NaN, jitter: NaN, tracking: lost.length ? `LOST: ${lost.join(', ')}` : 'all tracked',
+    latencyMs: [live.latency.percentile(50), live.latency.percentile(95)] }, false);
 }
 
-stage.setFrameCallback((now) => {
+stage.setFrameCallback((now, xrFrame) => {
   const dt = Math.min(0.1, (now - lastNow) / 1000);
+  frameIntervals.add(now - lastNow);
   lastNow = now;
+  emulator?.update(now);
   renderFps = renderFps ? 0.95 * renderFps + 0.05 / Math.max(dt, 1e-3) : 1 / Math.max(dt, 1e-3);
   if (state.source !== 'recording') {
-    liveFrame(now);
+    liveFrame(now, xrFrame);
     return;
   }
   if (!recording) return;
@@ -229,10 +330,12 @@ stage.setFrameCallback((now) => {
   const frame = Math.min(recording.frames - 1, Math.floor(state.time * recording.fps));
   markers.setTracking(recording.tracking[frame]);
   const gt = recording.groundTruth;
-  ghost.visible = !!gt && state.ghost !== 'hidden';
+  // Beside the new synthesis: the ground truth, or else the body synthesised when it was recorded live.
+  const shownBeside = gt ?? recording.synthesis;
+  ghost.visible = !!shownBeside && state.ghost !== 'hidden';
   const offset = state.ghost === 'beside' ? GHOST_OFFSET : new THREE.Vector3();
   ghost.position.copy(offset);
-  if (gt) ghost.setPose(gt.localRot[frame], gt.rootPos[frame]);
+  if (shownBeside) ghost.setPose(shownBeside.localRot[frame], shownBeside.rootPos[frame]);
   const pose = shownPose(frame);
   avatar.visible = !!pose && !glb;
   let values = { mpjpeCm: NaN, lowerPeCm: NaN, jitter: NaN };
@@ -298,6 +401,8 @@ async function buildGui(): Promise<void> {
   gui.add(state, 'ghost', { beside: 'beside', overlaid: 'overlaid', hidden: 'hidden' }).name('ground truth');
   gui.add(state, 'errorColours').name('error colours');
   gui.add({ bvh: downloadBvh }, 'bvh').name('export BVH');
+  gui.add({ record: toggleSessionRecording }, 'record').name('record live session (again: save)');
+  gui.add(state, 'view', { mirror: 'mirror', 'first person': 'first-person' }).name('XR view').listen();
   gui.add({ glb: () => pickFile('.glb,.gltf') }, 'glb').name('load GLB avatar…');
 }
 
@@ -330,6 +435,12 @@ Object.assign(window, {
     live: () => (live ? { state: [...live.resampler.state], pose: live.latestPose(), tracking: live.latestTracking } : null),
     dropJoint: (k: number, lost: boolean) => { if (lost) droppedJoints.add(k); else droppedJoints.delete(k); },
     setSource: (source: typeof state.source) => { state.source = source; startLive(); },
+    xr: () => ({ active: xr.active, scale: xr.scale, view: state.view, source: state.source }),
+    latency: () => (live ? { median: live.latency.percentile(50), p95: live.latency.percentile(95), count: live.latency.count } : null),
+    renderFps: () => 1000 / frameIntervals.percentile(50),
+    emulator: () => emulator,
+    followRecording: () => { if (recording) emulator?.follow(recording); },
+    recorder: { start: () => recorder.start(), stop: () => { recorder.stop(); return recorder.toJson('test session'); }, frames: () => recorder.frames },
     errors: consoleErrors,
   },
 });

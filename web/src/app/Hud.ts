@@ -8,6 +8,8 @@ export interface HudValues {
   lowerPeCm: number;
   jitter: number;
   tracking?: string;
+  /** Live: tracking-to-pose latency, median and 95th percentile (ms). */
+  latencyMs?: [number, number];
 }
 
 export class Hud {
@@ -37,6 +39,7 @@ export class Hud {
       `Lower PE   ${f(v.lowerPeCm)} cm`,
       `jitter     ${f(v.jitter / 100, 2)} (m/s³ ÷ 100)`,
       ...(v.tracking ? [`tracking   ${v.tracking}`] : []),
+      ...(v.latencyMs ? [`latency    ${f(v.latencyMs[0], 0)} ms median, ${f(v.latencyMs[1], 0)} ms p95`] : []),
     ].join('\n');
     if (pushSample && Number.isFinite(v.mpjpeCm)) {
       this.history.push(v.mpjpeCm);

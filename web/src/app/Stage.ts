@@ -7,7 +7,11 @@ export class Stage {
   readonly scene = new THREE.Scene();
   readonly camera = new THREE.PerspectiveCamera(45, 1, 0.05, 100);
   readonly controls: OrbitControls;
-  private onFrame: ((now: number) => void) | null = null;
+  /** The floor and grid: hidden in AR, where the real room shows through. */
+  readonly room = new THREE.Group();
+  private readonly background = new THREE.Color(0x1b1e24);
+  private readonly fog = new THREE.Fog(0x1b1e24, 8, 20);
+  private onFrame: ((now: number, frame?: XRFrame) => void) | null = null;
 
   constructor(container: HTMLElement) {
     this.renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
@@ -15,8 +19,8 @@ export class Stage {
     this.renderer.shadowMap.enabled = true;
     this.renderer.shadowMap.type = THREE.PCFShadowMap;
     container.appendChild(this.renderer.domElement);
-    this.scene.background = new THREE.Color(0x1b1e24);
-    this.scene.fog = new THREE.Fog(0x1b1e24, 8, 20);
+    this.scene.background = this.background;
+    this.scene.fog = this.fog;
     this.camera.position.set(1.8, 1.6, 3.6);
     this.controls = new OrbitControls(this.camera, this.renderer.domElement);
     this.controls.target.set(0, 0.95, 0);
@@ -31,18 +35,27 @@ export class Stage {
     const floor = new THREE.Mesh(new THREE.PlaneGeometry(40, 40), new THREE.MeshStandardMaterial({ color: 0x2a2f38, roughness: 0.95 }));
     floor.rotation.x = -Math.PI / 2;
     floor.receiveShadow = true;
-    this.scene.add(floor, new THREE.GridHelper(40, 40, 0x4a5262, 0x353b46));
+    this.room.add(floor, new THREE.GridHelper(40, 40, 0x4a5262, 0x353b46));
+    this.scene.add(this.room);
     new ResizeObserver(() => this.resize(container)).observe(container);
     this.resize(container);
-    this.renderer.setAnimationLoop((now) => {
-      this.onFrame?.(now);
-      this.controls.update();
+    this.renderer.setAnimationLoop((now, frame) => {
+      this.onFrame?.(now, frame);
+      if (!this.renderer.xr.isPresenting) this.controls.update();
       this.renderer.render(this.scene, this.camera);
     });
   }
 
-  setFrameCallback(fn: (now: number) => void): void {
+  /** `fn` runs before each render; in an XR session it also gets the XR frame. */
+  setFrameCallback(fn: (now: number, frame?: XRFrame) => void): void {
     this.onFrame = fn;
+  }
+
+  /** Passthrough (AR): no background, floor or fog over the real room. */
+  setPassthrough(on: boolean): void {
+    this.scene.background = on ? null : this.background;
+    this.scene.fog = on ? null : this.fog;
+    this.room.visible = !on;
   }
 
   /** Keeps the camera's target on the body as it walks away. */

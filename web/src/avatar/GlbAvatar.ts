@@ -7,7 +7,7 @@
 import * as THREE from 'three';
 import { GLTFLoader } from 'three/examples/jsm/loaders/GLTFLoader.js';
 import type { Mat3, Vec3 } from '../kinematics/rotations';
-import { NUM_JOINTS, type Skeleton } from '../kinematics/skeleton';
+import { HEAD, NUM_JOINTS, type Skeleton } from '../kinematics/skeleton';
 
 /** Our joint → bone names used by common rigs, compared lower-case without separators or prefixes. */
 const ALIASES: Record<string, string[]> = {
@@ -101,28 +101,39 @@ export class GlbAvatar {
     return new GlbAvatar(gltf.scene, skeleton, bones, rig);
   }
 
+  /** The pose in the space of the avatar's parent (the body's place in the room may mirror it). */
   setPose(localRot: Mat3[], rootPos: Vec3): void {
     const globalRot = this.skeleton.forwardKinematics(localRot, rootPos).globalRot;
+    this.root.parent?.updateWorldMatrix(true, false);
+    const space = this.root.parent?.matrixWorld ?? new THREE.Matrix4();
+    const fromSpace = space.clone().invert();
     const q = new THREE.Quaternion();
-    const parentWorld = new THREE.Quaternion();
+    const parentRot = new THREE.Quaternion();
+    const relative = new THREE.Matrix4();
+    const [p, s] = [new THREE.Vector3(), new THREE.Vector3()];
     for (let j = 0; j < NUM_JOINTS; j++) {
       const bone = this.bones[j];
       if (!bone) continue;
       bone.parent!.updateWorldMatrix(true, false);
-      bone.parent!.getWorldQuaternion(parentWorld);
+      relative.multiplyMatrices(fromSpace, bone.parent!.matrixWorld).decompose(p, parentRot, s);
       mat3ToQuat(globalRot[j], q).multiply(this.bindWorld[j]);
-      bone.quaternion.copy(parentWorld.invert().multiply(q));
+      bone.quaternion.copy(parentRot.invert().multiply(q));
       if (j === 0) {
-        const target = new THREE.Vector3(...rootPos).sub(this.restRoot).multiplyScalar(this.scale).add(this.hipsBind);
+        const target = new THREE.Vector3(...rootPos).sub(this.restRoot).multiplyScalar(this.scale).add(this.hipsBind).applyMatrix4(space);
         bone.position.copy(bone.parent!.worldToLocal(target));
       }
       bone.updateMatrixWorld(true);
     }
   }
 
+  /** Hides the head (first person: it would fill the view) by shrinking its bone. */
+  setHeadVisible(visible: boolean): void {
+    this.bones[HEAD]?.scale.setScalar(visible ? 1 : 1e-3);
+  }
+
   /** World positions of the mapped bones, in our joint order (null where unmapped). */
   jointPositions(): (Vec3 | null)[] {
-    this.root.updateMatrixWorld(true);
+    this.root.updateWorldMatrix(true, true);
     return this.bones.map((b) => (b ? (b.getWorldPosition(new THREE.Vector3()).toArray() as Vec3) : null));
   }
 }

@@ -6,7 +6,7 @@
 import * as THREE from 'three';
 import { mergeGeometries } from 'three/examples/jsm/utils/BufferGeometryUtils.js';
 import type { Mat3, Vec3 } from '../kinematics/rotations';
-import { NUM_JOINTS, type Skeleton } from '../kinematics/skeleton';
+import { HEAD, NUM_JOINTS, type Skeleton } from '../kinematics/skeleton';
 
 /** Radii (m) at the start and end of the bone from each joint's parent to it. */
 const LIMB_RADII: Record<string, [number, number]> = {
@@ -181,9 +181,14 @@ export class Mannequin extends THREE.Group {
     color.needsUpdate = true;
   }
 
+  /** Hides the head (first person: it would fill the view) by shrinking its bone. */
+  setHeadVisible(visible: boolean): void {
+    this.bones[HEAD].scale.setScalar(visible ? 1 : 1e-3);
+  }
+
   /** World positions of the 22 joints as three.js computes them (for tests and markers). */
   jointPositions(): Vec3[] {
-    this.updateMatrixWorld(true);
+    this.updateWorldMatrix(true, true);
     const v = new THREE.Vector3();
     return this.bones.map((b) => b.getWorldPosition(v).toArray() as Vec3);
   }

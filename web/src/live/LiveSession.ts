@@ -1,13 +1,16 @@
 /**
  * The live path: readings at any rate → 30 Hz frames (TrackingResampler) → the causal model in the
  * worker, one request at a time for the newest frame → the latest poses, interpolated at the
- * display rate. Every live source (desktop puppet, replayed stream, later WebXR) goes through it.
+ * display rate. Every live source (WebXR, the desktop puppet, a replayed stream) goes through it.
+ * Latency is measured from the reading that completed a pose's newest tracking frame to the
+ * display frame that first draws that pose (both on the page's frame clock).
  */
 import type { Engine } from '../app/Engine';
 import type { TrackingFrame } from '../kinematics/features';
 import { type Mat3, matrixToQuat, quatSlerp, quatToMatrix } from '../kinematics/rotations';
 import type { PoseFrame } from '../model/synthesis';
 import type { ModelName, Timing } from '../worker/protocol';
+import { RollingStats } from './RollingStats';
 import { type LiveSample, TrackingResampler } from './TrackingResampler';
 
 export interface LiveSettings {
@@ -27,8 +30,13 @@ export class LiveSession {
   private busy = false;
   private frameCount = 0;
   private requested = -1;
+  private newestReadingMs = 0;
   private previous: { pose: PoseFrame; at: number } | null = null;
-  private latest: { pose: PoseFrame; at: number } | null = null;
+  private latest: { pose: PoseFrame; at: number; readAt: number; shown: boolean } | null = null;
+  /** Milliseconds from the tracking reading to the first display of the pose made from it. */
+  readonly latency = new RollingStats();
+  /** Every 30 Hz tracking frame as it is made (the session recorder listens here). */
+  onTrackingFrame: (frame: TrackingFrame) => void = () => {};
   /** The tracking frame the newest pose was synthesised for. */
   latestTracking: TrackingFrame | null = null;
   timing: Timing | null = null;
@@ -36,8 +44,11 @@ export class LiveSession {
 
   constructor(private readonly engine: Engine, private readonly settings: () => LiveSettings) {}
 
+  /** One reading; `sample.time` is on the page's frame clock, in seconds. */
   push(sample: LiveSample): void {
     for (const frame of this.resampler.push(sample)) {
+      this.newestReadingMs = sample.time * 1000;
+      this.onTrackingFrame(frame);
       this.frames.push(frame);
       this.frameCount++;
       if (this.frames.length > this.settings().window + 1) this.frames.shift();
@@ -55,8 +66,17 @@ export class LiveSession {
     return this.latest?.pose ?? null;
   }
 
-  /** The pose to draw now: the newest result, eased in from the one before over their interval. */
+  /** The pose to draw at display time `now` (ms): the newest result, eased in from the one before over their interval. */
   pose(now: number): PoseFrame | null {
+    if (!this.latest) return null;
+    if (!this.latest.shown) {
+      this.latest.shown = true;
+      this.latency.add(now - this.latest.readAt);
+    }
+    return this.blendAt(now);
+  }
+
+  private blendAt(now: number): PoseFrame | null {
     if (!this.latest) return null;
     if (!this.previous) return this.latest.pose;
     const span = Math.max(1, this.latest.at - this.previous.at);
@@ -71,10 +91,11 @@ export class LiveSession {
     this.busy = true;
     const { model, steps } = this.settings();
     const window = [...this.frames];
+    const readAt = this.newestReadingMs;
     this.engine.online(model, steps, window, wanted).then((result) => {
       this.latestTracking = window[window.length - 1];
-      this.previous = this.latest ? { pose: this.pose(performance.now()) ?? this.latest.pose, at: this.latest.at } : null;
-      this.latest = { pose: result.poses[0], at: performance.now() };
+      this.previous = this.latest ? { pose: this.blendAt(performance.now()) ?? this.latest.pose, at: this.latest.at } : null;
+      this.latest = { pose: result.poses[0], at: performance.now(), readAt, shown: false };
       this.timing = result.timing;
     }).catch((err: Error) => this.onError(err.message)).finally(() => {
       this.busy = false;

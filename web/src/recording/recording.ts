@@ -1,9 +1,10 @@
 /**
- * Reading recorded tracking (docs/recording-format.md, version 1), with a specific message for
- * every way a file can be wrong. The writer is export/bodiffusion/recording.py.
+ * Recorded tracking (docs/recording-format.md, version 1): reading it, with a specific message for
+ * every way a file can be wrong, and writing it (live sessions). Recordings made from mocap are
+ * written by export/bodiffusion/recording.py.
  */
 import type { TrackingFrame } from '../kinematics/features';
-import { type Mat3, type Vec3, quatToMatrix } from '../kinematics/rotations';
+import { type Mat3, type Vec3, matrixToQuat, quatToMatrix } from '../kinematics/rotations';
 import { NUM_JOINTS, defaultSkeleton } from '../kinematics/skeleton';
 
 export const FORMAT_NAME = 'bodiffusion-recording';
@@ -12,7 +13,8 @@ export const MAX_BYTES = 64 * 1024 * 1024;
 export const MAX_FRAMES = 108_000;
 const TRACKED = ['head', 'left_wrist', 'right_wrist'] as const;
 
-export interface GroundTruth {
+/** A body over time: the 22 joints' local rotations (the pelvis's in the world) and the pelvis position. */
+export interface BodyTrack {
   rootPos: Vec3[];
   localRot: Mat3[][];
 }
@@ -23,7 +25,9 @@ export interface Recording {
   source: string;
   licence: string;
   tracking: TrackingFrame[];
-  groundTruth?: GroundTruth;
+  groundTruth?: BodyTrack;
+  /** The body a model synthesised when the recording was made live (shown beside the new synthesis). */
+  synthesis?: BodyTrack;
 }
 
 export class RecordingError extends Error {}
@@ -80,17 +84,44 @@ export function parseRecording(text: string, byteLength = text.length): Recordin
     fps, frames: n, tracking: frameList,
     source: typeof data.source === 'string' ? data.source : '',
     licence: typeof data.licence === 'string' ? data.licence : '',
-    groundTruth: data.ground_truth === undefined ? undefined : groundTruth(data.ground_truth, n),
+    groundTruth: data.ground_truth === undefined ? undefined : bodyTrack(data.ground_truth, n, 'ground_truth'),
+    synthesis: data.synthesis === undefined ? undefined : bodyTrack(data.synthesis, n, 'synthesis'),
   };
 }
 
-function groundTruth(value: unknown, frames: number): GroundTruth {
-  const gt = value as { joints?: unknown; root_pos?: unknown; local_quat?: unknown };
-  if (typeof gt !== 'object' || gt === null) fail('ground_truth must be an object');
-  if (JSON.stringify(gt.joints) !== JSON.stringify(defaultSkeleton.names)) fail('ground_truth.joints is not the 22-joint layout of skeleton.json');
-  const rootPos = vectors(gt.root_pos, frames, 3, 'ground_truth.root_pos').map((p) => [p[0], p[1], p[2]] as Vec3);
-  if (!Array.isArray(gt.local_quat) || gt.local_quat.length !== frames) fail(`ground_truth.local_quat must have ${frames} entries`);
-  const localRot = gt.local_quat.map((joints: unknown, f: number) =>
-    vectors(joints, NUM_JOINTS, 4, `ground_truth.local_quat[${f}]`).map((q, j) => rotation(q, `ground_truth.local_quat[${f}][${j}]`)));
+function bodyTrack(value: unknown, frames: number, key: string): BodyTrack {
+  const body = value as { joints?: unknown; root_pos?: unknown; local_quat?: unknown };
+  if (typeof body !== 'object' || body === null) fail(`${key} must be an object`);
+  if (JSON.stringify(body.joints) !== JSON.stringify(defaultSkeleton.names)) fail(`${key}.joints is not the 22-joint layout of skeleton.json`);
+  const rootPos = vectors(body.root_pos, frames, 3, `${key}.root_pos`).map((p) => [p[0], p[1], p[2]] as Vec3);
+  if (!Array.isArray(body.local_quat) || body.local_quat.length !== frames) fail(`${key}.local_quat must have ${frames} entries`);
+  const localRot = body.local_quat.map((joints: unknown, f: number) =>
+    vectors(joints, NUM_JOINTS, 4, `${key}.local_quat[${f}]`).map((q, j) => rotation(q, `${key}.local_quat[${f}][${j}]`)));
   return { rootPos, localRot };
+}
+
+const round = (v: number) => Math.round(v * 1e5) / 1e5;
+const quat = (m: Mat3) => matrixToQuat(m).map(round);
+
+function writeBody(body: BodyTrack) {
+  return {
+    joints: defaultSkeleton.names,
+    root_pos: body.rootPos.map((p) => p.map(round)),
+    local_quat: body.localRot.map((joints) => joints.map(quat)),
+  };
+}
+
+/** The recording as the JSON text `parseRecording` reads back. */
+export function writeRecording(rec: Omit<Recording, 'frames'>): string {
+  if (rec.tracking.length < 2) throw new RecordingError(`a recording needs at least 2 frames, this one has ${rec.tracking.length}`);
+  const tracking = Object.fromEntries(TRACKED.map((name, k) => [name, {
+    pos: rec.tracking.map((f) => f.pos[k].map(round)),
+    quat: rec.tracking.map((f) => quat(f.rot[k])),
+  }]));
+  return JSON.stringify({
+    format: FORMAT_NAME, version: FORMAT_VERSION, fps: rec.fps, frames: rec.tracking.length,
+    source: rec.source, licence: rec.licence, tracking,
+    ...(rec.groundTruth ? { ground_truth: writeBody(rec.groundTruth) } : {}),
+    ...(rec.synthesis ? { synthesis: writeBody(rec.synthesis) } : {}),
+  });
 }

@@ -1,0 +1,130 @@
+// The WebXR path in headless Chromium with an emulated Quest 3 (iwer, through ?xr=emulate): enter
+// an immersive session, calibrate, move headset and controllers along a recorded trajectory, and
+// check that the avatar follows, that a dropped controller is held and eased, and that the
+// recorded session round-trips.
+import type { Browser, Page } from 'playwright-core';
+import { afterAll, beforeAll, describe, expect, it } from 'vitest';
+import type { Vec3 } from '../../web/src/kinematics/rotations';
+import { quatToMatrix } from '../../web/src/kinematics/rotations';
+import { defaultSkeleton as skeleton } from '../../web/src/kinematics/skeleton';
+import { parseRecording } from '../../web/src/recording/recording';
+import { standingHeadHeight } from '../../web/src/xr/calibration';
+import { GRIP_TO_WRIST, toJoint, VIEWER_TO_HEAD } from '../../web/src/xr/xrPoses';
+import { launch, type Logged, openPage, startPreview, waitFor } from './harness';
+
+declare const api: () => any;
+const USER_SCALE = 1.1;  // the emulated person is 10% taller than the model's body
+
+let browser: Browser;
+let preview: { url: string; stop: () => void };
+let page: Page;
+let log: Logged;
+
+beforeAll(async () => {
+  preview = await startPreview();
+  browser = await launch();
+  // The regression model: the XR path is under test here, not the diffusion model's accuracy.
+  ({ page, log } = await openPage(browser, `${preview.url}?xr=emulate&backend=wasm&model=regression&recording=walk.json`));
+  await waitFor(page, () => api()?.ready(), 'the model', 120_000);
+});
+
+afterAll(async () => {
+  await browser?.close();
+  preview?.stop();
+});
+
+/** The emulated device's poses in the room, carried to our joints as the page should carry them. */
+async function deviceJoints(): Promise<{ head: Vec3; left: Vec3; right: Vec3 }> {
+  const raw = await page.evaluate(() => {
+    const d = api().emulator().device;
+    const pose = (o: any) => ({ p: [o.position.x, o.position.y, o.position.z], q: [o.quaternion.x, o.quaternion.y, o.quaternion.z, o.quaternion.w] });
+    return { head: pose(d), left: pose(d.controllers.left), right: pose(d.controllers.right) };
+  });
+  const joint = (r: { p: number[]; q: number[] }, offset: typeof VIEWER_TO_HEAD) =>
+    toJoint({ rot: quatToMatrix(r.q), pos: r.p as Vec3 }, offset).pos;
+  return { head: joint(raw.head, VIEWER_TO_HEAD), left: joint(raw.left, GRIP_TO_WRIST.left), right: joint(raw.right, GRIP_TO_WRIST.right) };
+}
+
+const distance = (a: number[], b: number[]) => Math.hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]);
+
+describe('WebXR with an emulated headset', () => {
+  it('enters an immersive session from the VR button', async () => {
+    await page.evaluate(() => { const e = api().emulator(); e.userScale = 1.1; api().followRecording(); });
+    await page.waitForTimeout(300);
+    await page.evaluate(() => api().emulator().freeze());  // standing at the recording's first frame
+    await page.click('#VRButton');
+    await waitFor(page, () => api().xr().active, 'the XR session', 20_000);
+    expect(await page.evaluate(() => api().xr().source)).toBe('xr');
+  });
+
+  it('calibrates the user\'s height from a trigger pull', async () => {
+    const standing = (await deviceJoints()).head[1];
+    await page.evaluate(() => api().emulator().pullTrigger('left'));
+    const scale = await waitFor(page, () => api().xr().scale !== 1 && api().xr().scale, 'the calibration', 20_000);
+    expect(scale).toBeCloseTo(standingHeadHeight(skeleton) / standing, 6);
+    // The walk starts upright, so the measured height is the emulated person's: 1.1 × the model's.
+    expect(Math.abs(scale * USER_SCALE - 1)).toBeLessThan(0.04);
+    expect(await page.evaluate(() => api().status())).toMatch(/Calibrated: head joint 1\.\d\d m/);
+  });
+
+  it('switches to first person from the grip, and the body stands where the user stands', async () => {
+    await page.evaluate(() => api().emulator().squeeze('right'));
+    await waitFor(page, () => api().xr().view === 'first-person', 'first person', 10_000);
+    await page.evaluate(() => api().followRecording());
+    await page.waitForTimeout(4000);
+    await page.evaluate(() => api().emulator().freeze());
+    await page.waitForTimeout(2500);  // let the causal window fill with the still pose
+    const device = await deviceJoints();
+    const joints: Vec3[] = await page.evaluate(() => api().avatarJoints());
+    for (const j of joints) for (const v of j) expect(Number.isFinite(v)).toBe(true);
+    const [pelvis, head, left, right] = [joints[0], joints[15], joints[20], joints[21]];
+    expect(distance(head, device.head)).toBeLessThan(0.1);
+    expect(Math.hypot(pelvis[0] - device.head[0], pelvis[2] - device.head[2])).toBeLessThan(0.25);
+    // The pelvis hangs under the head by the person's (1.1 × the model's) torso, a little less when leaning.
+    const rest = skeleton.restPositions();
+    const torso = (rest[15][1] - rest[0][1]) * USER_SCALE;
+    expect(device.head[1] - pelvis[1]).toBeGreaterThan(0.85 * torso);
+    expect(device.head[1] - pelvis[1]).toBeLessThan(1.03 * torso);
+    expect(distance(left, device.left)).toBeLessThan(0.12);
+    expect(distance(right, device.right)).toBeLessThan(0.12);
+  });
+
+  it('holds and eases a controller that drops out, says so, and recovers', async () => {
+    await page.evaluate(() => api().emulator().setConnected('left', false));
+    await page.waitForTimeout(1500);
+    const lost = await page.evaluate(() => ({ state: api().live().state, hud: document.querySelector('#hud')!.textContent, joints: api().avatarJoints() }));
+    expect(lost.state[1]).toBe('neutral');
+    expect(lost.hud).toContain('LOST: left hand neutral');
+    for (const j of lost.joints) for (const v of j) expect(Number.isFinite(v)).toBe(true);
+    await page.evaluate(() => api().emulator().setConnected('left', true));
+    await page.waitForTimeout(1000);
+    expect((await page.evaluate(() => api().live().state))[1]).toBe('tracked');
+  });
+
+  it('measures tracking-to-pose latency and shows it in the HUD', async () => {
+    const latency = await page.evaluate(() => api().latency());
+    expect(latency.count).toBeGreaterThan(5);
+    expect(latency.median).toBeGreaterThan(0);
+    expect(latency.p95).toBeGreaterThanOrEqual(latency.median);
+    expect(await page.evaluate(() => document.querySelector('#hud')!.textContent)).toMatch(/latency\s+\d+ ms median, \d+ ms p95/);
+  });
+
+  it('records the session, and the recording replays in the demo', async () => {
+    await page.evaluate(() => { api().recorder.start(); api().followRecording(); });
+    await page.waitForTimeout(2500);
+    const json: string = await page.evaluate(() => api().recorder.stop());
+    const rec = parseRecording(json);
+    expect(rec.frames).toBeGreaterThan(30);
+    expect(rec.synthesis?.localRot.length).toBe(rec.frames);
+    await page.evaluate(() => api().emulator().device.activeSession.end());
+    await waitFor(page, () => !api().xr().active, 'the session to end', 10_000);
+    await page.evaluate((text) => { api().setSource('recording'); return api().loadRecordingText(text, 'session.json'); }, json);
+    await waitFor(page, () => api().ready() && api().recordingFrames(), 'the replay', 60_000);
+    expect(await page.evaluate(() => api().recordingFrames())).toBe(rec.frames);
+    expect(await page.evaluate(() => api().offlinePoses().length)).toBe(rec.frames);
+  });
+
+  it('logs no errors to the console', () => {
+    expect(log.errors).toEqual([]);
+  });
+});

@@ -1,0 +1,64 @@
+/**
+ * The page's WebXR side: three.js's VR button (and AR button where immersive-ar is offered), the
+ * session's lifecycle, and the controller buttons — trigger (or pinch): calibrate; squeeze (grip):
+ * switch mirror / first person. Each XR frame gives one live sample of head and wrists.
+ */
+import type * as THREE from 'three';
+import { ARButton } from 'three/examples/jsm/webxr/ARButton.js';
+import { VRButton } from 'three/examples/jsm/webxr/VRButton.js';
+import type { JointSample, LiveSample } from '../live/TrackingResampler';
+import { readXrFrame } from './readXrFrame';
+
+export interface XrEvents {
+  start(mode: 'immersive-vr' | 'immersive-ar'): void;
+  end(): void;
+  calibrate(): void;
+  toggleView(): void;
+}
+
+const SESSION_INIT: XRSessionInit = { optionalFeatures: ['hand-tracking'] };
+
+export class XrSession {
+  /** Tracking positions are multiplied by this (the calibration) before they reach the model. */
+  scale = 1;
+  readonly buttons: HTMLElement[] = [];
+
+  constructor(private readonly renderer: THREE.WebGLRenderer, container: HTMLElement, private readonly events: XrEvents) {
+    renderer.xr.enabled = true;
+    renderer.xr.setReferenceSpaceType('local-floor');
+    const vr = VRButton.createButton(renderer, SESSION_INIT);
+    container.append(vr);
+    this.buttons.push(vr);
+    void navigator.xr?.isSessionSupported('immersive-ar').then((ok) => {
+      if (!ok) return;
+      const ar = ARButton.createButton(renderer, { optionalFeatures: ['local-floor', 'hand-tracking'] });
+      ar.style.marginLeft = '130px';
+      container.append(ar);
+      this.buttons.push(ar);
+    }).catch(() => { /* no AR: the VR button alone */ });
+    renderer.xr.addEventListener('sessionstart', () => {
+      const session = renderer.xr.getSession()!;
+      session.addEventListener('select', () => events.calibrate());
+      session.addEventListener('squeeze', () => events.toggleView());
+      events.start(session.environmentBlendMode === 'opaque' ? 'immersive-vr' : 'immersive-ar');
+    });
+    renderer.xr.addEventListener('sessionend', () => events.end());
+  }
+
+  get active(): boolean {
+    return this.renderer.xr.isPresenting;
+  }
+
+  /** This frame's reading of head and wrists, scaled by the calibration; null outside a session. */
+  read(frame: XRFrame | undefined, now: number): LiveSample | null {
+    const space = this.renderer.xr.getReferenceSpace();
+    if (!frame || !space) return null;
+    return { time: now / 1000, joints: readXrFrame(frame, space, this.scale) };
+  }
+
+  /** The head joint in the room, unscaled (for the mirror's place and the calibration), or null. */
+  head(frame: XRFrame | undefined): JointSample | null {
+    const space = this.renderer.xr.getReferenceSpace();
+    return frame && space ? readXrFrame(frame, space, 1)[0] : null;
+  }
+}
