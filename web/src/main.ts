@@ -89,7 +89,7 @@ let lastShownFrame = -1;
 let lastColouring: { pose: PoseFrame | null; on: boolean } = { pose: null, on: true };
 let lastNow = performance.now();
 let renderFps = 0;
-const frameIntervals = new RollingStats(1200);
+const frameIntervals = new RollingStats(16384);
 const recorder = new SessionRecorder(30);
 // ?xr=emulate: an emulated headset (iwer) stands in for a real one; it must be installed before
 // the VR button looks for WebXR.
@@ -438,6 +438,7 @@ Object.assign(window, {
     xr: () => ({ active: xr.active, scale: xr.scale, view: state.view, source: state.source }),
     latency: () => (live ? { median: live.latency.percentile(50), p95: live.latency.percentile(95), count: live.latency.count } : null),
     renderFps: () => 1000 / frameIntervals.percentile(50),
+    resetStats: () => { frameIntervals.clear(); live?.latency.clear(); },
     emulator: () => emulator,
     followRecording: () => { if (recording) emulator?.follow(recording); },
     recorder: { start: () => recorder.start(), stop: () => { recorder.stop(); return recorder.toJson('test session'); }, frames: () => recorder.frames },

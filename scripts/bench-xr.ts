@@ -1,0 +1,53 @@
+/**
+ * `npm run bench:xr [-- --seconds 60 --json out.json --backend wasm]`: the live WebXR path end to
+ * end, in the built site in headless Chromium with an emulated Quest 3 (iwer, `?xr=emulate`)
+ * walking the walk recording: tracking-to-pose latency (the reading that completed a pose's newest
+ * tracking frame → the display frame that first draws it), median and 95th percentile, and the
+ * median render rate, with the shipped diffusion model at the default DDIM steps.
+ */
+import { spawnSync } from 'node:child_process';
+import { writeFileSync } from 'node:fs';
+import { cpus } from 'node:os';
+import { launch, openPage, startPreview, waitFor } from '../tests/browser/harness';
+
+const args = process.argv.slice(2);
+const option = (name: string, fallback: string) => (args.includes(name) ? args[args.indexOf(name) + 1] : fallback);
+const seconds = Number(option('--seconds', '60'));
+const backend = option('--backend', 'wasm');
+const jsonOut = option('--json', '');
+declare const api: () => any;
+
+const build = spawnSync('npx', ['vite', 'build', '--logLevel', 'error'], { stdio: 'inherit' });
+if (build.status !== 0) process.exit(1);
+const preview = await startPreview();
+const browser = await launch();
+try {
+  const { page, log } = await openPage(browser, `${preview.url}?xr=emulate&backend=${backend}&recording=walk.json`);
+  await waitFor(page, () => api()?.ready(), 'the model', 120_000);
+  await page.evaluate(() => api().followRecording());
+  await page.click('#VRButton');
+  await waitFor(page, () => api().xr().active, 'the XR session', 20_000);
+  await page.evaluate(() => api().emulator().pullTrigger('left'));
+  await waitFor(page, () => api().xr().scale !== 1, 'the calibration', 20_000);
+  await page.waitForTimeout(3000);  // warm-up: the causal window fills
+  await page.evaluate(() => api().resetStats());
+  await page.waitForTimeout(seconds * 1000);
+  const measured = await page.evaluate(() => ({ latency: api().latency(), fps: api().renderFps(), backend: api().backend(), steps: api().state.steps, model: api().state.model }));
+  if (log.errors.length) throw new Error(`the page logged errors: ${log.errors.join('; ')}`);
+  const result = {
+    latency_ms_median: Math.round(measured.latency.median * 10) / 10,
+    latency_ms_p95: Math.round(measured.latency.p95 * 10) / 10,
+    render_fps_median: Math.round(measured.fps * 10) / 10,
+    backend: measured.backend,
+    poses: measured.latency.count,
+    seconds,
+    model: measured.model,
+    steps: measured.steps,
+    machine: `${cpus().length} × ${cpus()[0]?.model ?? 'unknown CPU'}, headless Chromium (software WebGL)`,
+  };
+  console.log(JSON.stringify(result, null, 2));
+  if (jsonOut) writeFileSync(jsonOut, `${JSON.stringify(result, null, 2)}\n`);
+} finally {
+  await browser.close();
+  preview.stop();
+}
