@@ -7,7 +7,10 @@ repeated in front, so that the first frames have windows too):
 - offline: windows every `stride` frames (20) and one ending at the last frame, blended where they
   overlap with tent weights, in the world frame;
 - online (causal): one window ending at each frame, whose last frame is the output — what live
-  tracking gets.
+  tracking gets. Every window of a stream starts DDIM from the same noise (`same_noise`): windows
+  one frame apart then give neighbouring motions, where independent draws would make each output
+  frame a different sample of the body and the stream would flicker. Offline windows, 20 frames
+  apart and blended, draw their own.
 """
 from __future__ import annotations
 
@@ -29,7 +32,8 @@ class Predictor:
     window: int
     fps: float
 
-    def predict(self, cond: np.ndarray) -> np.ndarray:
+    def predict(self, cond: np.ndarray, same_noise: bool = False) -> np.ndarray:
+        """Motions for the conditions; `same_noise`: every window samples from one noise draw."""
         raise NotImplementedError
 
 
@@ -68,13 +72,18 @@ class DiffusionPredictor(Predictor):
     seed: int = 0
     batch: int = 256
 
-    def predict(self, cond: np.ndarray) -> np.ndarray:
+    def predict(self, cond: np.ndarray, same_noise: bool = False) -> np.ndarray:
         diffusion = GaussianDiffusion()
         gen = torch.Generator().manual_seed(self.seed)
+        one = (1, cond.shape[1], NUM_JOINTS * 6)
+        shared = [torch.randn(one, generator=gen) for _ in range(self.steps + 1)] if same_noise else None
 
         def run(c):
             c = torch.from_numpy(c.astype(np.float32))
-            return diffusion.ddim_sample(self.denoiser, c, self.steps, self.eta, generator=gen).numpy()
+            if shared is None:
+                return diffusion.ddim_sample(self.denoiser, c, self.steps, self.eta, generator=gen).numpy()
+            noise = [z.expand(len(c), -1, -1).contiguous() for z in shared]
+            return diffusion.ddim_sample(self.denoiser, c, self.steps, self.eta, noise=noise[0], step_noise=noise[1:]).numpy()
         with torch.no_grad():
             return _batched(run, cond, self.batch)
 
@@ -86,7 +95,7 @@ class RegressionPredictor(Predictor):
     fps: float
     batch: int = 256
 
-    def predict(self, cond: np.ndarray) -> np.ndarray:
+    def predict(self, cond: np.ndarray, same_noise: bool = False) -> np.ndarray:
         def run(c):
             c = c.astype(np.float32)
             if isinstance(self.model, torch.nn.Module):
@@ -104,7 +113,7 @@ class StandingPredictor(Predictor):
     window: int = 41
     fps: float = 30.0
 
-    def predict(self, cond: np.ndarray) -> np.ndarray:
+    def predict(self, cond: np.ndarray, same_noise: bool = False) -> np.ndarray:
         local = np.broadcast_to(np.eye(3), cond.shape[:2] + (NUM_JOINTS, 3, 3)).copy()
         local[..., 16, :, :] = axis_rotation("Z", np.deg2rad(-75.0))  # left upper arm down
         local[..., 17, :, :] = axis_rotation("Z", np.deg2rad(75.0))
@@ -159,7 +168,7 @@ def synthesize(predictor: Predictor, skeleton: Skeleton, track_rot: np.ndarray, 
     if mode == "online":
         ends = np.arange(frames) + pad
         cond, rot_c = _window_conditions(rot, pos, predictor.fps, ends, w)
-        six = _to_world_6d(predictor.predict(cond), rot_c)[:, -1]
+        six = _to_world_6d(predictor.predict(cond, same_noise=True), rot_c)[:, -1]
     elif mode == "offline":
         last = frames - 1 + pad
         ends = np.arange(min(pad + w - 1, last), last + 1, OFFLINE_STRIDE)  # the first covers frames 0 … W − 1

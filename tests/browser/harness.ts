@@ -19,7 +19,8 @@ async function freePort(): Promise<number> {
 export async function startPreview(): Promise<{ url: string; stop: () => void }> {
   if (!existsSync('dist/index.html')) throw new Error('dist/ is missing: run `npm run build` first');
   const port = await freePort();
-  const proc: ChildProcess = spawn('node_modules/.bin/vite', ['preview', '--host', '127.0.0.1', '--port', String(port), '--strictPort'],
+  // --bypass-lock: a preview the user (or a crashed run) left open must not stop the tests.
+  const proc: ChildProcess = spawn('node_modules/.bin/vite', ['preview', '--host', '127.0.0.1', '--port', String(port), '--strictPort', '--bypass-lock'],
     { stdio: 'ignore', detached: true });
   const stop = () => { try { process.kill(-proc.pid!); } catch { /* already gone */ } };
   const url = `http://127.0.0.1:${port}/`;

@@ -9,7 +9,7 @@ import { quatToMatrix } from '../../web/src/kinematics/rotations';
 import { defaultSkeleton as skeleton } from '../../web/src/kinematics/skeleton';
 import { parseRecording } from '../../web/src/recording/recording';
 import { standingHeadHeight } from '../../web/src/xr/calibration';
-import { GRIP_TO_WRIST, toJoint, VIEWER_TO_HEAD } from '../../web/src/xr/xrPoses';
+import { toJoint, VIEWER_TO_HEAD } from '../../web/src/xr/xrPoses';
 import { launch, type Logged, openPage, startPreview, waitFor } from './harness';
 
 declare const api: () => any;
@@ -33,32 +33,31 @@ afterAll(async () => {
   preview?.stop();
 });
 
-/** The emulated device's poses in the room, carried to our joints as the page should carry them. */
-async function deviceJoints(): Promise<{ head: Vec3; left: Vec3; right: Vec3 }> {
+/** Where the emulated person's head is (the headset carried to the head joint), and where the
+ * emulator put the wrists, in the room. */
+async function person(): Promise<{ head: Vec3; left: Vec3; right: Vec3 }> {
   const raw = await page.evaluate(() => {
-    const d = api().emulator().device;
-    const pose = (o: any) => ({ p: [o.position.x, o.position.y, o.position.z], q: [o.quaternion.x, o.quaternion.y, o.quaternion.z, o.quaternion.w] });
-    return { head: pose(d), left: pose(d.controllers.left), right: pose(d.controllers.right) };
+    const e = api().emulator();
+    const d = e.device;
+    return { p: [d.position.x, d.position.y, d.position.z], q: [d.quaternion.x, d.quaternion.y, d.quaternion.z, d.quaternion.w],
+      left: e.wristTargets.left.pos, right: e.wristTargets.right.pos };
   });
-  const joint = (r: { p: number[]; q: number[] }, offset: typeof VIEWER_TO_HEAD) =>
-    toJoint({ rot: quatToMatrix(r.q), pos: r.p as Vec3 }, offset).pos;
-  return { head: joint(raw.head, VIEWER_TO_HEAD), left: joint(raw.left, GRIP_TO_WRIST.left), right: joint(raw.right, GRIP_TO_WRIST.right) };
+  return { head: toJoint({ rot: quatToMatrix(raw.q), pos: raw.p as Vec3 }, VIEWER_TO_HEAD).pos, left: raw.left, right: raw.right };
 }
 
 const distance = (a: number[], b: number[]) => Math.hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]);
 
 describe('WebXR with an emulated headset', () => {
   it('enters an immersive session from the VR button', async () => {
-    await page.evaluate(() => { const e = api().emulator(); e.userScale = 1.1; api().followRecording(); });
-    await page.waitForTimeout(300);
-    await page.evaluate(() => api().emulator().freeze());  // standing at the recording's first frame
+    // The walk starts standing upright: the person stands there first.
+    await page.evaluate(() => { api().emulator().userScale = 1.1; api().holdRecording(0); });
     await page.click('#VRButton');
     await waitFor(page, () => api().xr().active, 'the XR session', 20_000);
     expect(await page.evaluate(() => api().xr().source)).toBe('xr');
   });
 
   it('calibrates the user\'s height from a trigger pull', async () => {
-    const standing = (await deviceJoints()).head[1];
+    const standing = (await person()).head[1];
     await page.evaluate(() => api().emulator().pullTrigger('left'));
     const scale = await waitFor(page, () => api().xr().scale !== 1 && api().xr().scale, 'the calibration', 20_000);
     expect(scale).toBeCloseTo(standingHeadHeight(skeleton) / standing, 6);
@@ -71,11 +70,16 @@ describe('WebXR with an emulated headset', () => {
     await page.evaluate(() => api().emulator().squeeze('right'));
     await waitFor(page, () => api().xr().view === 'first-person', 'first person', 10_000);
     await page.evaluate(() => api().followRecording());
-    await page.waitForTimeout(4000);
-    await page.evaluate(() => api().emulator().freeze());
-    await page.waitForTimeout(2500);  // let the causal window fill with the still pose
-    const device = await deviceJoints();
-    const joints: Vec3[] = await page.evaluate(() => api().avatarJoints());
+    await page.waitForTimeout(4000);  // walking…
+    // … then standing (a still mid-stride pose is nothing a person does, nor the model knows).
+    await page.evaluate(() => api().holdRecording(0));
+    await page.waitForTimeout(2500);  // the causal window fills with the still pose
+    const device = await person();
+    const seen = await page.evaluate(() => ({ joints: api().avatarJoints(), tracking: api().live().tracking.pos, scale: api().xr().scale }));
+    // What the page read from the grips, unscaled, is where the person's wrists are.
+    expect(distance(seen.tracking[1].map((v: number) => v / seen.scale), device.left)).toBeLessThan(0.005);
+    expect(distance(seen.tracking[2].map((v: number) => v / seen.scale), device.right)).toBeLessThan(0.005);
+    const joints: Vec3[] = seen.joints;
     for (const j of joints) for (const v of j) expect(Number.isFinite(v)).toBe(true);
     const [pelvis, head, left, right] = [joints[0], joints[15], joints[20], joints[21]];
     expect(distance(head, device.head)).toBeLessThan(0.1);
@@ -99,6 +103,29 @@ describe('WebXR with an emulated headset', () => {
     await page.evaluate(() => api().emulator().setConnected('left', true));
     await page.waitForTimeout(1000);
     expect((await page.evaluate(() => api().live().state))[1]).toBe('tracked');
+  });
+
+  it('follows tracked hands (the WebXR wrist joints) when hands replace the controllers', async () => {
+    await page.evaluate(() => { api().emulator().useHands(true); api().followRecording(); });
+    await page.waitForTimeout(2500);
+    await page.evaluate(() => api().holdRecording(0));
+    await page.waitForTimeout(2500);
+    // The wrist joints as WebXR reports them, read in an XR frame of the page's session.
+    const seen = await page.evaluate(() => new Promise<any>((resolve) => {
+      const session = api().emulator().device.activeSession;
+      session.requestReferenceSpace('local-floor').then((space: any) => session.requestAnimationFrame((_t: number, frame: any) => {
+        const wrists = [...session.inputSources].map((s: any) => (s.hand ? frame.getJointPose(s.hand.get('wrist'), space) : null));
+        const at = (p: any) => (p ? [p.transform.position.x, p.transform.position.y, p.transform.position.z] : null);
+        resolve({ state: api().live().state, joints: api().avatarJoints(), hands: [...session.inputSources].map((s: any) => s.handedness),
+          wrists: wrists.map(at) });
+      }));
+    }));
+    expect(seen.wrists.every(Boolean)).toBe(true);
+    expect(seen.state).toEqual(['tracked', 'tracked', 'tracked']);
+    seen.hands.forEach((side: string, i: number) => {
+      expect(distance(seen.joints[side === 'left' ? 20 : 21], seen.wrists[i])).toBeLessThan(0.12);
+    });
+    await page.evaluate(() => api().emulator().useHands(false));
   });
 
   it('measures tracking-to-pose latency and shows it in the HUD', async () => {

@@ -40,6 +40,23 @@ def test_windows_are_cut_mapped_back_and_blended_exactly(mode):
     np.testing.assert_allclose(pred_root, root, atol=1e-6)
 
 
+def test_a_stream_samples_every_window_from_the_same_noise(tmp_path):
+    """Online, a body standing still gets the same pose at every frame (one noise for all windows);
+    offline windows draw their own noise, so the same still body differs between windows."""
+    save_untrained(tmp_path / "ck.safetensors", "diffusion", MODEL_CONFIGS["tiny"])
+    predictor = load_predictor(str(tmp_path / "ck.safetensors"), steps=3, eta=0.5)
+    local = np.broadcast_to(np.eye(3), (90, 22, 3, 3)).copy()
+    root = np.tile([0.2, 0.95, -0.4], (90, 1))
+    track_rot, track_pos = tracked_from_pose(SKELETON, local, root)
+    online, _ = synthesize(predictor, SKELETON, track_rot, track_pos, "online")
+    assert np.abs(online - online[:1]).max() < 1e-5
+    cond = np.repeat(np.random.default_rng(0).normal(size=(1, 41, 54)).astype(np.float32), 3, axis=0)
+    independent = predictor.predict(cond)
+    assert np.abs(independent[1] - independent[0]).max() > 1e-3
+    shared = predictor.predict(cond, same_noise=True)
+    assert np.abs(shared[1:] - shared[0]).max() < 1e-5
+
+
 def test_metrics_of_a_perfect_and_an_offset_prediction():
     local, root = standing_walk()
     perfect = summarise([clip_sums(SKELETON, local, root, local, root, 30.0)])

@@ -6,6 +6,7 @@ import { describe, expect, it } from 'vitest';
 import sampler from '../fixtures/sampler.json';
 import sidecar from '../fixtures/tiny-denoiser.json';
 import { ddimSample, ddimTimesteps } from '../../web/src/model/ddim';
+import { checkSidecar, DiffusionModel } from '../../web/src/model/models';
 import { onnxDenoiser } from '../../web/src/model/onnxDenoiser';
 
 ort.env.wasm.numThreads = 1;
@@ -32,4 +33,24 @@ describe('DDIM sampler', () => {
       expect(worst).toBeLessThan(1e-4);
     }
   }, 60_000);
+
+  it('samples a stream\'s windows from one noise, and other windows from their own', async () => {
+    const bytes = readFileSync(join(__dirname, '../fixtures', sampler.model));
+    const session = await ort.InferenceSession.create(bytes, { executionProviders: ['wasm'] });
+    const model = new DiffusionModel(session, ort.Tensor, checkSidecar(sidecar), 3);
+    model.steps = 3;
+    model.eta = 0.5;
+    const one = Float32Array.from(sampler.condition.flat());
+    const cond = new Float32Array(2 * one.length);
+    cond.set(one);
+    cond.set(one, one.length);
+    const half = (out: Float32Array) => [out.subarray(0, out.length / 2), out.subarray(out.length / 2)];
+    const worst = (a: Float32Array, b: Float32Array) => a.reduce((m, v, i) => Math.max(m, Math.abs(v - b[i])), 0);
+    const [a, b] = half(await model.predict(cond, 2));
+    expect(worst(a, b)).toBeGreaterThan(1e-3);
+    const [c, d] = half(await model.predict(cond, 2, true));
+    expect(worst(c, d)).toBeLessThan(1e-6);
+    const [e] = half(await model.predict(cond, 2, true));  // the next call of the stream: the same noise again
+    expect(worst(c, e)).toBeLessThan(1e-6);
+  });
 });

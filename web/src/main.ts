@@ -272,7 +272,7 @@ function requestStreamFrame(frame: number): void {
   streamBusy = true;
   const rec = recording;
   const recent = rec.tracking.slice(Math.max(0, frame - 41), frame + 1);
-  engine.online(state.model, state.steps, recent, frame).then((result) => {
+  engine.online(state.model, state.steps, recent).then((result) => {
     if (rec === recording && state.mode === 'streaming') {
       streamPose = { frame, pose: result.poses[0] };
       streamCollected.push(result.poses[0]);
@@ -318,7 +318,7 @@ stage.setFrameCallback((now, xrFrame) => {
   const dt = Math.min(0.1, (now - lastNow) / 1000);
   frameIntervals.add(now - lastNow);
   lastNow = now;
-  emulator?.update(now);
+  emulator?.update(now, xrFrame, xr.space);
   renderFps = renderFps ? 0.95 * renderFps + 0.05 / Math.max(dt, 1e-3) : 1 / Math.max(dt, 1e-3);
   if (state.source !== 'recording') {
     liveFrame(now, xrFrame);
@@ -441,6 +441,7 @@ Object.assign(window, {
     resetStats: () => { frameIntervals.clear(); live?.latency.clear(); },
     emulator: () => emulator,
     followRecording: () => { if (recording) emulator?.follow(recording); },
+    holdRecording: (seconds: number) => { if (recording) emulator?.holdAt(recording, seconds); },
     recorder: { start: () => recorder.start(), stop: () => { recorder.stop(); return recorder.toJson('test session'); }, frames: () => recorder.frames },
     errors: consoleErrors,
   },

@@ -44,8 +44,8 @@ export class Engine {
   }
 
   /** The newest frame's pose from the window of tracking ending there (causal). */
-  online(model: ModelName, steps: number, recent: TrackingFrame[], seed: number) {
-    return this.request({ type: 'online', id: 0, model, steps, tracking: packTracking(recent), frames: recent.length, seed });
+  online(model: ModelName, steps: number, recent: TrackingFrame[]) {
+    return this.request({ type: 'online', id: 0, model, steps, tracking: packTracking(recent), frames: recent.length });
   }
 
   private request(req: Extract<Request, { id: number }>): Promise<{ poses: PoseFrame[]; timing: Timing }> {

@@ -92,7 +92,7 @@ export class LiveSession {
     const { model, steps } = this.settings();
     const window = [...this.frames];
     const readAt = this.newestReadingMs;
-    this.engine.online(model, steps, window, wanted).then((result) => {
+    this.engine.online(model, steps, window).then((result) => {
       this.latestTracking = window[window.length - 1];
       this.previous = this.latest ? { pose: this.blendAt(performance.now()) ?? this.latest.pose, at: this.latest.at } : null;
       this.latest = { pose: result.poses[0], at: performance.now(), readAt, shown: false };

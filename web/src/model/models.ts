@@ -59,6 +59,7 @@ export class DiffusionModel implements MotionModel {
   steps: number;
   eta: number;
   private noise: (n: number) => Float32Array;
+  private seed: number;
 
   constructor(private readonly session: InferenceSession, private readonly TensorClass: TensorCtor,
     private readonly sidecar: Sidecar, seed = 0) {
@@ -66,18 +67,29 @@ export class DiffusionModel implements MotionModel {
     this.fps = sidecar.fps;
     this.steps = sidecar.diffusion!.default_steps;
     this.eta = sidecar.diffusion!.eta;
+    this.seed = seed;
     this.noise = gaussian(seed);
   }
 
   /** Restarts the noise sequence: the same seed and inputs give the same motion. */
   reseed(seed: number): void {
+    this.seed = seed;
     this.noise = gaussian(seed);
   }
 
-  predict(cond: Float32Array, batch: number): Promise<Float32Array> {
-    const n = batch * this.window * POSE_DIM;
+  predict(cond: Float32Array, batch: number, sameNoise = false): Promise<Float32Array> {
+    const one = this.window * POSE_DIM;
+    // The same noise for every window: the seed's first draws, whatever came before.
+    const shared = sameNoise ? gaussian(this.seed) : null;
+    const draw = () => {
+      if (!shared) return this.noise(batch * one);
+      const z = shared(one);
+      const tiled = new Float32Array(batch * one);
+      for (let b = 0; b < batch; b++) tiled.set(z, b * one);
+      return tiled;
+    };
     return ddimSample(onnxDenoiser(this.session, this.TensorClass, this.window), this.sidecar.diffusion!, cond, batch,
-      { steps: this.steps, eta: this.eta, noise: this.noise(n), stepNoise: () => this.noise(n) });
+      { steps: this.steps, eta: this.eta, noise: draw(), stepNoise: draw });
   }
 }
 

@@ -17,7 +17,8 @@ const COND_DIM = 54;
 export interface MotionModel {
   readonly window: number;
   readonly fps: number;
-  predict(cond: Float32Array, batch: number): Promise<Float32Array>;
+  /** Motions for `batch` windows; `sameNoise`: every window samples from one noise draw (streams). */
+  predict(cond: Float32Array, batch: number, sameNoise?: boolean): Promise<Float32Array>;
 }
 
 export interface PoseFrame {
@@ -51,7 +52,7 @@ function poseFromSixd(skeleton: Skeleton, sixd: number[][], headPos: Vec3): Pose
   return { localRot, rootPos: [headPos[0] + d[0], headPos[1] + d[1], headPos[2] + d[2]] };
 }
 
-async function predictWindows(model: MotionModel, frames: TrackingFrame[], ends: number[], batch: number) {
+async function predictWindows(model: MotionModel, frames: TrackingFrame[], ends: number[], batch: number, sameNoise = false) {
   const w = model.window;
   const results: { motion: Float32Array; offset: number; frame: CanonicalFrame }[] = [];
   for (let start = 0; start < ends.length; start += batch) {
@@ -62,7 +63,7 @@ async function predictWindows(model: MotionModel, frames: TrackingFrame[], ends:
       cond.set(c.cond, b * w * COND_DIM);
       return c.frame;
     });
-    const motion = await model.predict(cond, chunk.length);
+    const motion = await model.predict(cond, chunk.length, sameNoise);
     canon.forEach((frame, b) => results.push({ motion, offset: b * w * POSE_DIM, frame }));
   }
   return results;
@@ -91,11 +92,14 @@ export async function synthesizeOffline(model: MotionModel, skeleton: Skeleton, 
   return tracking.map((t, f) => poseFromSixd(skeleton, acc[f + w].map((d) => Array.from(d, (v) => v / weight[f + w])), t.pos[0]));
 }
 
-/** Online: the pose of the newest frame from the window of W + 1 tracking frames ending there. */
+/**
+ * Online: the pose of the newest frame from the window of W + 1 tracking frames ending there. A
+ * stream's windows all start from the same noise (export/bodiffusion/inference.py says why).
+ */
 export async function synthesizeLatest(model: MotionModel, skeleton: Skeleton, recent: TrackingFrame[]): Promise<PoseFrame> {
   const w = model.window;
   const frames = recent.length > w ? recent.slice(recent.length - w - 1) : padded(recent, w + 1 - recent.length);
-  const [{ motion, offset, frame }] = await predictWindows(model, frames, [w], 1);
+  const [{ motion, offset, frame }] = await predictWindows(model, frames, [w], 1, true);
   return poseFromSixd(skeleton, worldSixd(motion, offset + (w - 1) * POSE_DIM, frame), frames[w].pos[0]);
 }
 
@@ -105,7 +109,7 @@ export async function synthesizeOnline(model: MotionModel, skeleton: Skeleton, t
   const w = model.window;
   const frames = padded(tracking, w);
   const ends = tracking.map((_, f) => f + w);
-  const windows = await predictWindows(model, frames, ends, batch);
+  const windows = await predictWindows(model, frames, ends, batch, true);
   return windows.map(({ motion, offset, frame }, f) =>
     poseFromSixd(skeleton, worldSixd(motion, offset + (w - 1) * POSE_DIM, frame), tracking[f].pos[0]));
 }

@@ -99,9 +99,9 @@ function timed(model: MotionModel, steps: number) {
   let windows = 0;
   const wrapped: MotionModel = {
     window: model.window, fps: model.fps,
-    async predict(cond, batch) {
+    async predict(cond, batch, sameNoise) {
       const start = performance.now();
-      const out = await model.predict(cond, batch);
+      const out = await model.predict(cond, batch, sameNoise);
       ms += performance.now() - start;
       windows += batch;
       return out;
@@ -120,7 +120,7 @@ async function handle(req: Request): Promise<void> {
   if (!entry) throw new Error(`model ${req.model} is not loaded`);
   if (entry.model instanceof DiffusionModel) {
     entry.model.steps = req.steps;
-    entry.model.reseed(req.type === 'online' ? req.seed : 0);
+    entry.model.reseed(0);  // every request alike: a stream's windows then all start from one noise
   }
   const tracking = unpackTracking(req.tracking, req.frames);
   const { wrapped, timing } = timed(entry.model, req.steps);

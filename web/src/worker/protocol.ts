@@ -12,7 +12,7 @@ export interface ModelFiles { onnx: string; json: string }
 export type Request =
   | { type: 'init'; backend: Backend | 'auto'; models: Record<ModelName, ModelFiles>; baseUrl: string }
   | { type: 'offline'; id: number; model: ModelName; steps: number; tracking: Float32Array; frames: number }
-  | { type: 'online'; id: number; model: ModelName; steps: number; tracking: Float32Array; frames: number; seed: number };
+  | { type: 'online'; id: number; model: ModelName; steps: number; tracking: Float32Array; frames: number };
 
 export interface Timing { msPerForward: number; msPerWindow: number; windows: number }
 

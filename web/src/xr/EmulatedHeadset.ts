@@ -2,19 +2,41 @@
  * An emulated Quest 3 (iwer, the Immersive Web Emulation Runtime) for the WebXR path without a
  * headset: `?xr=emulate` installs it, and its headset and controllers then follow a recording's
  * head and wrists (through the inverse of the offsets that readXrFrame applies), as a person of
- * `userScale` times the model's size would move. Tests and `npm run bench:xr` drive it.
+ * `userScale` times the model's size would move. Each controller is placed so that its grip
+ * space, and each tracked hand so that its wrist joint, carries to the recording's wrist (iwer puts
+ * those at an offset from the input's own origin, measured from the first XR frame that has them).
+ * Tests and `npm run bench:xr` drive it.
  */
 import { metaQuest3, XRDevice } from 'iwer';
-import { matrixToQuat } from '../kinematics/rotations';
+import { apply, matrixToQuat, multiply, quatToMatrix, transpose, type Vec3 } from '../kinematics/rotations';
 import { recordingSample } from '../live/recordingStream';
 import type { JointSample } from '../live/TrackingResampler';
 import type { Recording } from '../recording/recording';
-import { GRIP_TO_WRIST, type Side, toSource, VIEWER_TO_HEAD } from './xrPoses';
+import { fromTransform, GRIP_TO_WRIST, HAND_WRIST_TO_WRIST, type Side, toSource, VIEWER_TO_HEAD } from './xrPoses';
+
+type Placeable = { position: { x: number; y: number; z: number; set(x: number, y: number, z: number): unknown };
+  quaternion: { x: number; y: number; z: number; w: number; set(x: number, y: number, z: number, w: number): unknown } };
+
+const poseOf = (o: Placeable): JointSample => ({ rot: quatToMatrix([o.quaternion.x, o.quaternion.y, o.quaternion.z, o.quaternion.w]), pos: [o.position.x, o.position.y, o.position.z] });
+const compose = (a: JointSample, b: JointSample): JointSample => {
+  const o = apply(a.rot, b.pos);
+  return { rot: multiply(a.rot, b.rot), pos: [a.pos[0] + o[0], a.pos[1] + o[1], a.pos[2] + o[2]] };
+};
+const invert = (a: JointSample): JointSample => {
+  const rot = transpose(a.rot);
+  return { rot, pos: apply(rot, a.pos).map((v) => -v) as Vec3 };
+};
 
 export class EmulatedHeadset {
   readonly device = new XRDevice(metaQuest3);
   private recording: Recording | null = null;
   private startMs = 0;
+  /** Seconds into the recording to stand still at, or null while it plays. */
+  private heldAt: number | null = null;
+  /** Per input kind and side: the read space (grip, wrist joint) in the input's own frame. */
+  private readonly offsets: Record<'controller' | 'hand', Partial<Record<Side, JointSample>>> = { controller: {}, hand: {} };
+  /** Where the last update meant each wrist joint to be (room metres). */
+  readonly wristTargets: Partial<Record<Side, JointSample>> = {};
   userScale = 1;
 
   constructor() {
@@ -25,11 +47,23 @@ export class EmulatedHeadset {
   follow(recording: Recording, now = performance.now()): void {
     this.recording = recording;
     this.startMs = now;
+    this.heldAt = null;
   }
 
-  /** Stops replaying: the headset and controllers stay where they are. */
-  freeze(): void {
-    this.recording = null;
+  /** Stands still at `seconds` into `recording` (the person stops there). */
+  holdAt(recording: Recording, seconds: number): void {
+    this.recording = recording;
+    this.heldAt = seconds;
+  }
+
+  /** Stops where the replay is now. */
+  freeze(now = performance.now()): void {
+    if (this.recording && this.heldAt === null) this.heldAt = (now - this.startMs) / 1000;
+  }
+
+  /** Tracked hands instead of controllers (or back). */
+  useHands(on: boolean): void {
+    this.device.primaryInputMode = on ? 'hand' : 'controller';
   }
 
   /** Switches a controller off (out of view, asleep) or back on. */
@@ -51,19 +85,40 @@ export class EmulatedHeadset {
     setTimeout(() => controller.updateButtonValue('squeeze', 0), 150);
   }
 
-  /** Moves the device to where the recording is at `now` (page frame clock, ms). */
-  update(now: number): void {
+  /** Moves the device to where the recording is at `now` (page frame clock, ms); `frame` and its
+   * reference space let it measure the hands' wrist joints. */
+  update(now: number, frame?: XRFrame, space?: XRReferenceSpace | null): void {
+    if (frame && space) this.measureOffsets(frame, space);
     if (!this.recording) return;
-    const sample = recordingSample(this.recording, (now - this.startMs) / 1000);
-    const place = (target: { position: { set(x: number, y: number, z: number): unknown }; quaternion: { set(x: number, y: number, z: number, w: number): unknown } }, s: JointSample) => {
+    const sample = recordingSample(this.recording, this.heldAt ?? (now - this.startMs) / 1000);
+    const place = (target: Placeable, s: JointSample) => {
       target.position.set(s.pos[0], s.pos[1], s.pos[2]);
       const q = matrixToQuat(s.rot);
       target.quaternion.set(q[0], q[1], q[2], q[3]);
     };
     const [head, left, right] = sample.joints;
-    place(this.device, toSource(head!, VIEWER_TO_HEAD, 1 / this.userScale));
-    place(this.controller('left'), toSource(left!, GRIP_TO_WRIST.left, 1 / this.userScale));
-    place(this.controller('right'), toSource(right!, GRIP_TO_WRIST.right, 1 / this.userScale));
+    const size = 1 / this.userScale;
+    place(this.device, toSource(head!, VIEWER_TO_HEAD, size));
+    const kind = this.device.primaryInputMode;
+    for (const [side, wrist] of [['left', left], ['right', right]] as const) {
+      this.wristTargets[side] = { rot: wrist!.rot, pos: wrist!.pos.map((v) => v * this.userScale) as Vec3 };
+      const input = kind === 'hand' ? this.device.hands[side] : this.controller(side);
+      const target = toSource(wrist!, (kind === 'hand' ? HAND_WRIST_TO_WRIST : GRIP_TO_WRIST)[side], size);
+      const offset = this.offsets[kind][side];
+      if (input) place(input, offset ? compose(target, invert(offset)) : target);
+    }
+  }
+
+  private measureOffsets(frame: XRFrame, space: XRReferenceSpace): void {
+    const kind = this.device.primaryInputMode;
+    for (const source of frame.session.inputSources) {
+      const side = source.handedness;
+      if ((side !== 'left' && side !== 'right') || this.offsets[kind][side]) continue;
+      const input = kind === 'hand' ? this.device.hands[side] : this.device.controllers[side];
+      const joint = source.hand?.get('wrist');
+      const pose = kind === 'hand' ? (joint && frame.getJointPose?.(joint, space)) : source.gripSpace && frame.getPose(source.gripSpace, space);
+      if (input && pose) this.offsets[kind][side] = compose(invert(poseOf(input)), fromTransform(pose.transform));
+    }
   }
 
   controller(side: Side) {

@@ -45,20 +45,25 @@ export class XrSession {
     renderer.xr.addEventListener('sessionend', () => events.end());
   }
 
+  /** The reference space the session's poses are read in (null outside a session). */
+  get space(): XRReferenceSpace | null {
+    return this.renderer.xr.getReferenceSpace();
+  }
+
   get active(): boolean {
     return this.renderer.xr.isPresenting;
   }
 
   /** This frame's reading of head and wrists, scaled by the calibration; null outside a session. */
   read(frame: XRFrame | undefined, now: number): LiveSample | null {
-    const space = this.renderer.xr.getReferenceSpace();
+    const space = this.space;
     if (!frame || !space) return null;
     return { time: now / 1000, joints: readXrFrame(frame, space, this.scale) };
   }
 
   /** The head joint in the room, unscaled (for the mirror's place and the calibration), or null. */
   head(frame: XRFrame | undefined): JointSample | null {
-    const space = this.renderer.xr.getReferenceSpace();
+    const space = this.space;
     return frame && space ? readXrFrame(frame, space, 1)[0] : null;
   }
 }
