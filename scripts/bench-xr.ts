@@ -1,5 +1,5 @@
 /**
- * `npm run bench:xr [-- --seconds 60 --json out.json --backend wasm]`: the live WebXR path end to
+ * `npm run bench:xr [-- --seconds 60 --json out.json --backend wasm --quality high]`: the live WebXR path end to
  * end, in the built site in headless Chromium with an emulated Quest 3 (iwer, `?xr=emulate`)
  * walking the walk recording: tracking-to-pose latency (the reading that completed a pose's newest
  * tracking frame → the display frame that first draws it), median and 95th percentile, and the
@@ -15,6 +15,7 @@ const option = (name: string, fallback: string) => (args.includes(name) ? args[a
 const seconds = Number(option('--seconds', '60'));
 const backend = option('--backend', 'wasm');
 const jsonOut = option('--json', '');
+const quality = option('--quality', 'high');
 declare const api: () => any;
 
 const build = spawnSync('npx', ['vite', 'build', '--logLevel', 'error'], { stdio: 'inherit' });
@@ -22,7 +23,7 @@ if (build.status !== 0) process.exit(1);
 const preview = await startPreview();
 const browser = await launch();
 try {
-  const { page, log } = await openPage(browser, `${preview.url}?xr=emulate&backend=${backend}&recording=walk.json`);
+  const { page, log } = await openPage(browser, `${preview.url}?xr=emulate&backend=${backend}&quality=${quality}&recording=walk.json`);
   await waitFor(page, () => api()?.ready(), 'the model', 120_000);
   await page.evaluate(() => api().followRecording());
   await page.click('#VRButton');
@@ -39,6 +40,7 @@ try {
     latency_ms_p95: Math.round(measured.latency.p95 * 10) / 10,
     render_fps_median: Math.round(measured.fps * 10) / 10,
     backend: measured.backend,
+    quality,
     poses: measured.latency.count,
     seconds,
     model: measured.model,

@@ -151,6 +151,16 @@ describe('WebXR with an emulated headset', () => {
     expect(await page.evaluate(() => api().offlinePoses().length)).toBe(rec.frames);
   });
 
+  it('enters AR with passthrough where the device offers immersive-ar, and leaves it', async () => {
+    await page.evaluate(() => api().setSource('puppet'));
+    await page.click('#ARButton');
+    await waitFor(page, () => api().xr().active, 'the AR session', 20_000);
+    expect(await page.evaluate(() => api().xr())).toMatchObject({ source: 'xr', passthrough: true });
+    await page.evaluate(() => api().emulator().device.activeSession.end());
+    await waitFor(page, () => !api().xr().active, 'the AR session to end', 10_000);
+    expect(await page.evaluate(() => api().xr())).toMatchObject({ source: 'puppet', passthrough: false });
+  });
+
   it('logs no errors to the console', () => {
     expect(log.errors).toEqual([]);
   });

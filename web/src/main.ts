@@ -67,7 +67,9 @@ const state = {
   errorColours: true,
   backend: (query.get('backend') ?? 'auto') as Backend | 'auto',
   view: 'mirror' as ViewMode,
+  quality: (query.get('quality') === 'low' ? 'low' : 'high') as 'high' | 'low',
 };
+stage.setQuality(state.quality);
 
 let recording: Recording | null = null;
 let live: LiveSession | null = null;
@@ -400,6 +402,7 @@ async function buildGui(): Promise<void> {
   gui.add(state, 'backend', { automatic: 'auto', WebGPU: 'webgpu', WASM: 'wasm' }).name('backend').onChange(() => void startEngine());
   gui.add(state, 'ghost', { beside: 'beside', overlaid: 'overlaid', hidden: 'hidden' }).name('ground truth');
   gui.add(state, 'errorColours').name('error colours');
+  gui.add(state, 'quality', { high: 'high', 'low (weak GPU)': 'low' }).name('render quality').onChange((q: 'high' | 'low') => stage.setQuality(q));
   gui.add({ bvh: downloadBvh }, 'bvh').name('export BVH');
   gui.add({ record: toggleSessionRecording }, 'record').name('record live session (again: save)');
   gui.add(state, 'view', { mirror: 'mirror', 'first person': 'first-person' }).name('XR view').listen();
@@ -435,7 +438,7 @@ Object.assign(window, {
     live: () => (live ? { state: [...live.resampler.state], pose: live.latestPose(), tracking: live.latestTracking } : null),
     dropJoint: (k: number, lost: boolean) => { if (lost) droppedJoints.add(k); else droppedJoints.delete(k); },
     setSource: (source: typeof state.source) => { state.source = source; startLive(); },
-    xr: () => ({ active: xr.active, scale: xr.scale, view: state.view, source: state.source }),
+    xr: () => ({ active: xr.active, scale: xr.scale, view: state.view, source: state.source, passthrough: !stage.room.visible && !stage.scene.background }),
     latency: () => (live ? { median: live.latency.percentile(50), p95: live.latency.percentile(95), count: live.latency.count } : null),
     renderFps: () => 1000 / frameIntervals.percentile(50),
     resetStats: () => { frameIntervals.clear(); live?.latency.clear(); },

@@ -51,6 +51,21 @@ export class Stage {
     this.onFrame = fn;
   }
 
+  /**
+   * 'low' for weak GPUs (and software rendering): no shadows, one pixel per CSS pixel, half the XR
+   * framebuffer (takes effect at the next XR session).
+   */
+  setQuality(quality: 'high' | 'low'): void {
+    const high = quality === 'high';
+    this.renderer.shadowMap.enabled = high;
+    this.renderer.setPixelRatio(high ? Math.min(window.devicePixelRatio, 2) : 1);
+    if (!this.renderer.xr.isPresenting) this.renderer.xr.setFramebufferScaleFactor(high ? 1 : 0.5);
+    this.scene.traverse((o) => {
+      const material = (o as THREE.Mesh).material as THREE.Material | undefined;
+      if (material) material.needsUpdate = true;  // shaders are rebuilt with or without shadows
+    });
+  }
+
   /** Passthrough (AR): no background, floor or fog over the real room. */
   setPassthrough(on: boolean): void {
     this.scene.background = on ? null : this.background;
