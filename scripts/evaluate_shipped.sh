@@ -25,6 +25,7 @@ on() { ev --mode online --max-clips "$ONLINE_CLIPS" --clip-seconds "$ONLINE_SECO
   on --model standing --json "$OUT/standing_online.json"
   on --model public/models/regression.onnx --json "$OUT/regression_online.json"
   for s in 5 10 20 50; do on --model public/models/bodiffusion.onnx --steps "$s" --json "$OUT/diffusion_online_$s.json"; done
+  on --model public/models/bodiffusion.onnx --steps 5 --stream-noise per-window --json "$OUT/diffusion_online_5_per_window.json"
 ) &
 wait
 .venv/bin/bodiffusion card --evals "$OUT" --card public/models/MODEL_CARD.md

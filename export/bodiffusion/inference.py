@@ -159,8 +159,9 @@ def _to_world_6d(motion: np.ndarray, rot_c: np.ndarray) -> np.ndarray:
 
 
 def synthesize(predictor: Predictor, skeleton: Skeleton, track_rot: np.ndarray, track_pos: np.ndarray,
-               mode: str = "offline") -> tuple[np.ndarray, np.ndarray]:
-    """Tracking (F, 3, 3, 3) rotations and (F, 3, 3) positions → local rotations (F, 22, 3, 3), root (F, 3)."""
+               mode: str = "offline", stream_noise: str = "shared") -> tuple[np.ndarray, np.ndarray]:
+    """Tracking (F, 3, 3, 3) rotations and (F, 3, 3) positions → local rotations (F, 22, 3, 3), root (F, 3).
+    `stream_noise` (online): "shared", one noise for every window, or "per-window" (for comparison)."""
     w, frames = predictor.window, track_rot.shape[0]
     pad = w  # frame 0 repeated: every output frame has a full window (and a previous frame)
     rot = np.concatenate([np.repeat(track_rot[:1], pad, axis=0), track_rot])
@@ -168,7 +169,9 @@ def synthesize(predictor: Predictor, skeleton: Skeleton, track_rot: np.ndarray, 
     if mode == "online":
         ends = np.arange(frames) + pad
         cond, rot_c = _window_conditions(rot, pos, predictor.fps, ends, w)
-        six = _to_world_6d(predictor.predict(cond, same_noise=True), rot_c)[:, -1]
+        if stream_noise not in ("shared", "per-window"):
+            raise ValueError(f"stream_noise must be shared or per-window, not {stream_noise!r}")
+        six = _to_world_6d(predictor.predict(cond, same_noise=stream_noise == "shared"), rot_c)[:, -1]
     elif mode == "offline":
         last = frames - 1 + pad
         ends = np.arange(min(pad + w - 1, last), last + 1, OFFLINE_STRIDE)  # the first covers frames 0 … W − 1

@@ -21,7 +21,11 @@ def _label(report: dict) -> str:
     model = Path(report.get("model", "?")).stem
     name = {"bodiffusion": "BoDiffusion (ours)", "regression": "regression baseline", "standing": "trivial: standing body"}
     label = name.get(model, model)
-    return f"{label}, {report['steps']} DDIM steps" if report.get("steps") else label
+    if report.get("steps"):
+        label += f", {report['steps']} DDIM steps"
+    if report.get("stream_noise") == "per-window":
+        label += ", a noise draw per window"
+    return label
 
 
 def _row(report: dict) -> str:
