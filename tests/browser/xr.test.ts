@@ -134,6 +134,8 @@ describe('WebXR with an emulated headset', () => {
     expect(latency.median).toBeGreaterThan(0);
     expect(latency.p95).toBeGreaterThanOrEqual(latency.median);
     expect(await page.evaluate(() => document.querySelector('#hud')!.textContent)).toMatch(/latency\s+\d+ ms median, \d+ ms p95/);
+    // Inside the session the same lines are on a panel in the scene (the page is not seen there).
+    expect((await page.evaluate(() => api().xr().panel)).join('\n')).toMatch(/latency\s+\d+ ms median/);
   });
 
   it('records the session, and the recording replays in the demo', async () => {

@@ -24,9 +24,10 @@ import { defaultSkeleton as skeleton } from './kinematics/skeleton';
 import type { PoseFrame } from './model/synthesis';
 import { MAX_BYTES, parseRecording, type Recording } from './recording/recording';
 import type { Backend, ModelName, Timing } from './worker/protocol';
-import { BodyView, type ViewMode } from './xr/BodyView';
+import { BodyView, MIRROR_DISTANCE_M, type ViewMode } from './xr/BodyView';
 import { calibrationScale } from './xr/calibration';
 import type { EmulatedHeadset } from './xr/EmulatedHeadset';
+import { XrPanel } from './xr/XrPanel';
 import { XrSession } from './xr/XrSession';
 
 // Absolute: the worker resolves relative URLs against its own script, not the page.
@@ -50,6 +51,8 @@ const body = new THREE.Group();
 body.add(avatar, ghost, markers);
 stage.scene.add(body);
 const bodyView = new BodyView(body);
+const xrPanel = new XrPanel();  // the HUD inside XR; not in `body`, whose mirror would flip its text
+stage.scene.add(xrPanel);
 let glb: GlbAvatar | null = null;
 
 // A link can choose what the page starts with: ?recording=salsa.json&model=regression&mode=streaming&backend=wasm
@@ -113,6 +116,7 @@ const xr = new XrSession(stage.renderer, document.body, {
     startLive();
     stage.setPassthrough(false);
     bodyView.reset();
+    xrPanel.hide();
     avatar.setHeadVisible(true);
     glb?.setHeadVisible(true);
   },
@@ -207,7 +211,9 @@ function xrSample(now: number, frame: XRFrame | undefined): LiveSample | null {
   const head = xr.head(frame);
   if (head && (xrPending.placeMirror || xrPending.calibrate)) {
     const forward = new THREE.Vector3(head.rot[2], head.rot[5], head.rot[8]);  // the head joint faces its +Z
-    bodyView.placeMirror(new THREE.Vector3(...head.pos), forward);
+    const at = new THREE.Vector3(...head.pos);
+    bodyView.placeMirror(at, forward);
+    xrPanel.place(at.clone().addScaledVector(forward.setY(0).normalize(), MIRROR_DISTANCE_M), at);
     xrPending.placeMirror = false;
   }
   if (head && xrPending.calibrate) {
@@ -237,12 +243,7 @@ function toggleSessionRecording(): void {
   }
   recorder.stop();
   try {
-    const blob = new Blob([recorder.toJson(`live session (${state.source}, ${state.model}), ${new Date().toISOString()}`)], { type: 'application/json' });
-    const a = document.createElement('a');
-    a.href = URL.createObjectURL(blob);
-    a.download = 'bodiffusion-session.json';
-    a.click();
-    URL.revokeObjectURL(a.href);
+    saveFile(recorder.toJson(`live session (${state.source}, ${state.model}), ${new Date().toISOString()}`), 'bodiffusion-session.json', 'application/json');
     showStatus(`Saved ${recorder.frames} frames (${(recorder.frames / 30).toFixed(1)} s); open it to replay.`);
   } catch (err) {
     showStatus(`Nothing to save: ${(err as Error).message}`, 'error');
@@ -314,6 +315,7 @@ function liveFrame(now: number, frame: XRFrame | undefined): void {
   hud.update({ renderFps, msPerForward: live.timing?.msPerForward ?? NaN, msPerWindow: live.timing?.msPerWindow ?? NaN,
     backend: backendLabel, mpjpeCm: NaN, lowerPeCm: NaN, jitter: NaN, tracking: lost.length ? `LOST: ${lost.join(', ')}` : 'all tracked',
     latencyMs: [live.latency.percentile(50), live.latency.percentile(95)] }, false);
+  if (xr.active) xrPanel.show(hud.lines, now);
 }
 
 stage.setFrameCallback((now, xrFrame) => {
@@ -370,10 +372,14 @@ function downloadBvh(): void {
     showStatus('Nothing synthesised yet to export.', 'error');
     return;
   }
-  const blob = new Blob([writeBvh(skeleton, poses, recording.fps)], { type: 'text/plain' });
+  saveFile(writeBvh(skeleton, poses, recording.fps), `bodiffusion-${state.mode}.bvh`, 'text/plain');
+}
+
+/** Offers `text` as a download named `name`. */
+function saveFile(text: string, name: string, type: string): void {
   const a = document.createElement('a');
-  a.href = URL.createObjectURL(blob);
-  a.download = `bodiffusion-${state.mode}.bvh`;
+  a.href = URL.createObjectURL(new Blob([text], { type }));
+  a.download = name;
   a.click();
   URL.revokeObjectURL(a.href);
 }
@@ -438,7 +444,8 @@ Object.assign(window, {
     live: () => (live ? { state: [...live.resampler.state], pose: live.latestPose(), tracking: live.latestTracking } : null),
     dropJoint: (k: number, lost: boolean) => { if (lost) droppedJoints.add(k); else droppedJoints.delete(k); },
     setSource: (source: typeof state.source) => { state.source = source; startLive(); },
-    xr: () => ({ active: xr.active, scale: xr.scale, view: state.view, source: state.source, passthrough: !stage.room.visible && !stage.scene.background }),
+    xr: () => ({ active: xr.active, scale: xr.scale, view: state.view, source: state.source, passthrough: !stage.room.visible && !stage.scene.background,
+      panel: xrPanel.visible ? hud.lines : null }),
     latency: () => (live ? { median: live.latency.percentile(50), p95: live.latency.percentile(95), count: live.latency.count } : null),
     renderFps: () => 1000 / frameIntervals.percentile(50),
     resetStats: () => { frameIntervals.clear(); live?.latency.clear(); },

@@ -28,9 +28,12 @@ export class Hud {
     container.append(panel);
   }
 
+  /** The last lines shown (the XR panel shows the same inside a session). */
+  lines: string[] = [];
+
   update(v: HudValues, pushSample: boolean): void {
     const f = (x: number, d = 1) => (Number.isFinite(x) ? x.toFixed(d) : '–');
-    this.text.textContent = [
+    this.lines = [
       `render     ${f(v.renderFps, 0)} fps`,
       `denoiser   ${f(v.msPerForward, 2)} ms / call`,
       `window     ${f(v.msPerWindow, 1)} ms`,
@@ -40,7 +43,8 @@ export class Hud {
       `jitter     ${f(v.jitter / 100, 2)} (m/s³ ÷ 100)`,
       ...(v.tracking ? [`tracking   ${v.tracking}`] : []),
       ...(v.latencyMs ? [`latency    ${f(v.latencyMs[0], 0)} ms median, ${f(v.latencyMs[1], 0)} ms p95`] : []),
-    ].join('\n');
+    ];
+    this.text.textContent = this.lines.join('\n');
     if (pushSample && Number.isFinite(v.mpjpeCm)) {
       this.history.push(v.mpjpeCm);
       if (this.history.length > 220) this.history.shift();

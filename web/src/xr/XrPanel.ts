@@ -1,0 +1,48 @@
+/**
+ * The HUD inside an XR session, where the page's HTML is not seen: its lines drawn on a canvas
+ * texture, on a panel that floats beside the body, turned towards the user. Redrawn a few times
+ * a second, not every frame.
+ */
+import * as THREE from 'three';
+
+const REDRAW_MS = 250;
+
+export class XrPanel extends THREE.Mesh<THREE.PlaneGeometry, THREE.MeshBasicMaterial> {
+  private readonly canvas = document.createElement('canvas');
+  private readonly texture: THREE.CanvasTexture;
+  private drawnAt = -Infinity;
+
+  constructor() {
+    super(new THREE.PlaneGeometry(0.6, 0.3), new THREE.MeshBasicMaterial({ transparent: true }));
+    this.canvas.width = 512;
+    this.canvas.height = 256;
+    this.texture = new THREE.CanvasTexture(this.canvas);
+    this.material.map = this.texture;
+    this.visible = false;
+  }
+
+  /** Puts the panel `side` metres beside `at` (room metres), turned towards `towards`. */
+  place(at: THREE.Vector3, towards: THREE.Vector3, side = 0.75): void {
+    const facing = new THREE.Vector3(towards.x - at.x, 0, towards.z - at.z).normalize();
+    this.position.copy(at).add(new THREE.Vector3(-facing.z, 0, facing.x).multiplyScalar(side));
+    this.lookAt(towards.x, this.position.y, towards.z);
+  }
+
+  hide(): void {
+    this.visible = false;
+  }
+
+  show(lines: string[], now: number): void {
+    this.visible = true;
+    if (now - this.drawnAt < REDRAW_MS) return;
+    this.drawnAt = now;
+    const ctx = this.canvas.getContext('2d')!;
+    ctx.clearRect(0, 0, this.canvas.width, this.canvas.height);
+    ctx.fillStyle = 'rgba(20, 22, 28, 0.75)';
+    ctx.fillRect(0, 0, this.canvas.width, this.canvas.height);
+    ctx.fillStyle = '#e8eefc';
+    ctx.font = '22px monospace';
+    lines.forEach((line, i) => ctx.fillText(line, 14, 30 + i * 27));
+    this.texture.needsUpdate = true;
+  }
+}
