@@ -56,11 +56,6 @@ export class EmulatedHeadset {
     this.heldAt = seconds;
   }
 
-  /** Stops where the replay is now. */
-  freeze(now = performance.now()): void {
-    if (this.recording && this.heldAt === null) this.heldAt = (now - this.startMs) / 1000;
-  }
-
   /** Tracked hands instead of controllers (or back). */
   useHands(on: boolean): void {
     this.device.primaryInputMode = on ? 'hand' : 'controller';
