@@ -307,7 +307,8 @@ function liveFrame(now: number, frame: XRFrame | undefined): void {
   avatar.visible = !!pose && !glb;
   if (pose) {
     avatar.setPose(pose.localRot, pose.rootPos);
-    avatar.setErrors(null);
+    if (lastColouring.pose) avatar.setErrors(null);  // live: no ground truth, plain colours (once)
+    lastColouring = { pose: null, on: state.errorColours };
     glb?.setPose(pose.localRot, pose.rootPos);
     if (!xr.active) stage.follow(new THREE.Vector3(pose.rootPos[0], 0, pose.rootPos[2]));
   }
