@@ -2,8 +2,9 @@
  * `npm run bench:xr [-- --seconds 60 --json out.json --backend wasm --quality high]`: the live WebXR path end to
  * end, in the built site in headless Chromium with an emulated Quest 3 (iwer, `?xr=emulate`)
  * walking the walk recording: tracking-to-pose latency (the reading that completed a pose's newest
- * tracking frame → the display frame that first draws it), median and 95th percentile, and the
- * median render rate, with the shipped diffusion model at the default DDIM steps.
+ * tracking frame → the display frame that first draws it), median and 95th percentile, the same
+ * up to the pose's arrival from the worker (before it waits for a display frame), and the median
+ * render rate, with the shipped diffusion model at the default DDIM steps.
  */
 import { spawnSync } from 'node:child_process';
 import { writeFileSync } from 'node:fs';
@@ -38,6 +39,8 @@ try {
   const result = {
     latency_ms_median: Math.round(measured.latency.median * 10) / 10,
     latency_ms_p95: Math.round(measured.latency.p95 * 10) / 10,
+    ready_ms_median: Math.round(measured.latency.readyMedian * 10) / 10,
+    ready_ms_p95: Math.round(measured.latency.readyP95 * 10) / 10,
     render_fps_median: Math.round(measured.fps * 10) / 10,
     backend: measured.backend,
     quality,

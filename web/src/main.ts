@@ -40,7 +40,10 @@ const GHOST_OFFSET = new THREE.Vector3(1.0, 0, 0);
 
 const app = document.querySelector<HTMLDivElement>('#app')!;
 const statusBox = document.querySelector<HTMLDivElement>('#status')!;
-const stage = new Stage(app);
+// A link can choose what the page starts with: ?recording=salsa.json&model=regression&mode=streaming&backend=wasm
+const query = new URLSearchParams(location.search);
+// ?quality=low also starts the renderer without antialiasing (fixed once the WebGL context exists).
+const stage = new Stage(app, { antialias: query.get('quality') !== 'low' });
 const hud = new Hud(document.body);
 const engine = new Engine();
 const avatar = new Mannequin(skeleton);
@@ -55,8 +58,6 @@ const xrPanel = new XrPanel();  // the HUD inside XR; not in `body`, whose mirro
 stage.scene.add(xrPanel);
 let glb: GlbAvatar | null = null;
 
-// A link can choose what the page starts with: ?recording=salsa.json&model=regression&mode=streaming&backend=wasm
-const query = new URLSearchParams(location.search);
 const state = {
   source: (['stream', 'puppet'].includes(query.get('source') ?? '') ? query.get('source') : 'recording') as 'recording' | 'stream' | 'puppet' | 'xr',
   recording: query.get('recording') ?? 'walk.json',
@@ -447,9 +448,10 @@ Object.assign(window, {
     setSource: (source: typeof state.source) => { state.source = source; startLive(); },
     xr: () => ({ active: xr.active, scale: xr.scale, view: state.view, source: state.source, passthrough: !stage.room.visible && !stage.scene.background,
       panel: xrPanel.visible ? hud.lines : null }),
-    latency: () => (live ? { median: live.latency.percentile(50), p95: live.latency.percentile(95), count: live.latency.count } : null),
+    latency: () => (live ? { median: live.latency.percentile(50), p95: live.latency.percentile(95), count: live.latency.count,
+      readyMedian: live.readyLatency.percentile(50), readyP95: live.readyLatency.percentile(95) } : null),
     renderFps: () => 1000 / frameIntervals.percentile(50),
-    resetStats: () => { frameIntervals.clear(); live?.latency.clear(); },
+    resetStats: () => { frameIntervals.clear(); live?.latency.clear(); live?.readyLatency.clear(); },
     emulator: () => emulator,
     followRecording: () => { if (recording) emulator?.follow(recording); },
     holdRecording: (seconds: number) => { if (recording) emulator?.holdAt(recording, seconds); },

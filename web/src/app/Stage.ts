@@ -13,8 +13,9 @@ export class Stage {
   private readonly fog = new THREE.Fog(0x1b1e24, 8, 20);
   private onFrame: ((now: number, frame?: XRFrame) => void) | null = null;
 
-  constructor(container: HTMLElement) {
-    this.renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
+  /** `antialias` is fixed for the renderer's life (a WebGL context option). */
+  constructor(container: HTMLElement, { antialias = true } = {}) {
+    this.renderer = new THREE.WebGLRenderer({ antialias, preserveDrawingBuffer: true });
     this.renderer.setPixelRatio(Math.min(window.devicePixelRatio, 2));
     this.renderer.shadowMap.enabled = true;
     this.renderer.shadowMap.type = THREE.PCFShadowMap;

@@ -35,6 +35,8 @@ export class LiveSession {
   private latest: { pose: PoseFrame; at: number; readAt: number; shown: boolean } | null = null;
   /** Milliseconds from the tracking reading to the first display of the pose made from it. */
   readonly latency = new RollingStats();
+  /** Milliseconds from the tracking reading to the pose's arrival from the worker (before any display wait). */
+  readonly readyLatency = new RollingStats();
   /** Every 30 Hz tracking frame as it is made (the session recorder listens here). */
   onTrackingFrame: (frame: TrackingFrame) => void = () => {};
   /** The tracking frame the newest pose was synthesised for. */
@@ -96,6 +98,7 @@ export class LiveSession {
       this.latestTracking = window[window.length - 1];
       this.previous = this.latest ? { pose: this.blendAt(performance.now()) ?? this.latest.pose, at: this.latest.at } : null;
       this.latest = { pose: result.poses[0], at: performance.now(), readAt, shown: false };
+      this.readyLatency.add(this.latest.at - readAt);
       this.timing = result.timing;
     }).catch((err: Error) => this.onError(err.message)).finally(() => {
       this.busy = false;
