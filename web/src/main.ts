@@ -209,8 +209,9 @@ function startLive(): void {
 
 /** This XR frame's reading; first places the mirror and calibrates when asked to. */
 function xrSample(now: number, frame: XRFrame | undefined): LiveSample | null {
-  const head = xr.head(frame);
-  if (head && (xrPending.placeMirror || xrPending.calibrate)) {
+  // The unscaled head only when asked for: the frame is read once more for the live sample below.
+  const head = xrPending.placeMirror || xrPending.calibrate ? xr.head(frame) : null;
+  if (head) {
     const forward = new THREE.Vector3(head.rot[2], head.rot[5], head.rot[8]);  // the head joint faces its +Z
     const at = new THREE.Vector3(...head.pos);
     bodyView.placeMirror(at, forward);

@@ -8,24 +8,16 @@
  * Tests and `npm run bench:xr` drive it.
  */
 import { metaQuest3, XRDevice } from 'iwer';
-import { apply, matrixToQuat, multiply, quatToMatrix, transpose, type Vec3 } from '../kinematics/rotations';
+import { matrixToQuat, quatToMatrix, type Vec3 } from '../kinematics/rotations';
 import { recordingSample } from '../live/recordingStream';
 import type { JointSample } from '../live/TrackingResampler';
 import type { Recording } from '../recording/recording';
-import { fromTransform, GRIP_TO_WRIST, HAND_WRIST_TO_WRIST, type Side, toSource, VIEWER_TO_HEAD } from './xrPoses';
+import { compose, fromTransform, GRIP_TO_WRIST, HAND_WRIST_TO_WRIST, invert, type Side, toSource, VIEWER_TO_HEAD } from './xrPoses';
 
 type Placeable = { position: { x: number; y: number; z: number; set(x: number, y: number, z: number): unknown };
   quaternion: { x: number; y: number; z: number; w: number; set(x: number, y: number, z: number, w: number): unknown } };
 
 const poseOf = (o: Placeable): JointSample => ({ rot: quatToMatrix([o.quaternion.x, o.quaternion.y, o.quaternion.z, o.quaternion.w]), pos: [o.position.x, o.position.y, o.position.z] });
-const compose = (a: JointSample, b: JointSample): JointSample => {
-  const o = apply(a.rot, b.pos);
-  return { rot: multiply(a.rot, b.rot), pos: [a.pos[0] + o[0], a.pos[1] + o[1], a.pos[2] + o[2]] };
-};
-const invert = (a: JointSample): JointSample => {
-  const rot = transpose(a.rot);
-  return { rot, pos: apply(rot, a.pos).map((v) => -v) as Vec3 };
-};
 
 export class EmulatedHeadset {
   readonly device = new XRDevice(metaQuest3);

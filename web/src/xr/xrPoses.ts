@@ -34,20 +34,27 @@ export const HAND_WRIST_TO_WRIST: Record<Side, RigidOffset> = {
   right: { rot: fromRows([[0, 0, -1], [0, 1, 0], [1, 0, 0]]), pos: [0, 0, 0] },
 };
 
+/** Rigid transform `b`, given in `a`'s frame, in `a`'s parent's frame. */
+export function compose(a: RigidOffset, b: RigidOffset): JointSample {
+  const o = apply(a.rot, b.pos);
+  return { rot: multiply(a.rot, b.rot), pos: [a.pos[0] + o[0], a.pos[1] + o[1], a.pos[2] + o[2]] };
+}
+
+export function invert(a: RigidOffset): JointSample {
+  const rot = transpose(a.rot);
+  return { rot, pos: apply(rot, a.pos).map((v) => -v) as Vec3 };
+}
+
+const scaled = (s: JointSample, scale: number): JointSample => ({ rot: s.rot, pos: s.pos.map((v) => v * scale) as Vec3 });
+
 /** A source pose (rotation and position in the world) carried through an offset to the joint. */
 export function toJoint(source: JointSample, offset: RigidOffset, scale = 1): JointSample {
-  const o = apply(source.rot, offset.pos);
-  return {
-    rot: multiply(source.rot, offset.rot),
-    pos: [0, 1, 2].map((i) => (source.pos[i] + o[i]) * scale) as Vec3,
-  };
+  return scaled(compose(source, offset), scale);
 }
 
 /** The inverse of `toJoint`: where the device must be for the joint to be at `joint`. */
 export function toSource(joint: JointSample, offset: RigidOffset, scale = 1): JointSample {
-  const rot = multiply(joint.rot, transpose(offset.rot));
-  const o = apply(rot, offset.pos);
-  return { rot, pos: [0, 1, 2].map((i) => joint.pos[i] / scale - o[i]) as Vec3 };
+  return compose(scaled(joint, 1 / scale), invert(offset));
 }
 
 /** A rigid transform as WebXR gives it (position and [x, y, z, w] orientation), as a joint sample. */
