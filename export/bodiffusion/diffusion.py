@@ -1,6 +1,9 @@
 """Gaussian diffusion for the denoiser, apart from the network (as improved-diffusion keeps it).
 
-T = 1000 steps of linear β, ε-prediction with learned variance (Nichol & Dhariwal):
+The diffusion runs on standardised motion: each of the 132 6D channels minus its training-set
+mean, over its standard deviation (raw 6D channels vary by ~0.18, so unit noise would bury them
+~30× deeper than the schedule was made for, and the network learnt to lean on x_t instead of the
+condition). T = 1000 steps of linear β, ε-prediction with learned variance (Nichol & Dhariwal):
 log Σ = f · log β_t + (1 − f) · log β̃_t with f = (v + 1) / 2. The loss is L_simple + λ · L_vlb,
 the vlb term seeing the mean through a stop-gradient. Sampling is DDIM over any respaced subset of
 the timesteps with any η (0: deterministic from the starting noise). The TypeScript sampler
@@ -14,7 +17,7 @@ from collections.abc import Callable
 import numpy as np
 import torch
 
-from .model import OUT_CHANNELS
+from .model import OUT_CHANNELS, POSE_DIM
 from .skeleton import NUM_JOINTS
 
 Denoiser = Callable[[torch.Tensor, torch.Tensor, torch.Tensor], torch.Tensor]
@@ -43,9 +46,15 @@ def _normal_kl(mean1, logvar1, mean2, logvar2):
 
 
 class GaussianDiffusion:
-    def __init__(self, steps: int = 1000, vlb_weight: float = 1.0):
+    """`data_mean`, `data_std` (132 each): the standardisation; None for the identity."""
+
+    def __init__(self, steps: int = 1000, vlb_weight: float = 1.0, data_mean=None, data_std=None):
         self.num_timesteps = steps
         self.vlb_weight = vlb_weight
+        self._mean = torch.zeros(POSE_DIM) if data_mean is None else torch.as_tensor(data_mean, dtype=torch.float32)
+        self._std = torch.ones(POSE_DIM) if data_std is None else torch.as_tensor(data_std, dtype=torch.float32)
+        if self._mean.shape != (POSE_DIM,) or self._std.shape != (POSE_DIM,) or not bool((self._std > 0).all()):
+            raise ValueError(f"data_mean and data_std must be {POSE_DIM} values, the deviations positive")
         b = linear_betas(steps)
         ac = np.cumprod(1.0 - b)
         ac_prev = np.append(1.0, ac[:-1])
@@ -59,6 +68,17 @@ class GaussianDiffusion:
         self._log_post_var = as_t(np.log(np.append(post_var[1], post_var[1:])))  # clipped at t = 0
         self._post_c0 = as_t(b * np.sqrt(ac_prev) / (1.0 - ac))
         self._post_ct = as_t((1.0 - ac_prev) * np.sqrt(1.0 - b) / (1.0 - ac))
+
+    @classmethod
+    def of(cls, meta: dict, **kwargs) -> "GaussianDiffusion":
+        """The diffusion a checkpoint's metadata (or an export's `diffusion` entry) describes."""
+        return cls(data_mean=meta.get("data_mean"), data_std=meta.get("data_std"), **kwargs)
+
+    def normalize(self, motion: torch.Tensor) -> torch.Tensor:
+        return (motion - self._mean.to(motion.device)) / self._std.to(motion.device)
+
+    def denormalize(self, x: torch.Tensor) -> torch.Tensor:
+        return x * self._std.to(x.device) + self._mean.to(x.device)
 
     @staticmethod
     def _at(table: torch.Tensor, t: torch.Tensor, like: torch.Tensor) -> torch.Tensor:
@@ -75,7 +95,9 @@ class GaussianDiffusion:
 
     def training_losses(self, model: Denoiser, x0: torch.Tensor, cond: torch.Tensor,
                         t: torch.Tensor | None = None) -> dict[str, torch.Tensor]:
-        """Per-sample losses: 'mse' (L_simple), 'vb' (L_vlb, nats per dim) and their sum 'loss'."""
+        """Per-sample losses for a batch of motion `x0` (raw 6D): 'mse' (L_simple), 'vb' (L_vlb, nats
+        per dim of the standardised motion) and their sum 'loss'."""
+        x0 = self.normalize(x0)
         if t is None:
             t = torch.randint(0, self.num_timesteps, (x0.shape[0],), device=x0.device)
         noise = torch.randn_like(x0)
@@ -97,26 +119,29 @@ class GaussianDiffusion:
     def ddim_sample(self, model: Denoiser, cond: torch.Tensor, steps: int, eta: float = 0.0,
                     noise: torch.Tensor | None = None, generator: torch.Generator | None = None,
                     step_noise: list[torch.Tensor] | None = None) -> torch.Tensor:
-        """DDIM from x_T = `noise` (B, W, 132) down to x_0. With η > 0, fresh noise per step
-        (`step_noise[k]` if given, so that another implementation can be fed the same)."""
-        shape = (cond.shape[0], cond.shape[1], NUM_JOINTS * 6)
+        """DDIM from x_T = `noise` (B, W, 132) down to x_0, returned as raw 6D motion. With η > 0,
+        fresh noise per step (`step_noise[k]` if given, so that another implementation can be fed
+        the same). Each x̂0 is clipped to the 6D range [−1, 1]."""
+        shape = (cond.shape[0], cond.shape[1], POSE_DIM)
         x = noise if noise is not None else torch.randn(shape, generator=generator)
+        low, high = self.normalize(-torch.ones(POSE_DIM)), self.normalize(torch.ones(POSE_DIM))
         ts = ddim_timesteps(steps, self.num_timesteps)[::-1]
         ac = self.alphas_cumprod
         for k, t in enumerate(ts):
             t_prev = ts[k + 1] if k + 1 < len(ts) else -1
             a_t, a_prev = ac[t], (ac[t_prev] if t_prev >= 0 else 1.0)
             eps, _ = split_output(model(x, torch.full((shape[0],), float(t)), cond))
-            x0 = ((x - math.sqrt(1 - a_t) * eps) / math.sqrt(a_t)).clamp(-1.0, 1.0)
+            x0 = torch.maximum(torch.minimum((x - math.sqrt(1 - a_t) * eps) / math.sqrt(a_t), high), low)
             eps = (x - math.sqrt(a_t) * x0) / math.sqrt(1 - a_t)  # consistent with the clipped x0
             sigma = eta * math.sqrt((1 - a_prev) / (1 - a_t)) * math.sqrt(1 - a_t / a_prev)
             x = math.sqrt(a_prev) * x0 + math.sqrt(max(1 - a_prev - sigma ** 2, 0.0)) * eps
             if sigma > 0:
                 z = step_noise[k] if step_noise is not None else torch.randn(shape, generator=generator)
                 x = x + sigma * z
-        return x
+        return self.denormalize(x)
 
     def schedule(self) -> dict:
-        """What a sampler elsewhere needs: the ᾱ_t table."""
+        """What a sampler elsewhere needs: the ᾱ_t table and the standardisation."""
         return {"num_timesteps": self.num_timesteps, "beta_schedule": "linear",
-                "alphas_cumprod": [float(a) for a in self.alphas_cumprod]}
+                "alphas_cumprod": [float(a) for a in self.alphas_cumprod],
+                "data_mean": [float(v) for v in self._mean], "data_std": [float(v) for v in self._std]}

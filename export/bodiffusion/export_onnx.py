@@ -106,6 +106,6 @@ def sidecar(meta: dict, name: str) -> dict:
                      "fingerprint": skeleton.fingerprint()},
     }
     if meta["kind"] == "diffusion":
-        out["diffusion"] = {**GaussianDiffusion().schedule(), "prediction": "epsilon", "sampler": "ddim",
+        out["diffusion"] = {**GaussianDiffusion.of(meta).schedule(), "prediction": "epsilon", "sampler": "ddim",
                             "default_steps": DEFAULT_STEPS, "eta": 0.0, "clip_x0": [-1.0, 1.0]}
     return out

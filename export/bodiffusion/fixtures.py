@@ -114,6 +114,9 @@ def _random_onnx(out: Path, kind: str, name: str, seed: int) -> Path:
         for p in model.parameters():
             p.data.normal_(0, 0.05)
         _, meta = read_checkpoint(ckpt)
+        if kind == "diffusion":  # a standardisation far from the identity, so that both sides must apply it
+            channels = np.arange(132)
+            meta.update(data_mean=_round(0.3 * np.sin(channels)), data_std=_round(0.05 + 0.2 * (1 + np.cos(channels))))
         save_checkpoint(ckpt, model, model, torch.optim.AdamW(model.parameters()), meta)
         return export_model(ckpt, out, name)[0]
 
@@ -133,7 +136,7 @@ def sampler_vectors(out: Path, condition_window: np.ndarray) -> dict:
     gen = torch.Generator().manual_seed(11)
     noise = torch.randn(1, cond.shape[1], 132, generator=gen)
     step_noise = [torch.randn(1, cond.shape[1], 132, generator=gen) for _ in range(4)]
-    diffusion = GaussianDiffusion()
+    diffusion = GaussianDiffusion.of(json.loads(onnx_path.with_suffix(".json").read_text())["diffusion"])
     cases = []
     for steps, eta in ((5, 0.0), (4, 0.5)):
         x = diffusion.ddim_sample(denoiser, cond, steps, eta, noise=noise.clone(), step_noise=step_noise)

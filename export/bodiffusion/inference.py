@@ -14,7 +14,7 @@ repeated in front, so that the first frames have windows too):
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -71,9 +71,10 @@ class DiffusionPredictor(Predictor):
     eta: float = 0.0
     seed: int = 0
     batch: int = 256
+    diffusion: GaussianDiffusion = field(default_factory=GaussianDiffusion)
 
     def predict(self, cond: np.ndarray, same_noise: bool = False) -> np.ndarray:
-        diffusion = GaussianDiffusion()
+        diffusion = self.diffusion
         gen = torch.Generator().manual_seed(self.seed)
         one = (1, cond.shape[1], NUM_JOINTS * 6)
         shared = [torch.randn(one, generator=gen) for _ in range(self.steps + 1)] if same_noise else None
@@ -136,12 +137,14 @@ def load_predictor(path: str, steps: int = 50, eta: float = 0.0, seed: int = 0) 
         session = ort.InferenceSession(path, opts, providers=["CPUExecutionProvider"])
         if meta["kind"] == "regression":
             return RegressionPredictor(session, meta["window"], meta["fps"])
-        return DiffusionPredictor(_OnnxDenoiser(session), meta["window"], meta["fps"], steps, eta, seed)
+        return DiffusionPredictor(_OnnxDenoiser(session), meta["window"], meta["fps"], steps, eta, seed,
+                                  diffusion=GaussianDiffusion.of(meta["diffusion"]))
     from .train import load_weights
     model, meta = load_weights(path)
     if meta["kind"] == "regression":
         return RegressionPredictor(model, meta["window"], meta["fps"])
-    return DiffusionPredictor(_TorchDenoiser(model), meta["window"], meta["fps"], steps, eta, seed)
+    return DiffusionPredictor(_TorchDenoiser(model), meta["window"], meta["fps"], steps, eta, seed,
+                              diffusion=GaussianDiffusion.of(meta))
 
 
 def _window_conditions(track_rot, track_pos, fps, ends, window):

@@ -27,6 +27,9 @@ from .regression import RegressionModel, regression_loss
 from .skeleton import Skeleton
 
 
+MIN_STD = 1e-3  # a channel that hardly moves is not blown up into pure noise
+
+
 @dataclass
 class TrainConfig:
     cache: str = "cache/data"
@@ -85,6 +88,15 @@ class Batches:
         cond, target = window_sample(self.skeleton, rot, root, self.cache.fps)
         return (torch.from_numpy(cond.astype(np.float32)),
                 torch.from_numpy(target.reshape(*target.shape[:-2], -1).astype(np.float32)))
+
+
+def motion_statistics(cache: WindowCache, skeleton: Skeleton, windows: int = 16384) -> tuple[list, list]:
+    """Per-channel mean and standard deviation of the target motion over random training windows
+    (a fixed draw, so that every run of a cache gets the same standardisation)."""
+    batches = Batches(cache, skeleton, seed=2024)
+    targets = torch.cat([batches.sample(1024)[1].flatten(0, 1) for _ in range(max(1, windows // 1024))])
+    std = targets.std(dim=0).clamp_min(MIN_STD)
+    return targets.mean(dim=0).tolist(), std.tolist()
 
 
 def _state_tensors(prefix: str, state: dict) -> dict[str, torch.Tensor]:
@@ -189,7 +201,7 @@ def train(config: TrainConfig) -> Path:
     model = build_model(config.kind, model_cfg).to(device)
     ema = copy.deepcopy(model).requires_grad_(False)
     opt = torch.optim.AdamW(model.parameters(), lr=config.lr, weight_decay=config.weight_decay)
-    step, hours_done = 0, 0.0
+    step, hours_done, resumed = 0, 0.0, {}
     if ckpt_path.exists():
         tensors, meta = read_checkpoint(ckpt_path)
         if optimizer_path(ckpt_path).exists():  # absent: resume with fresh optimizer moments
@@ -199,7 +211,7 @@ def train(config: TrainConfig) -> Path:
         model.load_state_dict({k[6:]: v for k, v in tensors.items() if k.startswith("model.")})
         ema.load_state_dict({k[4:]: v for k, v in tensors.items() if k.startswith("ema.")})
         _restore_optimizer(opt, tensors)
-        step, hours_done = meta["step"], meta["hours"]
+        step, hours_done, resumed = meta["step"], meta["hours"], meta
         if rank == 0:
             print(f"resumed from {ckpt_path} at step {step} ({hours_done:.2f} h trained)")
     net = torch.nn.parallel.DistributedDataParallel(model) if distributed else model
@@ -209,7 +221,13 @@ def train(config: TrainConfig) -> Path:
     val_cache = WindowCache(Path(config.cache) / "val.npz", skeleton)
     val_index = np.random.default_rng(12345).integers(0, len(val_cache), 512)
     val_batch = Batches(val_cache, skeleton, 0).sample(0, val_index)
-    diffusion = GaussianDiffusion(vlb_weight=config.vlb_weight)
+    stats = {}
+    if config.kind == "diffusion":
+        stats = {k: resumed[k] for k in ("data_mean", "data_std") if k in resumed}
+        if not stats:  # a new run, or a checkpoint from before the standardisation
+            stats = dict(zip(("data_mean", "data_std"), motion_statistics(batches.cache, skeleton)))
+            ema.load_state_dict(model.state_dict())  # an average over the old data space is no use
+    diffusion = GaussianDiffusion.of(stats, vlb_weight=config.vlb_weight)
 
     def loss_of(module, cond, target, generator_seed=None):
         if config.kind == "regression":
@@ -224,7 +242,7 @@ def train(config: TrainConfig) -> Path:
         return losses
 
     meta = {"kind": config.kind, "model": model_cfg.to_dict(), "train": asdict(config),
-            "parameters": parameter_count(model), "fps": batches.cache.fps, "window": batches.cache.window}
+            "parameters": parameter_count(model), "fps": batches.cache.fps, "window": batches.cache.window, **stats}
     start = time.time()
     stop_hours = config.max_hours if config.max_hours is not None else float("inf")
     bar = tqdm(total=config.max_steps, initial=step, disable=rank != 0, desc=f"train {config.kind}", unit="step")

@@ -8,9 +8,10 @@ from bodiffusion.model import MODEL_CONFIGS, OUT_CHANNELS, BoDiffusionDiT, param
 DIFFUSION = GaussianDiffusion()
 
 
-def oracle(x0: torch.Tensor):
+def oracle(x0: torch.Tensor, diffusion: GaussianDiffusion = DIFFUSION):
     """A denoiser that knows the answer: returns the exact ε of x_t for the clean x0."""
-    ac = torch.tensor(DIFFUSION.alphas_cumprod, dtype=torch.float64)
+    ac = torch.tensor(diffusion.alphas_cumprod, dtype=torch.float64)
+    x0 = diffusion.normalize(x0)
 
     def model(x, t, cond):
         a = ac[t.long()].reshape(-1, 1, 1)
@@ -26,6 +27,24 @@ def test_ddim_with_the_true_noise_recovers_the_clean_motion(steps, eta):
     x0 = torch.rand(3, 41, 132) * 1.6 - 0.8
     out = DIFFUSION.ddim_sample(oracle(x0), torch.zeros(3, 41, 54), steps, eta, generator=torch.Generator().manual_seed(1))
     assert torch.allclose(out, x0, atol=1e-4)
+
+
+def test_the_standardised_diffusion_returns_raw_motion_within_the_6d_range():
+    channels = torch.arange(132.0)
+    diffusion = GaussianDiffusion(data_mean=0.3 * torch.sin(channels), data_std=0.05 + 0.1 * (1 + torch.cos(channels)))
+    x0 = torch.rand(2, 41, 132) * 1.6 - 0.8
+    assert torch.allclose(diffusion.denormalize(diffusion.normalize(x0)), x0, atol=1e-6)
+    out = diffusion.ddim_sample(oracle(x0, diffusion), torch.zeros(2, 41, 54), 10, generator=torch.Generator().manual_seed(3))
+    assert torch.allclose(out, x0, atol=1e-4)
+    far = diffusion.ddim_sample(oracle(x0 * 40, diffusion), torch.zeros(2, 41, 54), 5, generator=torch.Generator().manual_seed(3))
+    assert far.abs().max() <= 1.0 + 1e-5  # x̂0 clipped to [−1, 1] in 6D units, not in standardised ones
+
+
+def test_a_standardisation_must_fit_the_motion():
+    with pytest.raises(ValueError, match="132"):
+        GaussianDiffusion(data_mean=torch.zeros(131), data_std=torch.ones(131))
+    with pytest.raises(ValueError, match="positive"):
+        GaussianDiffusion(data_mean=torch.zeros(132), data_std=torch.zeros(132))
 
 
 def test_ddim_is_deterministic_at_eta_zero():

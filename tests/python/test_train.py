@@ -38,9 +38,11 @@ def test_trains_logs_checkpoints_and_resumes(cache, tmp_path, kind):
     rows = [json.loads(line) for line in (out / "log.jsonl").read_text().splitlines()]
     assert [r["step"] for r in rows if "loss" in r] == [2, 4, 6]
     assert any("val_loss" in r for r in rows) and (out / "loss.png").exists()
+    # A diffusion run standardises the motion with the training set's statistics, kept on resume.
+    assert (len(meta.get("data_std", [])) == 132 and min(meta["data_std"]) > 0) == (kind == "diffusion")
     train(config(cache, out, kind=kind, max_steps=10))  # resumes at 6
-    _, meta = read_checkpoint(out / "checkpoint.safetensors")
-    assert meta["step"] == 10
+    _, resumed = read_checkpoint(out / "checkpoint.safetensors")
+    assert resumed["step"] == 10 and resumed.get("data_mean") == meta.get("data_mean")
     model, _ = load_weights(out / "checkpoint.safetensors")
     assert sum(p.numel() for p in model.parameters()) == meta["parameters"]
     optimizer_path(out / "checkpoint.safetensors").unlink()  # the weights alone still resume

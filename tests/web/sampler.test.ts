@@ -34,6 +34,14 @@ describe('DDIM sampler', () => {
     }
   }, 60_000);
 
+  it('refuses a model description without the motion standardisation', () => {
+    const without = { ...sidecar, diffusion: { ...sidecar.diffusion, data_std: sidecar.diffusion.data_std.slice(1) } };
+    expect(() => checkSidecar(without)).toThrow(/standardisation needs 132 means and 132 positive deviations/);
+    const zero = { ...sidecar, diffusion: { ...sidecar.diffusion, data_std: sidecar.diffusion.data_std.map(() => 0) } };
+    expect(() => checkSidecar(zero)).toThrow(/positive deviations/);
+    expect(checkSidecar(sidecar).diffusion?.data_mean).toHaveLength(132);
+  });
+
   it('samples a stream\'s windows from one noise, and other windows from their own', async () => {
     const bytes = readFileSync(join(__dirname, '../fixtures', sampler.model));
     const session = await ort.InferenceSession.create(bytes, { executionProviders: ['wasm'] });

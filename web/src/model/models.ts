@@ -27,7 +27,12 @@ export function checkSidecar(value: unknown): Sidecar {
   if (typeof s !== 'object' || s === null || s.format !== SIDECAR_FORMAT) throw new Error(`model description: format ${JSON.stringify(s?.format)}, expected ${SIDECAR_FORMAT}`);
   if (s.kind !== 'diffusion' && s.kind !== 'regression') throw new Error(`model description: unknown kind ${JSON.stringify(s.kind)}`);
   if (!(s.window > 1) || !(s.fps > 0)) throw new Error('model description: window and fps must be positive');
-  if (s.kind === 'diffusion' && s.diffusion?.alphas_cumprod?.length !== s.diffusion?.num_timesteps) throw new Error('model description: the noise schedule is incomplete');
+  if (s.kind === 'diffusion') {
+    const d = s.diffusion;
+    if (!d || d.alphas_cumprod?.length !== d.num_timesteps) throw new Error('model description: the noise schedule is incomplete');
+    if (d.data_mean?.length !== POSE_DIM || d.data_std?.length !== POSE_DIM || !d.data_std.every((v) => v > 0))
+      throw new Error(`model description: the motion standardisation needs ${POSE_DIM} means and ${POSE_DIM} positive deviations`);
+  }
   return s;
 }
 
