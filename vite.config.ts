@@ -1,5 +1,6 @@
 import { readFileSync } from 'node:fs';
 import basicSsl from '@vitejs/plugin-basic-ssl';
+import { defaultClientConditions } from 'vite';
 import { defineConfig, type Plugin } from 'vitest/config';
 
 // onnxruntime-web's threaded runtime starts its thread pool from its own .mjs, so that file and its
@@ -39,6 +40,9 @@ export default defineConfig({
   root: 'web',
   plugins: [ortRuntime(), ...(onNetwork ? [basicSsl()] : [])],
   publicDir: '../public',
+  // onnxruntime-web's build that loads its runtime from ort.env.wasm.wasmPaths (/ort/ above)
+  // rather than bundling a second copy of the 28 MB .wasm.
+  resolve: { conditions: ['onnxruntime-web-use-extern-wasm', ...defaultClientConditions] },
   build: { outDir: '../dist', emptyOutDir: true, target: 'es2022' },
   worker: { format: 'es' },
   // onnxruntime-web finds its .wasm next to its own module; pre-bundling would move it.
