@@ -15,7 +15,7 @@ import numpy as np
 import onnxruntime as ort
 import torch
 
-from .export_onnx import _inputs
+from .export_onnx import random_inputs
 from .inference import DiffusionPredictor, _OnnxDenoiser
 
 STEPS = (5, 10, 20, 50)
@@ -37,9 +37,9 @@ def bench_model(onnx_path: Path, window: int, threads: int, repeats: int) -> dic
     session = ort.InferenceSession(str(onnx_path), opts, providers=["CPUExecutionProvider"])
     out = {}
     for batch in (1, 8):
-        feed = _inputs("diffusion", batch, window)
+        feed = random_inputs("diffusion", batch, window)
         out[f"ms_per_forward_b{batch}"] = _median_ms(lambda: session.run(None, feed), repeats)
-    cond = _inputs("diffusion", 1, window)["cond"]
+    cond = random_inputs("diffusion", 1, window)["cond"]
     predictor = DiffusionPredictor(_OnnxDenoiser(session), window, 30.0)
     for steps in STEPS:
         predictor.steps = steps

@@ -32,7 +32,8 @@ FEATURE_LAYOUT = {
 }
 
 
-def _inputs(kind: str, batch: int, window: int, seed: int = 0) -> dict[str, np.ndarray]:
+def random_inputs(kind: str, batch: int, window: int, seed: int = 0) -> dict[str, np.ndarray]:
+    """A feed of the exported model's inputs with random values (for tracing, checks and timing)."""
     rng = np.random.default_rng(seed)
     cond = rng.normal(0, 1, (batch, window, CONDITION_DIM)).astype(np.float32)
     if kind == "regression":
@@ -50,7 +51,7 @@ def export_model(checkpoint: str | Path, out_dir: str | Path, name: str | None =
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     onnx_path, json_path = out_dir / f"{name}.onnx", out_dir / f"{name}.json"
-    example = {k: torch.from_numpy(v) for k, v in _inputs(kind, 2, window).items()}
+    example = {k: torch.from_numpy(v) for k, v in random_inputs(kind, 2, window).items()}
     batch = torch.export.Dim("batch", min=1, max=4096)
     dynamic = {k: {0: batch} for k in example}
     with tempfile.TemporaryDirectory() as tmp:
@@ -69,7 +70,7 @@ def verify(model: torch.nn.Module, onnx_path: Path, kind: str, window: int) -> f
     session = ort.InferenceSession(str(onnx_path), providers=["CPUExecutionProvider"])
     worst = 0.0
     for batch, seed in ((1, 1), (5, 2)):
-        feed = _inputs(kind, batch, window, seed)
+        feed = random_inputs(kind, batch, window, seed)
         with torch.no_grad():
             ref = model(*(torch.from_numpy(v) for v in feed.values())).numpy()
         got = session.run(None, feed)[0]
