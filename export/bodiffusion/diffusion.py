@@ -45,8 +45,17 @@ def _normal_kl(mean1, logvar1, mean2, logvar2):
     return 0.5 * (-1.0 + logvar2 - logvar1 + torch.exp(logvar1 - logvar2) + (mean1 - mean2) ** 2 * torch.exp(-logvar2))
 
 
+CLIP_DEVIATIONS = 8.0
+
+
 class GaussianDiffusion:
-    """`data_mean`, `data_std` (132 each): the standardisation; None for the identity."""
+    """`data_mean`, `data_std` (132 each): the standardisation; None for the identity.
+
+    Sampling clips each x̂0 to ±CLIP_DEVIATIONS training deviations per channel: x̂0 from ε at the
+    top step is poor, and on a channel that hardly moves it would wander hundreds of deviations
+    off. Chosen on training clips (offline, 10 steps): ±8 and ±12 gave the best MPJPE and jitter;
+    ±3 was worse, the 6D range [−1, 1] worse still, alone or on top of ±8 (clipping channels that
+    live near ±1 bends the ε that DDIM carries on with)."""
 
     def __init__(self, steps: int = 1000, vlb_weight: float = 1.0, data_mean=None, data_std=None):
         self.num_timesteps = steps
@@ -121,17 +130,16 @@ class GaussianDiffusion:
                     step_noise: list[torch.Tensor] | None = None) -> torch.Tensor:
         """DDIM from x_T = `noise` (B, W, 132) down to x_0, returned as raw 6D motion. With η > 0,
         fresh noise per step (`step_noise[k]` if given, so that another implementation can be fed
-        the same). Each x̂0 is clipped to the 6D range [−1, 1]."""
+        the same). Each x̂0 is clipped to ±CLIP_DEVIATIONS (standardised units)."""
         shape = (cond.shape[0], cond.shape[1], POSE_DIM)
         x = noise if noise is not None else torch.randn(shape, generator=generator)
-        low, high = self.normalize(-torch.ones(POSE_DIM)), self.normalize(torch.ones(POSE_DIM))
         ts = ddim_timesteps(steps, self.num_timesteps)[::-1]
         ac = self.alphas_cumprod
         for k, t in enumerate(ts):
             t_prev = ts[k + 1] if k + 1 < len(ts) else -1
             a_t, a_prev = ac[t], (ac[t_prev] if t_prev >= 0 else 1.0)
             eps, _ = split_output(model(x, torch.full((shape[0],), float(t)), cond))
-            x0 = torch.maximum(torch.minimum((x - math.sqrt(1 - a_t) * eps) / math.sqrt(a_t), high), low)
+            x0 = ((x - math.sqrt(1 - a_t) * eps) / math.sqrt(a_t)).clamp(-CLIP_DEVIATIONS, CLIP_DEVIATIONS)
             eps = (x - math.sqrt(a_t) * x0) / math.sqrt(1 - a_t)  # consistent with the clipped x0
             sigma = eta * math.sqrt((1 - a_prev) / (1 - a_t)) * math.sqrt(1 - a_t / a_prev)
             x = math.sqrt(a_prev) * x0 + math.sqrt(max(1 - a_prev - sigma ** 2, 0.0)) * eps
@@ -141,7 +149,8 @@ class GaussianDiffusion:
         return self.denormalize(x)
 
     def schedule(self) -> dict:
-        """What a sampler elsewhere needs: the ᾱ_t table and the standardisation."""
+        """What a sampler elsewhere needs: the ᾱ_t table, the standardisation and the x̂0 clip."""
+        listed = lambda v: [float(a) for a in v]  # noqa: E731
         return {"num_timesteps": self.num_timesteps, "beta_schedule": "linear",
-                "alphas_cumprod": [float(a) for a in self.alphas_cumprod],
-                "data_mean": [float(v) for v in self._mean], "data_std": [float(v) for v in self._std]}
+                "alphas_cumprod": listed(self.alphas_cumprod), "data_mean": listed(self._mean),
+                "data_std": listed(self._std), "clip_x0_deviations": CLIP_DEVIATIONS}

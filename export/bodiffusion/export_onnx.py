@@ -108,5 +108,5 @@ def sidecar(meta: dict, name: str) -> dict:
     }
     if meta["kind"] == "diffusion":
         out["diffusion"] = {**GaussianDiffusion.of(meta).schedule(), "prediction": "epsilon", "sampler": "ddim",
-                            "default_steps": DEFAULT_STEPS, "eta": 0.0, "clip_x0": [-1.0, 1.0]}
+                            "default_steps": DEFAULT_STEPS, "eta": 0.0}
     return out

@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 import torch
 
-from bodiffusion.diffusion import GaussianDiffusion, ddim_timesteps, split_output
+from bodiffusion.diffusion import CLIP_DEVIATIONS, GaussianDiffusion, ddim_timesteps, split_output
 from bodiffusion.model import MODEL_CONFIGS, OUT_CHANNELS, BoDiffusionDiT, parameter_count
 
 DIFFUSION = GaussianDiffusion()
@@ -29,15 +29,18 @@ def test_ddim_with_the_true_noise_recovers_the_clean_motion(steps, eta):
     assert torch.allclose(out, x0, atol=1e-4)
 
 
-def test_the_standardised_diffusion_returns_raw_motion_within_the_6d_range():
+def test_the_standardised_diffusion_returns_raw_motion_and_clips_in_deviations():
     channels = torch.arange(132.0)
-    diffusion = GaussianDiffusion(data_mean=0.3 * torch.sin(channels), data_std=0.05 + 0.1 * (1 + torch.cos(channels)))
-    x0 = torch.rand(2, 41, 132) * 1.6 - 0.8
+    mean, std = 0.3 * torch.sin(channels), 0.05 + 0.1 * (1 + torch.cos(channels))
+    diffusion = GaussianDiffusion(data_mean=mean, data_std=std)
+    x0 = mean + std * (torch.rand(2, 41, 132) * 4 - 2)  # motion within two deviations
     assert torch.allclose(diffusion.denormalize(diffusion.normalize(x0)), x0, atol=1e-6)
     out = diffusion.ddim_sample(oracle(x0, diffusion), torch.zeros(2, 41, 54), 10, generator=torch.Generator().manual_seed(3))
     assert torch.allclose(out, x0, atol=1e-4)
     far = diffusion.ddim_sample(oracle(x0 * 40, diffusion), torch.zeros(2, 41, 54), 5, generator=torch.Generator().manual_seed(3))
-    assert far.abs().max() <= 1.0 + 1e-5  # x̂0 clipped to [−1, 1] in 6D units, not in standardised ones
+    # x̂0 clipped to ±8 deviations of each channel, and reaching that bound
+    assert torch.allclose(far, torch.minimum(x0 * 40, mean + CLIP_DEVIATIONS * std).maximum(mean - CLIP_DEVIATIONS * std), atol=1e-4)
+    assert bool((far.sub(mean + CLIP_DEVIATIONS * std).abs() < 1e-4).any())
 
 
 def test_a_standardisation_must_fit_the_motion():
@@ -54,7 +57,7 @@ def test_ddim_is_deterministic_at_eta_zero():
     cond, noise = torch.randn(2, 41, 54), torch.randn(2, 41, 132)
     a = DIFFUSION.ddim_sample(model, cond, 10, 0.0, noise=noise.clone())
     b = DIFFUSION.ddim_sample(model, cond, 10, 0.0, noise=noise.clone())
-    assert torch.equal(a, b) and a.abs().max() <= 1.0 + 1e-6
+    assert torch.equal(a, b) and a.abs().max() <= CLIP_DEVIATIONS + 1e-6  # identity standardisation
 
 
 def test_respaced_timesteps():

@@ -39,6 +39,8 @@ describe('DDIM sampler', () => {
     expect(() => checkSidecar(without)).toThrow(/standardisation needs 132 means and 132 positive deviations/);
     const zero = { ...sidecar, diffusion: { ...sidecar.diffusion, data_std: sidecar.diffusion.data_std.map(() => 0) } };
     expect(() => checkSidecar(zero)).toThrow(/positive deviations/);
+    const noClip = { ...sidecar, diffusion: { ...sidecar.diffusion, clip_x0_deviations: undefined } };
+    expect(() => checkSidecar(noClip)).toThrow(/x̂0 clip must be a positive number of deviations/);
     expect(checkSidecar(sidecar).diffusion?.data_mean).toHaveLength(132);
   });
 

@@ -1,9 +1,8 @@
 /**
  * DDIM sampling over the exported denoiser, the TypeScript twin of
  * GaussianDiffusion.ddim_sample (export/bodiffusion/diffusion.py): respaced timesteps, η, the
- * ᾱ schedule and the motion's standardisation from the model's JSON sidecar. The loop runs on
- * standardised motion; each x̂0 is clipped to [−1, 1] in 6D units (entries of a rotation) and the
- * result is returned as raw 6D.
+ * ᾱ schedule, the motion's standardisation and the x̂0 clip from the model's JSON sidecar. The
+ * loop runs on standardised motion and returns raw 6D.
  * tests/fixtures/sampler.json holds the Python sampler's output for the same noise.
  */
 export const POSE_DIM = 132;
@@ -15,6 +14,8 @@ export interface Schedule {
   /** Per 6D channel (132): the training motion's mean and standard deviation. */
   data_mean: number[];
   data_std: number[];
+  /** Each x̂0 is clipped to ± this many deviations. */
+  clip_x0_deviations: number;
 }
 
 /** The denoiser: x_t (B·W·132), timestep (B), cond (B·W·54) → output (B·W·22·12). */
@@ -45,9 +46,7 @@ export async function ddimSample(denoise: Denoiser, schedule: Schedule, cond: Fl
   const eta = opts.eta ?? 0;
   const ac = schedule.alphas_cumprod;
   const ts = ddimTimesteps(opts.steps, schedule.num_timesteps).reverse();
-  const { data_mean: mean, data_std: std } = schedule;
-  const low = mean.map((m, c) => (-1 - m) / std[c]);
-  const high = mean.map((m, c) => (1 - m) / std[c]);
+  const { data_mean: mean, data_std: std, clip_x0_deviations: clip } = schedule;
   let x = Float32Array.from(opts.noise);
   const frames = x.length / POSE_DIM;
   for (let k = 0; k < ts.length; k++) {
@@ -65,7 +64,7 @@ export async function ddimSample(denoise: Denoiser, schedule: Schedule, cond: Fl
         const i = f * POSE_DIM + c;
         // ε of joint j, channel c: the first 6 of that joint's 12 output channels.
         const eps = out[f * 22 * CHANNELS_PER_JOINT + Math.floor(c / 6) * CHANNELS_PER_JOINT + (c % 6)];
-        const x0 = Math.min(high[c], Math.max(low[c], (x[i] - Math.sqrt(1 - aT) * eps) / Math.sqrt(aT)));
+        const x0 = Math.min(clip, Math.max(-clip, (x[i] - Math.sqrt(1 - aT) * eps) / Math.sqrt(aT)));
         const epsClipped = (x[i] - Math.sqrt(aT) * x0) / Math.sqrt(1 - aT);
         next[i] = Math.sqrt(aPrev) * x0 + dirScale * epsClipped + (z ? sigma * z[i] : 0);
       }

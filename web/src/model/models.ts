@@ -32,6 +32,7 @@ export function checkSidecar(value: unknown): Sidecar {
     if (!d || d.alphas_cumprod?.length !== d.num_timesteps) throw new Error('model description: the noise schedule is incomplete');
     if (d.data_mean?.length !== POSE_DIM || d.data_std?.length !== POSE_DIM || !d.data_std.every((v) => v > 0))
       throw new Error(`model description: the motion standardisation needs ${POSE_DIM} means and ${POSE_DIM} positive deviations`);
+    if (!(d.clip_x0_deviations > 0)) throw new Error('model description: the x̂0 clip must be a positive number of deviations');
   }
   return s;
 }
