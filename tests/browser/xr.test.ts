@@ -155,6 +155,23 @@ describe('WebXR with an emulated headset', () => {
     expect(await page.evaluate(() => api().offlinePoses().length)).toBe(rec.frames);
   });
 
+  it('starts and stops recording with the A button inside VR, and downloads the session', async () => {
+    await page.click('#VRButton');
+    await waitFor(page, () => api().xr().active, 'the VR session', 20_000);
+    await page.evaluate(() => { api().followRecording(); api().emulator().pressRecordButton('right'); });
+    await waitFor(page, () => api().recorder.recording(), 'the recording to start', 10_000);
+    await waitFor(page, () => api().recorder.frames() > 30, 'a second of recording', 20_000);
+    expect((await page.evaluate(() => api().xr().panel)).join('\n')).toMatch(/REC \d+\.\d s/);
+    const download = page.waitForEvent('download');
+    await page.waitForTimeout(300);  // the first press released
+    await page.evaluate(() => api().emulator().pressRecordButton('right'));
+    expect((await download).suggestedFilename()).toBe('bodiffusion-session.json');
+    expect(await page.evaluate(() => api().recorder.recording())).toBe(false);
+    expect(await page.evaluate(() => api().status())).toMatch(/Saved \d+ frames/);
+    await page.evaluate(() => api().emulator().device.activeSession.end());
+    await waitFor(page, () => !api().xr().active, 'the session to end', 10_000);
+  });
+
   it('enters AR with passthrough where the device offers immersive-ar, and leaves it', async () => {
     await page.evaluate(() => api().setSource('puppet'));
     await page.click('#ARButton');

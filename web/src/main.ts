@@ -123,6 +123,7 @@ const xr = new XrSession(stage.renderer, document.body, {
   },
   calibrate: () => { xrPending.calibrate = true; },
   toggleView: () => { state.view = bodyView.toggle(); },
+  toggleRecording: () => toggleSessionRecording(),
 });
 
 function showStatus(message: string, kind: 'info' | 'error' = 'info'): void {
@@ -229,6 +230,7 @@ function xrSample(now: number, frame: XRFrame | undefined): LiveSample | null {
       showStatus(`Calibration failed: ${(err as Error).message}`, 'error');
     }
   }
+  xr.pollButtons(frame);
   bodyView.mode = state.view;
   bodyView.update();
   const firstPerson = state.view === 'first-person';
@@ -318,7 +320,7 @@ function liveFrame(now: number, frame: XRFrame | undefined): void {
   hud.update({ renderFps, msPerForward: live.timing?.msPerForward ?? NaN, msPerWindow: live.timing?.msPerWindow ?? NaN,
     backend: backendLabel, mpjpeCm: NaN, lowerPeCm: NaN, jitter: NaN, tracking: lost.length ? `LOST: ${lost.join(', ')}` : 'all tracked',
     latencyMs: [live.latency.percentile(50), live.latency.percentile(95)] }, false);
-  if (xr.active) xrPanel.show(hud.lines, now);
+  if (xr.active) xrPanel.show(recorder.recording ? [...hud.lines, `REC ${(recorder.frames / 30).toFixed(1)} s (A / X: stop)`] : hud.lines, now);
 }
 
 stage.setFrameCallback((now, xrFrame) => {
@@ -448,7 +450,7 @@ Object.assign(window, {
     dropJoint: (k: number, lost: boolean) => { if (lost) droppedJoints.add(k); else droppedJoints.delete(k); },
     setSource: (source: typeof state.source) => { state.source = source; startLive(); },
     xr: () => ({ active: xr.active, scale: xr.scale, view: state.view, source: state.source, passthrough: !stage.room.visible && !stage.scene.background,
-      panel: xrPanel.visible ? hud.lines : null }),
+      panel: xrPanel.visible ? xrPanel.lines : null }),
     latency: () => (live ? { median: live.latency.percentile(50), p95: live.latency.percentile(95), count: live.latency.count,
       readyMedian: live.readyLatency.percentile(50), readyP95: live.readyLatency.percentile(95) } : null),
     renderFps: () => 1000 / frameIntervals.percentile(50),
@@ -456,7 +458,7 @@ Object.assign(window, {
     emulator: () => emulator,
     followRecording: () => { if (recording) emulator?.follow(recording); },
     holdRecording: (seconds: number) => { if (recording) emulator?.holdAt(recording, seconds); },
-    recorder: { start: () => recorder.start(), stop: () => { recorder.stop(); return recorder.toJson('test session'); }, frames: () => recorder.frames },
+    recorder: { start: () => recorder.start(), stop: () => { recorder.stop(); return recorder.toJson('test session'); }, frames: () => recorder.frames, recording: () => recorder.recording },
     errors: consoleErrors,
   },
 });

@@ -60,16 +60,23 @@ export class EmulatedHeadset {
 
   /** Presses and releases the trigger (a WebXR select): the page calibrates. */
   pullTrigger(side: Side): void {
-    const controller = this.controller(side);
-    controller.updateButtonValue('trigger', 1);
-    setTimeout(() => controller.updateButtonValue('trigger', 0), 150);
+    this.click(side, 'trigger');
   }
 
   /** Squeezes and releases the grip: the page switches views. */
   squeeze(side: Side): void {
+    this.click(side, 'squeeze');
+  }
+
+  /** Presses and releases A (right) or X (left): the page starts or stops recording the session. */
+  pressRecordButton(side: Side): void {
+    this.click(side, side === 'right' ? 'a-button' : 'x-button');
+  }
+
+  private click(side: Side, button: string): void {
     const controller = this.controller(side);
-    controller.updateButtonValue('squeeze', 1);
-    setTimeout(() => controller.updateButtonValue('squeeze', 0), 150);
+    controller.updateButtonValue(button, 1);
+    setTimeout(() => controller.updateButtonValue(button, 0), 150);
   }
 
   /** Moves the device to where the recording is at `now` (page frame clock, ms); `frame` and its

@@ -11,11 +11,13 @@ export class XrPanel extends THREE.Mesh<THREE.PlaneGeometry, THREE.MeshBasicMate
   private readonly canvas = document.createElement('canvas');
   private readonly texture: THREE.CanvasTexture;
   private drawnAt = -Infinity;
+  /** The lines last given to show(). */
+  lines: string[] = [];
 
   constructor() {
-    super(new THREE.PlaneGeometry(0.6, 0.3), new THREE.MeshBasicMaterial({ transparent: true }));
+    super(new THREE.PlaneGeometry(0.6, 0.375), new THREE.MeshBasicMaterial({ transparent: true }));
     this.canvas.width = 512;
-    this.canvas.height = 256;
+    this.canvas.height = 320;  // ten lines: the live HUD and the recording's
     this.texture = new THREE.CanvasTexture(this.canvas);
     this.material.map = this.texture;
     this.visible = false;
@@ -34,6 +36,7 @@ export class XrPanel extends THREE.Mesh<THREE.PlaneGeometry, THREE.MeshBasicMate
 
   show(lines: string[], now: number): void {
     this.visible = true;
+    this.lines = lines;
     if (now - this.drawnAt < REDRAW_MS) return;
     this.drawnAt = now;
     const ctx = this.canvas.getContext('2d')!;

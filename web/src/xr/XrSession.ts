@@ -1,7 +1,8 @@
 /**
  * The page's WebXR side: three.js's VR button (and AR button where immersive-ar is offered), the
  * session's lifecycle, and the controller buttons — trigger (or pinch): calibrate; squeeze (grip):
- * switch mirror / first person. Each XR frame gives one live sample of head and wrists.
+ * switch mirror / first person; A or X: start / stop recording the session. Each XR frame gives one
+ * live sample of head and wrists.
  */
 import type * as THREE from 'three';
 import { ARButton } from 'three/examples/jsm/webxr/ARButton.js';
@@ -14,14 +15,18 @@ export interface XrEvents {
   end(): void;
   calibrate(): void;
   toggleView(): void;
+  toggleRecording(): void;
 }
 
 const SESSION_INIT: XRSessionInit = { optionalFeatures: ['hand-tracking'] };
+// xr-standard gamepad mapping: button 4 is A on the right controller, X on the left.
+const RECORD_BUTTON = 4;
 
 export class XrSession {
   /** Tracking positions are multiplied by this (the calibration) before they reach the model. */
   scale = 1;
   readonly buttons: HTMLElement[] = [];
+  private readonly recordButtonDown = new WeakMap<XRInputSource, boolean>();
 
   constructor(private readonly renderer: THREE.WebGLRenderer, container: HTMLElement, private readonly events: XrEvents) {
     renderer.xr.enabled = true;
@@ -59,6 +64,15 @@ export class XrSession {
     const space = this.space;
     if (!frame || !space) return null;
     return { time: now / 1000, joints: readXrFrame(frame, space, this.scale) };
+  }
+
+  /** Fires toggleRecording when A or X went down since the last frame (WebXR has no event for it). */
+  pollButtons(frame: XRFrame | undefined): void {
+    for (const source of frame?.session.inputSources ?? []) {
+      const down = source.gamepad?.buttons[RECORD_BUTTON]?.pressed ?? false;
+      if (down && !this.recordButtonDown.get(source)) this.events.toggleRecording();
+      this.recordButtonDown.set(source, down);
+    }
   }
 
   /** The head joint in the room, unscaled (for the mirror's place and the calibration), or null. */
