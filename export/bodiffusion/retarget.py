@@ -128,8 +128,24 @@ def _fit_children(src_dirs: list[np.ndarray], dst_dirs: list[np.ndarray]) -> np.
         unit = lambda v: v / np.linalg.norm(v, axis=-1, keepdims=True)  # noqa: E731
         src = np.stack([np.broadcast_to(unit(src_dirs[k]), batch + (3,)) for k in valid], axis=-2)
         dst = np.stack([np.broadcast_to(unit(dst_dirs[k]), batch + (3,)) for k in valid], axis=-2)
-        return fit_rotation(src, dst)
+        fit = fit_rotation(src, dst)
+        # Children leaving in one direction (ReActIdle's neck and shoulders start at one point) fix
+        # no twist about it: Kabsch would pick one at random in every frame. Swing the mean
+        # direction instead, keeping the twist the joint's own rotation carries.
+        flat = np.minimum(_spread(src), _spread(dst)) < COLLINEAR_SIN
+        if np.any(flat):
+            fit = np.where(flat[..., None, None], rotation_between(src.mean(axis=-2), dst.mean(axis=-2)), fit)
+        return fit
     return out
+
+
+COLLINEAR_SIN = np.sin(np.deg2rad(5.0))
+
+
+def _spread(units: np.ndarray) -> np.ndarray:
+    """(..., N, 3) unit vectors → the largest sine of the angle between any two of them."""
+    cross = np.cross(units[..., :, None, :], units[..., None, :, :])
+    return np.linalg.norm(cross, axis=-1).max(axis=(-2, -1))
 
 
 def rest_alignment(ref_points: np.ndarray, ref_rots: np.ndarray, skeleton: Skeleton) -> np.ndarray:

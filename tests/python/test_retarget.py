@@ -4,9 +4,9 @@ import pytest
 from bodiffusion.bone_check import clip_mean_angle_deg
 from bodiffusion.bvh import read_bvh
 from bodiffusion.kinds import detect_kind
-from bodiffusion.retarget import FOOT_JOINT_CLEARANCE_M, retarget
-from bodiffusion.rotations import geodesic_angle
-from bodiffusion.skeleton import FOOT_JOINTS, Skeleton
+from bodiffusion.retarget import FOOT_JOINT_CLEARANCE_M, _fit_children, retarget
+from bodiffusion.rotations import geodesic_angle, rotation_between
+from bodiffusion.skeleton import FOOT_JOINTS, JOINT_NAMES, Skeleton, children
 from bodiffusion.source import MocapFormatError
 
 from conftest import MOCAP, needs_mocap
@@ -61,3 +61,26 @@ def test_every_real_kind_retargets_faithfully(path):
     clip = retarget(read_bvh(MOCAP / path), SKELETON)
     assert np.all(np.isfinite(clip.local_rot))
     assert clip_mean_angle_deg(clip, SKELETON) < 10.0
+
+
+def test_children_leaving_in_one_direction_fix_no_twist():
+    """ReActIdle's neck and both shoulders start at one point above the chest: their directions
+    say nothing about the chest's twist, so the fit is the smallest swing, the same in every frame
+    (Kabsch on collinear vectors picks a twist at random)."""
+    rng = np.random.default_rng(0)
+    ours = [SKELETON.offsets[c] for c in children(JOINT_NAMES.index("spine3"))]
+    theirs = np.array([0.014, 0.23, -0.028]) + rng.normal(0, 1e-4, (50, 3))  # one point, tracking noise
+    fit = _fit_children(ours, [theirs] * len(ours))
+    mean = sum(o / np.linalg.norm(o) for o in ours) / len(ours)
+    np.testing.assert_allclose(fit, rotation_between(np.broadcast_to(mean, theirs.shape), theirs), atol=1e-9)
+    assert np.rad2deg(geodesic_angle(fit[1:], fit[:-1])).max() < 0.1
+
+
+@needs_mocap
+def test_a_reactidle_chest_turns_smoothly():
+    clip = retarget(read_bvh(MOCAP / "reactidle/acted/001_acted.bvh.gz"), SKELETON)
+    for name in ("spine3", "neck", "left_collar", "right_collar"):
+        j = JOINT_NAMES.index(name)
+        step = np.rad2deg(geodesic_angle(clip.local_rot[1:, j], clip.local_rot[:-1, j]))
+        # 24 fps idle standing (a quick head turn reaches 9° a frame); a random twist jumped up to 180°
+        assert step.max() < 20.0 and np.percentile(step, 99) < 3.0, name
