@@ -1,5 +1,6 @@
 """`bodiffusion data check`: retarget every clip of a folder and measure how well it follows its
-source (angle between each of our bones and the same source bone), per source."""
+source (angle between each of our bones and the same source bone), per source, and how often a
+joint's local rotation jumps from one frame to the next (what an ill-posed fit produces)."""
 from __future__ import annotations
 
 import json
@@ -11,10 +12,18 @@ from .bone_check import bone_angles_deg
 from .catalog import ClipEntry, list_clips
 from .dataset import map_clips
 from .retarget import retarget
+from .rotations import geodesic_angle
 from .skeleton import JOINT_NAMES, PARENTS, Skeleton
 from .source import MocapFormatError
 
 _BONES = [j for j, p in enumerate(PARENTS) if p >= 0]
+JUMP_DEG_AT_30HZ = 45.0  # a local rotation turning this far in 1/30 s is a fit's jump, not motion
+
+
+def jump_frames(local_rot: np.ndarray, fps: float) -> np.ndarray:
+    """(F, 22, 3, 3) → (F − 1,) whether some joint turned more than a jump from each frame to the next."""
+    step = np.rad2deg(geodesic_angle(local_rot[1:], local_rot[:-1]))
+    return (step > JUMP_DEG_AT_30HZ * 30.0 / fps).any(axis=-1)
 
 
 class _Checker:
@@ -30,7 +39,8 @@ class _Checker:
         rest_only = bone_angles_deg(clip, self.skeleton, unswung=True)
         return {"kind": clip.kind, "mean_deg": float(np.nanmean(final)), "rest_only_deg": float(np.nanmean(rest_only)),
                 "per_bone": np.nanmean(final, axis=0) if np.isfinite(final).any() else final[0],
-                "dropped_tpose_frames": clip.dropped_tpose_frames}
+                "dropped_tpose_frames": clip.dropped_tpose_frames,
+                "jump_pct": 100.0 * float(jump_frames(clip.local_rot, clip.fps).mean()) if clip.local_rot.shape[0] > 1 else 0.0}
 
 
 def check_folder(mocap: str | Path, skeleton: Skeleton, workers: int, png_dir: str | Path | None = None,
@@ -55,6 +65,8 @@ def check_folder(mocap: str | Path, skeleton: Skeleton, workers: int, png_dir: s
             "worst_clip_deg": round(float(means[worst]), 3), "worst_clip": items[worst][0].name,
             "rest_relative_only_deg": round(float(np.mean([r["rest_only_deg"] for _, r in items])), 3),
             "kinds": sorted({r["kind"] for _, r in items}),
+            "jump_frames_pct": round(float(np.mean([r["jump_pct"] for _, r in items])), 3),
+            "worst_jump_clip": max(items, key=lambda item: item[1]["jump_pct"])[0].name,
             "per_bone_deg": {JOINT_NAMES[j]: round(float(a), 2) for j, a in zip(_BONES, per_bone) if np.isfinite(a)},
         }
     if png_dir is not None:
@@ -72,10 +84,10 @@ def print_report(report: dict) -> None:
     print(f"{report['clips']} clips, {len(report['failed'])} failed")
     for msg in report["failed"]:
         print(f"  FAILED {msg}")
-    print(f"{'source':12s} {'clips':>6s} {'mean°':>7s} {'worst°':>7s}  {'rest-only°':>10s}  worst clip")
+    print(f"{'source':12s} {'clips':>6s} {'mean°':>7s} {'worst°':>7s}  {'rest-only°':>10s}  {'jumps %':>7s}  worst clip")
     for source, s in report["sources"].items():
         print(f"{source:12s} {s['clips']:6d} {s['mean_deg']:7.2f} {s['worst_clip_deg']:7.2f}  "
-              f"{s['rest_relative_only_deg']:10.2f}  {s['worst_clip']}")
+              f"{s['rest_relative_only_deg']:10.2f}  {s['jump_frames_pct']:7.3f}  {s['worst_clip']}")
         largest = sorted(s["per_bone_deg"].items(), key=lambda kv: -kv[1])[:4]
         print("             largest per bone (to joint): " + ", ".join(f"{k} {v:.1f}" for k, v in largest))
 

@@ -4,7 +4,9 @@ import json
 import numpy as np
 
 from bodiffusion.cli import main
+from bodiffusion.data_check import jump_frames
 from bodiffusion.dataset import WindowCache
+from bodiffusion.rotations import axis_rotation
 from bodiffusion.features import window_sample
 from bodiffusion.skeleton import Skeleton
 
@@ -46,4 +48,12 @@ def test_check_reports_per_source_and_draws(tmp_path, capsys):
     assert data["clips"] == 4 and len(data["failed"]) == 1
     cmu = data["sources"]["cmu"]
     assert cmu["clips"] == 3 and cmu["mean_deg"] < 1e-3 and cmu["worst_clip_deg"] < 1e-3
+    assert cmu["jump_frames_pct"] > 0 and cmu["worst_jump_clip"] == "07_01"  # 3 swings in 20 frames: no body's
     assert list((tmp_path / "png").glob("cmu_*.png"))
+
+
+def test_a_local_rotation_that_jumps_is_counted():
+    local, _ = random_motion(61, seed=4)
+    assert not jump_frames(local, 30.0).any()
+    local[30, 9] = local[30, 9] @ axis_rotation("Y", np.pi)  # spine3 twisted half a turn for one frame
+    assert jump_frames(local, 30.0).nonzero()[0].tolist() == [29, 30]
