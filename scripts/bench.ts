@@ -41,24 +41,26 @@ async function run(name: string, ort: typeof ortWeb, session: ortWeb.InferenceSe
     timestep: new ort.Tensor('float32', Float32Array.of(500), [1]), cond: new ort.Tensor('float32', cond, [1, w, 54]) };
   const msPerForward = await medianMs(() => session.run(feed), 50);
   const msPerWindow: Record<string, number> = {};
+  model.samples = 1;  // per window: one sample, the paper's protocol
   for (const steps of STEPS) {
     model.steps = steps;
-    msPerWindow[steps] = await medianMs(() => model.predict(cond, 1), Math.max(3, Math.round(200 / steps)));
+    msPerWindow[steps] = await medianMs(() => model.predict(cond, 1, [0]), Math.max(3, Math.round(200 / steps)));
   }
   model.steps = sidecar.diffusion!.default_steps;
+  model.samples = sidecar.diffusion!.default_samples ?? 1;  // streaming: the page's defaults
   const frames = Math.min(recording.frames, 90);
   const start = performance.now();
   for (let f = 0; f < frames; f++) await synthesizeLatest(model, defaultSkeleton, recording.tracking.slice(Math.max(0, f - w), f + 1));
   const seconds = (performance.now() - start) / 1000;
   const result = { ms_per_forward: msPerForward, ms_per_window: msPerWindow, realtime_factor: frames / seconds / sidecar.fps };
-  console.log(`${name.padEnd(6)} forward ${msPerForward.toFixed(2)} ms | window ${STEPS.map((s) => `${s}: ${msPerWindow[s].toFixed(1)}`).join(', ')} ms | streaming at ${model.steps} steps: ${result.realtime_factor.toFixed(2)}× real time`);
+  console.log(`${name.padEnd(6)} forward ${msPerForward.toFixed(2)} ms | window ${STEPS.map((s) => `${s}: ${msPerWindow[s].toFixed(1)}`).join(', ')} ms | streaming at ${model.steps} steps × ${model.samples} samples: ${result.realtime_factor.toFixed(2)}× real time`);
   return result;
 }
 
 ortWeb.env.wasm.numThreads = threads;
 const web = await run('wasm', ortWeb, await ortWeb.InferenceSession.create(bytes, { executionProviders: ['wasm'] }));
 const node = await run('node', ortWeb, await ortNode.InferenceSession.create(bytes, { intraOpNumThreads: threads }) as unknown as ortWeb.InferenceSession);
-const out = { default_steps: sidecar.diffusion!.default_steps, machine: `${cpus()[0]?.model ?? 'unknown CPU'} × ${cpus().length}, ${threads} thread(s)`,
+const out = { default_steps: sidecar.diffusion!.default_steps, default_samples: sidecar.diffusion!.default_samples ?? 1, machine: `${cpus()[0]?.model ?? 'unknown CPU'} × ${cpus().length}, ${threads} thread(s)`,
   model: sidecar.model, wasm: web, node };
 if (jsonOut) writeFileSync(jsonOut, JSON.stringify(out, null, 1));
 console.log(`machine: ${out.machine}`);

@@ -20,12 +20,14 @@ on() { ev --mode online --max-clips "$ONLINE_CLIPS" --clip-seconds "$ONLINE_SECO
   off --model standing --json "$OUT/standing_offline.json"
   off --model public/models/regression.onnx --json "$OUT/regression_offline.json"
   for s in 5 10 20 50; do off --model public/models/bodiffusion.onnx --steps "$s" --json "$OUT/diffusion_offline_$s.json"; done
+  for s in 5 10; do off --model public/models/bodiffusion.onnx --steps "$s" --samples 4 --json "$OUT/diffusion_offline_${s}_mean4.json"; done
 ) &
 (
   on --model standing --json "$OUT/standing_online.json"
   on --model public/models/regression.onnx --json "$OUT/regression_online.json"
   for s in 5 10 20 50; do on --model public/models/bodiffusion.onnx --steps "$s" --json "$OUT/diffusion_online_$s.json"; done
-  on --model public/models/bodiffusion.onnx --steps 5 --stream-noise per-window --json "$OUT/diffusion_online_5_per_window.json"
+  on --model public/models/bodiffusion.onnx --steps 5 --noise per-window --json "$OUT/diffusion_online_5_per_window.json"
+  on --model public/models/bodiffusion.onnx --steps 5 --samples 4 --json "$OUT/diffusion_online_5_mean4.json"
 ) &
 wait
 .venv/bin/bodiffusion card --evals "$OUT" --card public/models/MODEL_CARD.md

@@ -15,6 +15,7 @@ import numpy as np
 import onnxruntime as ort
 import torch
 
+from .diffusion import GaussianDiffusion
 from .export_onnx import random_inputs
 from .inference import DiffusionPredictor, _OnnxDenoiser
 
@@ -40,10 +41,10 @@ def bench_model(onnx_path: Path, window: int, threads: int, repeats: int) -> dic
         feed = random_inputs("diffusion", batch, window)
         out[f"ms_per_forward_b{batch}"] = _median_ms(lambda: session.run(None, feed), repeats)
     cond = random_inputs("diffusion", 1, window)["cond"]
-    predictor = DiffusionPredictor(_OnnxDenoiser(session), window, 30.0)
+    predictor = DiffusionPredictor(_OnnxDenoiser(session), GaussianDiffusion(), window, 30.0)  # timing only
     for steps in STEPS:
         predictor.steps = steps
-        out[f"ms_per_window_{steps}"] = _median_ms(lambda: predictor.predict(cond), max(3, repeats // steps))
+        out[f"ms_per_window_{steps}"] = _median_ms(lambda: predictor.predict(cond, np.zeros(1, int)), max(3, repeats // steps))
     return out
 
 

@@ -92,9 +92,9 @@ def cmd_evaluate(args) -> int:
     from .inference import load_predictor
     if args.threads:
         torch.set_num_threads(args.threads)
-    predictor = load_predictor(args.model, args.steps, args.eta, args.seed)
+    predictor = load_predictor(args.model, args.steps, args.eta, args.seed, args.samples)
     report = evaluate(predictor, args.mocap, Skeleton.load(args.skeleton), args.mode, args.split,
-                      args.clip_seconds, args.save_positions, args.max_clips, args.stream_noise)
+                      args.clip_seconds, args.save_positions, args.max_clips, args.noise)
     report["model"] = args.model
     print_report(report)
     write_json(report, args.json)
@@ -181,8 +181,10 @@ def build_parser() -> argparse.ArgumentParser:
     ev.add_argument("--eta", type=float, default=0.0)
     ev.add_argument("--seed", type=int, default=0, help="seed of the starting noise")
     ev.add_argument("--mode", choices=["offline", "online"], default="offline")
-    ev.add_argument("--stream-noise", dest="stream_noise", choices=["shared", "per-window"], default="shared",
-                    help="online: one starting noise for every window (as the live page), or a draw per window")
+    ev.add_argument("--samples", type=int, default=1, help="diffusion: each window the mean of N DDIM samples")
+    ev.add_argument("--noise", choices=["per-frame", "per-window"],
+                    help="diffusion: each frame its own noise in every window holding it, or a draw per window "
+                         "(default: per frame online, per window offline, as the page)")
     ev.add_argument("--split", choices=["all", "train", "val"], default="all")
     ev.add_argument("--clip-seconds", dest="clip_seconds", type=float, help="use only the first S seconds of each clip")
     ev.add_argument("--max-clips", dest="max_clips", type=int, help="at most N clips per source, evenly spread")

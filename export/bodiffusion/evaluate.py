@@ -10,7 +10,7 @@ from tqdm import tqdm
 from .catalog import list_clips
 from .dataset import prepare_clip
 from .features import tracked_from_pose
-from .inference import DiffusionPredictor, Predictor, synthesize
+from .inference import DiffusionPredictor, Predictor, default_noise, synthesize
 from .metrics import CONTACT_SPEED_M_S, METRIC_KEYS, clip_sums, summarise
 from .skeleton import Skeleton
 from .source import MocapFormatError
@@ -19,7 +19,7 @@ from .source import MocapFormatError
 def evaluate(predictor: Predictor, mocap: str | Path, skeleton: Skeleton, mode: str = "offline",
              split: str = "all", clip_seconds: float | None = None,
              save_positions: str | Path | None = None, max_clips: int | None = None,
-             stream_noise: str = "shared") -> dict:
+             noise: str | None = None) -> dict:
     entries = [e for e in list_clips(mocap) if split == "all" or e.split == split]
     if not entries:
         raise ValueError(f"{mocap}: no clips in split {split!r}")
@@ -38,7 +38,7 @@ def evaluate(predictor: Predictor, mocap: str | Path, skeleton: Skeleton, mode: 
             keep = max(int(round(clip_seconds * predictor.fps)), 4)
             gt_rot, gt_root = gt_rot[:keep], gt_root[:keep]
         track_rot, track_pos = tracked_from_pose(skeleton, gt_rot, gt_root)
-        pred_rot, pred_root = synthesize(predictor, skeleton, track_rot, track_pos, mode, stream_noise)
+        pred_rot, pred_root = synthesize(predictor, skeleton, track_rot, track_pos, mode, noise)
         if not (np.all(np.isfinite(pred_rot)) and np.all(np.isfinite(pred_root))):
             raise RuntimeError(f"{entry.path}: the model produced a non-finite pose")
         sums.setdefault(entry.source, []).append(clip_sums(skeleton, pred_rot, pred_root, gt_rot, gt_root, predictor.fps))
@@ -53,7 +53,8 @@ def evaluate(predictor: Predictor, mocap: str | Path, skeleton: Skeleton, mode: 
         "overall": summarise(every),
         "per_source": {src: summarise(group) for src, group in sorted(sums.items())},
         "steps": predictor.steps if isinstance(predictor, DiffusionPredictor) else None,
-        "mode": mode, "stream_noise": stream_noise if mode == "online" else None, "clips": len(every), "frames": int(sum(s["frames"] for s in every)),
+        "mode": mode, "noise": (noise or default_noise(mode)) if isinstance(predictor, DiffusionPredictor) else None,
+        "samples": predictor.samples if isinstance(predictor, DiffusionPredictor) else None, "clips": len(every), "frames": int(sum(s["frames"] for s in every)),
         "split": split, "clip_seconds": clip_seconds, "max_clips_per_source": max_clips,
         "fcacc_threshold_m_s": CONTACT_SPEED_M_S,
         "failed": failed,

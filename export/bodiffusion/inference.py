@@ -7,14 +7,16 @@ repeated in front, so that the first frames have windows too):
 - offline: windows every `stride` frames (20) and one ending at the last frame, blended where they
   overlap with tent weights, in the world frame;
 - online (causal): one window ending at each frame, whose last frame is the output — what live
-  tracking gets. Every window of a stream starts DDIM from the same noise (`same_noise`): windows
-  one frame apart then give neighbouring motions, where independent draws would make each output
-  frame a different sample of the body and the stream would flicker. Offline windows, 20 frames
-  apart and blended, draw their own.
+  tracking gets.
+The diffusion model's noise belongs to frames, not to windows: each frame has its own draw (from
+the seed and its frame number), the same in every window that holds it. Windows one frame apart
+then start from the same noise shifted by a frame, and give neighbouring motions; independent
+draws per window made each online frame a different sample of the body (jitter 75 at 5 steps),
+and one noise for every window pinned the last frame to a noise-determined pose (MPJPE 15 cm).
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -23,6 +25,7 @@ import torch
 from .diffusion import GaussianDiffusion
 from .features import condition, heading
 from .rotations import axis_rotation, matrix_to_6d, sixd_to_matrix, yaw_rotation
+from .model import POSE_DIM
 from .skeleton import NUM_JOINTS, Skeleton
 
 OFFLINE_STRIDE = 20
@@ -32,14 +35,24 @@ class Predictor:
     window: int
     fps: float
 
-    def predict(self, cond: np.ndarray, same_noise: bool = False) -> np.ndarray:
-        """Motions for the conditions; `same_noise`: every window samples from one noise draw."""
+    def predict(self, cond: np.ndarray, starts: np.ndarray) -> np.ndarray:
+        """Motions (N, W, 132) for the conditions (N, W, 54) of windows whose first frames are
+        numbered `starts` (N,); a model that samples takes each frame's noise from its number."""
         raise NotImplementedError
 
 
-def _batched(fn, cond: np.ndarray, batch: int) -> np.ndarray:
-    return np.concatenate([fn(cond[i:i + batch]) for i in range(0, len(cond), batch)]) if len(cond) else \
-        np.zeros((0, cond.shape[1], NUM_JOINTS * 6), np.float32)
+def frame_noise(seed: int, frames: np.ndarray, draws: int, sample: int = 0) -> torch.Tensor:
+    """`draws` standard normal poses for each frame number in `frames` (any shape, any integers)
+    → (draws, *frames.shape, 132); a frame's come from a generator of its own (seed, sample, number)."""
+    numbers, inverse = np.unique(frames, return_inverse=True)
+    table = np.stack([np.random.default_rng((seed, sample, int(f) & 0xFFFFFFFF)).standard_normal((draws, POSE_DIM), np.float32)
+                      for f in numbers], axis=1)
+    return torch.from_numpy(table[:, inverse.reshape(frames.shape)])
+
+
+def _batched(fn, cond: np.ndarray, starts: np.ndarray, batch: int) -> np.ndarray:
+    return np.concatenate([fn(cond[i:i + batch], starts[i:i + batch]) for i in range(0, len(cond), batch)]) \
+        if len(cond) else np.zeros((0, cond.shape[1], POSE_DIM), np.float32)
 
 
 class _TorchDenoiser:
@@ -62,31 +75,34 @@ class _OnnxDenoiser:
 
 @dataclass
 class DiffusionPredictor(Predictor):
-    """DDIM with `steps` respaced steps and η; the starting noise comes from `seed`, per call."""
+    """DDIM with `steps` respaced steps and η; a window's motion is the mean of `samples` samples
+    (a Monte-Carlo estimate of the posterior mean: less error and jitter than one sample, `samples`
+    times the work). The noise comes from `seed`, the sample's index and the frame numbers."""
 
     denoiser: object
+    diffusion: GaussianDiffusion
     window: int
     fps: float
     steps: int = 50
     eta: float = 0.0
+    samples: int = 1
     seed: int = 0
     batch: int = 256
-    diffusion: GaussianDiffusion = field(default_factory=GaussianDiffusion)
 
-    def predict(self, cond: np.ndarray, same_noise: bool = False) -> np.ndarray:
-        diffusion = self.diffusion
-        gen = torch.Generator().manual_seed(self.seed)
-        one = (1, cond.shape[1], NUM_JOINTS * 6)
-        shared = [torch.randn(one, generator=gen) for _ in range(self.steps + 1)] if same_noise else None
+    def predict(self, cond: np.ndarray, starts: np.ndarray) -> np.ndarray:
+        if self.samples < 1:
+            raise ValueError(f"samples must be at least 1, got {self.samples}")
+        draws = 1 + self.steps if self.eta > 0 else 1  # x_T, then fresh noise for every step
+        k = self.samples
 
-        def run(c):
-            c = torch.from_numpy(c.astype(np.float32))
-            if shared is None:
-                return diffusion.ddim_sample(self.denoiser, c, self.steps, self.eta, generator=gen).numpy()
-            noise = [z.expand(len(c), -1, -1).contiguous() for z in shared]
-            return diffusion.ddim_sample(self.denoiser, c, self.steps, self.eta, noise=noise[0], step_noise=noise[1:]).numpy()
+        def run(c, first):
+            frames = first[:, None] + np.arange(c.shape[1])
+            noise = torch.cat([frame_noise(self.seed, frames, draws, s) for s in range(k)], dim=1)  # samples × windows
+            x = self.diffusion.ddim_sample(self.denoiser, torch.from_numpy(c.astype(np.float32)).repeat(k, 1, 1),
+                                           self.steps, self.eta, noise=noise[0], step_noise=list(noise[1:]))
+            return x.reshape(k, len(c), *x.shape[1:]).mean(dim=0).numpy()
         with torch.no_grad():
-            return _batched(run, cond, self.batch)
+            return _batched(run, cond, np.asarray(starts), max(1, self.batch // k))
 
 
 @dataclass
@@ -96,14 +112,14 @@ class RegressionPredictor(Predictor):
     fps: float
     batch: int = 256
 
-    def predict(self, cond: np.ndarray, same_noise: bool = False) -> np.ndarray:
-        def run(c):
+    def predict(self, cond: np.ndarray, starts: np.ndarray) -> np.ndarray:
+        def run(c, _):
             c = c.astype(np.float32)
             if isinstance(self.model, torch.nn.Module):
                 return self.model(torch.from_numpy(c)).numpy()
             return self.model.run(["motion"], {"cond": c})[0]
         with torch.no_grad():
-            return _batched(run, cond, self.batch)
+            return _batched(run, cond, np.asarray(starts), self.batch)
 
 
 @dataclass
@@ -114,7 +130,7 @@ class StandingPredictor(Predictor):
     window: int = 41
     fps: float = 30.0
 
-    def predict(self, cond: np.ndarray, same_noise: bool = False) -> np.ndarray:
+    def predict(self, cond: np.ndarray, starts: np.ndarray) -> np.ndarray:
         local = np.broadcast_to(np.eye(3), cond.shape[:2] + (NUM_JOINTS, 3, 3)).copy()
         local[..., 16, :, :] = axis_rotation("Z", np.deg2rad(-75.0))  # left upper arm down
         local[..., 17, :, :] = axis_rotation("Z", np.deg2rad(75.0))
@@ -123,7 +139,7 @@ class StandingPredictor(Predictor):
         return matrix_to_6d(local).reshape(cond.shape[:2] + (NUM_JOINTS * 6,)).astype(np.float32)
 
 
-def load_predictor(path: str, steps: int = 50, eta: float = 0.0, seed: int = 0) -> Predictor:
+def load_predictor(path: str, steps: int = 50, eta: float = 0.0, seed: int = 0, samples: int = 1) -> Predictor:
     """A checkpoint (.safetensors), an exported model (.onnx with its .json sidecar) or 'standing'."""
     if path == "standing":
         return StandingPredictor()
@@ -137,14 +153,14 @@ def load_predictor(path: str, steps: int = 50, eta: float = 0.0, seed: int = 0) 
         session = ort.InferenceSession(path, opts, providers=["CPUExecutionProvider"])
         if meta["kind"] == "regression":
             return RegressionPredictor(session, meta["window"], meta["fps"])
-        return DiffusionPredictor(_OnnxDenoiser(session), meta["window"], meta["fps"], steps, eta, seed,
-                                  diffusion=GaussianDiffusion.of(meta["diffusion"]))
+        return DiffusionPredictor(_OnnxDenoiser(session), GaussianDiffusion.of(meta["diffusion"]), meta["window"],
+                                  meta["fps"], steps, eta, samples, seed)
     from .train import load_weights
     model, meta = load_weights(path)
     if meta["kind"] == "regression":
         return RegressionPredictor(model, meta["window"], meta["fps"])
-    return DiffusionPredictor(_TorchDenoiser(model), meta["window"], meta["fps"], steps, eta, seed,
-                              diffusion=GaussianDiffusion.of(meta))
+    return DiffusionPredictor(_TorchDenoiser(model), GaussianDiffusion.of(meta), meta["window"], meta["fps"],
+                              steps, eta, samples, seed)
 
 
 def _window_conditions(track_rot, track_pos, fps, ends, window):
@@ -161,27 +177,44 @@ def _to_world_6d(motion: np.ndarray, rot_c: np.ndarray) -> np.ndarray:
     return matrix_to_6d(m)
 
 
+NOISE_SCHEMES = ("per-frame", "per-window")
+
+
+def default_noise(mode: str) -> str:
+    """Online, per frame (the module's docstring says why); offline, per window: blended windows of
+    independent draws average out, where shared frames' noise would correlate them (training clips,
+    10 steps: MPJPE 7.38 cm per window against 7.69 per frame, jitter alike)."""
+    return "per-frame" if mode == "online" else "per-window"
+
+
 def synthesize(predictor: Predictor, skeleton: Skeleton, track_rot: np.ndarray, track_pos: np.ndarray,
-               mode: str = "offline", stream_noise: str = "shared") -> tuple[np.ndarray, np.ndarray]:
+               mode: str = "offline", noise: str | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Tracking (F, 3, 3, 3) rotations and (F, 3, 3) positions → local rotations (F, 22, 3, 3), root (F, 3).
-    `stream_noise` (online): "shared", one noise for every window, or "per-window" (for comparison)."""
+    `noise`: "per-frame" or "per-window" (every window a draw of its own); by default the mode's own
+    (`default_noise`)."""
+    noise = noise or default_noise(mode)
+    if noise not in NOISE_SCHEMES:
+        raise ValueError(f"noise must be one of {', '.join(NOISE_SCHEMES)}, not {noise!r}")
     w, frames = predictor.window, track_rot.shape[0]
     pad = w  # frame 0 repeated: every output frame has a full window (and a previous frame)
     rot = np.concatenate([np.repeat(track_rot[:1], pad, axis=0), track_rot])
     pos = np.concatenate([np.repeat(track_pos[:1], pad, axis=0), track_pos])
     if mode == "online":
         ends = np.arange(frames) + pad
-        cond, rot_c = _window_conditions(rot, pos, predictor.fps, ends, w)
-        if stream_noise not in ("shared", "per-window"):
-            raise ValueError(f"stream_noise must be shared or per-window, not {stream_noise!r}")
-        six = _to_world_6d(predictor.predict(cond, same_noise=stream_noise == "shared"), rot_c)[:, -1]
     elif mode == "offline":
         last = frames - 1 + pad
         ends = np.arange(min(pad + w - 1, last), last + 1, OFFLINE_STRIDE)  # the first covers frames 0 … W − 1
         if ends[-1] != last:
             ends = np.append(ends, last)
-        cond, rot_c = _window_conditions(rot, pos, predictor.fps, ends, w)
-        world = _to_world_6d(predictor.predict(cond), rot_c)
+    else:
+        raise ValueError(f"mode must be offline or online, not {mode!r}")
+    # Frames are numbered from the first tracking frame (the padding gets −W … −1).
+    starts = ends - w + 1 - pad if noise == "per-frame" else np.arange(len(ends)) * w
+    cond, rot_c = _window_conditions(rot, pos, predictor.fps, ends, w)
+    world = _to_world_6d(predictor.predict(cond, starts), rot_c)
+    if mode == "online":
+        six = world[:, -1]
+    else:
         tent = np.minimum(np.arange(1, w + 1), np.arange(w, 0, -1)).astype(np.float64)
         acc = np.zeros((frames + pad, NUM_JOINTS, 6))
         weight = np.zeros(frames + pad)
@@ -189,8 +222,6 @@ def synthesize(predictor: Predictor, skeleton: Skeleton, track_rot: np.ndarray, 
             acc[e - w + 1:e + 1] += tent[:, None, None] * world[k]
             weight[e - w + 1:e + 1] += tent
         six = acc[pad:] / weight[pad:, None, None]
-    else:
-        raise ValueError(f"mode must be offline or online, not {mode!r}")
     local = sixd_to_matrix(six)
     glob, _ = skeleton.forward_kinematics(local, np.zeros((frames, 3)))
     root = track_pos[:, 0] + skeleton.head_to_pelvis(glob)

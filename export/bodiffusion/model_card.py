@@ -10,6 +10,8 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from .inference import default_noise
+
 START, END = "<!-- results:start -->", "<!-- results:end -->"
 TRAINING = ("<!-- training:start -->", "<!-- training:end -->")
 COLUMNS = [("mpjre_deg", "MPJRE°"), ("mpjre_geodesic_deg", "geodesic°"), ("mpjpe_cm", "MPJPE"),
@@ -22,10 +24,15 @@ def _label(report: dict) -> str:
     name = {"bodiffusion": "BoDiffusion (ours)", "regression": "regression baseline", "standing": "trivial: standing body"}
     label = name.get(model, model)
     if report.get("steps"):
-        label += f", {report['steps']} DDIM steps"
-    if report.get("stream_noise") == "per-window":
-        label += ", a noise draw per window"
+        label += f", {_setting(report)}"
+    if report.get("noise") and report["noise"] != default_noise(report["mode"]):
+        label += ", a noise draw per window" if report["noise"] == "per-window" else ", noise per frame"
     return label
+
+
+def _setting(report: dict) -> str:
+    samples = report.get("samples") or 1
+    return f"{report['steps']} DDIM steps" + (f", mean of {samples} samples" if samples > 1 else "")
 
 
 def _row(report: dict) -> str:
@@ -35,7 +42,8 @@ def _row(report: dict) -> str:
 
 def _table(reports: list[dict]) -> list[str]:
     lines = ["| model | " + " | ".join(c for _, c in COLUMNS) + " |", "|---|" + "---|" * len(COLUMNS)]
-    order = lambda r: (Path(r.get("model", "")).stem != "bodiffusion", r.get("steps") or 0, _label(r))  # noqa: E731
+    order = lambda r: (Path(r.get("model", "")).stem != "bodiffusion", r.get("samples") or 1, r.get("steps") or 0,  # noqa: E731
+                       _label(r))
     return lines + [_row(r) for r in sorted(reports, key=order)]
 
 
@@ -48,7 +56,7 @@ def _checks(offline: list[dict]) -> list[str]:
     d, s, g = best["overall"], by["standing"], by["regression"]
     gain = 100 * (1 - d["lower_pe_cm"] / s["lower_pe_cm"])
     return [
-        f"- Best offline setting: {best['steps']} steps, MPJPE {d['mpjpe_cm']:.2f} cm "
+        f"- Best offline setting: {_setting(best)}, MPJPE {d['mpjpe_cm']:.2f} cm "
         f"({'under' if d['mpjpe_cm'] < 7 else 'NOT under'} the 7 cm minimum; goal 4.5 cm).",
         f"- Lower PE {d['lower_pe_cm']:.2f} cm against the standing body's {s['lower_pe_cm']:.2f} cm: "
         f"{abs(gain):.0f}% {'better' if gain >= 0 else 'worse'} (minimum: 30% better).",

@@ -99,6 +99,10 @@ def motion_statistics(cache: WindowCache, skeleton: Skeleton, windows: int = 163
     return targets.mean(dim=0).tolist(), std.tolist()
 
 
+def _same_statistics(stats: dict, meta: dict) -> bool:
+    return all(k in meta and np.allclose(stats[k], meta[k], rtol=1e-5, atol=1e-7) for k in stats)
+
+
 def _state_tensors(prefix: str, state: dict) -> dict[str, torch.Tensor]:
     return {f"{prefix}.{k}": v.detach().contiguous().clone() for k, v in state.items()}
 
@@ -223,10 +227,12 @@ def train(config: TrainConfig) -> Path:
     val_batch = Batches(val_cache, skeleton, 0).sample(0, val_index)
     stats = {}
     if config.kind == "diffusion":
-        stats = {k: resumed[k] for k in ("data_mean", "data_std") if k in resumed}
-        if not stats:  # a new run, or a checkpoint from before the standardisation
-            stats = dict(zip(("data_mean", "data_std"), motion_statistics(batches.cache, skeleton)))
+        # Recomputed at every start (a fixed draw): different from the checkpoint's, the cache changed.
+        stats = dict(zip(("data_mean", "data_std"), motion_statistics(batches.cache, skeleton)))
+        if resumed and not _same_statistics(stats, resumed):
             ema.load_state_dict(model.state_dict())  # an average over the old data space is no use
+            if rank == 0:
+                print(f"{config.cache} is not the data {ckpt_path} was standardised with: new statistics, EMA restarted")
     diffusion = GaussianDiffusion.of(stats, vlb_weight=config.vlb_weight)
 
     def loss_of(module, cond, target, generator_seed=None):

@@ -24,7 +24,6 @@ beforeAll(async () => {
   const sidecar = checkSidecar(JSON.parse(readFileSync('public/models/bodiffusion.json', 'utf8')));
   const session = await ort.InferenceSession.create(readFileSync('public/models/bodiffusion.onnx'), { executionProviders: ['wasm'] });
   const model = new DiffusionModel(session, ort.Tensor, sidecar);
-  model.reseed(0);
   const rec = parseRecording(readFileSync('public/recordings/walk.json', 'utf8'));
   reference = await synthesizeOffline(model, defaultSkeleton, rec.tracking);
 });

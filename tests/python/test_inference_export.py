@@ -9,7 +9,7 @@ from bodiffusion.cli import main
 from bodiffusion.evaluate import evaluate
 from bodiffusion.export_onnx import export_model
 from bodiffusion.features import tracked_from_pose
-from bodiffusion.inference import StandingPredictor, load_predictor, synthesize
+from bodiffusion.inference import StandingPredictor, frame_noise, load_predictor, synthesize
 from bodiffusion.metrics import clip_sums, summarise
 from bodiffusion.model import MODEL_CONFIGS
 from bodiffusion.rotations import axis_rotation, geodesic_angle, yaw_rotation
@@ -40,21 +40,60 @@ def test_windows_are_cut_mapped_back_and_blended_exactly(mode):
     np.testing.assert_allclose(pred_root, root, atol=1e-6)
 
 
-def test_a_stream_samples_every_window_from_the_same_noise(tmp_path):
-    """Online, a body standing still gets the same pose at every frame (one noise for all windows);
-    offline windows draw their own noise, so the same still body differs between windows."""
+def test_noise_belongs_to_frames():
+    """A frame's noise is the same in every window holding it, whatever the batch; frames differ."""
+    noise = frame_noise(7, np.array([[-2, -1, 0], [-1, 0, 1]]), draws=2)
+    assert noise.shape == (2, 2, 3, 132)
+    assert torch.equal(noise[:, 0, 1:], noise[:, 1, :2])
+    assert (noise[:, 0, 0] - noise[:, 0, 1]).abs().max() > 0.1
+    assert not torch.equal(frame_noise(8, np.array([[0]]), 1), frame_noise(7, np.array([[0]]), 1))
+
+
+class _RecordingPredictor(StandingPredictor):
+    def predict(self, cond, starts):
+        self.starts = np.asarray(starts)
+        return super().predict(cond, starts)
+
+
+@pytest.mark.parametrize("mode,noise,expected", [
+    ("online", "per-frame", np.arange(100) - 40),  # the window ending at frame f starts at f − W + 1
+    ("offline", "per-frame", np.array([0, 20, 40, 59])),
+    ("online", "per-window", np.arange(100) * 41),  # disjoint: every window its own noise
+    ("offline", None, np.arange(4) * 41),  # the modes' own: per window offline
+    ("online", None, np.arange(100) - 40),  # and per frame online
+])
+def test_synthesis_numbers_the_frames_of_its_windows(mode, noise, expected):
+    local, root = standing_walk(100)
+    predictor = _RecordingPredictor()
+    synthesize(predictor, SKELETON, *tracked_from_pose(SKELETON, local, root), mode, noise)
+    np.testing.assert_array_equal(predictor.starts, expected)
+    with pytest.raises(ValueError, match="noise must be one of per-frame, per-window"):
+        synthesize(predictor, SKELETON, *tracked_from_pose(SKELETON, local, root), mode, "shared")
+
+
+def test_diffusion_samples_depend_on_frame_numbers_not_on_batching(tmp_path):
     save_untrained(tmp_path / "ck.safetensors", "diffusion", MODEL_CONFIGS["tiny"])
     predictor = load_predictor(str(tmp_path / "ck.safetensors"), steps=3, eta=0.5)
-    local = np.broadcast_to(np.eye(3), (90, 22, 3, 3)).copy()
-    root = np.tile([0.2, 0.95, -0.4], (90, 1))
-    track_rot, track_pos = tracked_from_pose(SKELETON, local, root)
-    online, _ = synthesize(predictor, SKELETON, track_rot, track_pos, "online")
-    assert np.abs(online - online[:1]).max() < 1e-5
+    for p in predictor.denoiser.module.parameters():  # away from adaLN-Zero's all-zero output
+        torch.nn.init.normal_(p, std=0.05, generator=torch.Generator().manual_seed(p.numel()))
     cond = np.repeat(np.random.default_rng(0).normal(size=(1, 41, 54)).astype(np.float32), 3, axis=0)
-    independent = predictor.predict(cond)
-    assert np.abs(independent[1] - independent[0]).max() > 1e-3
-    shared = predictor.predict(cond, same_noise=True)
-    assert np.abs(shared[1:] - shared[0]).max() < 1e-5
+    batched = predictor.predict(cond, np.array([5, 5, 46]))
+    assert np.abs(batched[1] - batched[0]).max() < 1e-6  # the same frames: the same sample
+    assert np.abs(batched[2] - batched[0]).max() > 1e-3  # other frames: another sample
+    predictor.batch = 1
+    np.testing.assert_allclose(predictor.predict(cond, np.array([5, 5, 46])), batched, rtol=1e-4, atol=1e-4)
+    # The mean of samples: sample s draws from (seed, s, frame), sample 0 is the single sample.
+    predictor.samples = 3
+    mean = predictor.predict(cond[:1], np.array([5]))
+    draws = [torch.stack([frame_noise(0, np.arange(5, 46)[None], 4, s)[i, 0] for i in range(4)]) for s in range(3)]
+    alone = [predictor.diffusion.ddim_sample(predictor.denoiser, torch.from_numpy(cond[:1]), 3, 0.5, noise=d[:1],
+                                             step_noise=list(d[1:, None])).numpy() for d in draws]
+    np.testing.assert_allclose(alone[0], batched[:1], rtol=1e-4, atol=1e-4)
+    np.testing.assert_allclose(mean, np.mean(alone, axis=0), rtol=1e-4, atol=1e-4)
+    assert np.abs(alone[1] - alone[0]).max() > 1e-3
+    predictor.samples = 0
+    with pytest.raises(ValueError, match="samples must be at least 1"):
+        predictor.predict(cond, np.array([5, 5, 46]))
 
 
 def test_metrics_of_a_perfect_and_an_offset_prediction():

@@ -13,8 +13,10 @@ def test_card_tables_come_from_the_reports_and_sidecars(tmp_path):
     evals = tmp_path / "models/eval"
     evals.mkdir(parents=True)
     report = evaluate(StandingPredictor(), mocap, Skeleton.load(), "offline")
-    for name, steps in (("standing", None), ("models/regression.onnx", None), ("models/bodiffusion.onnx", 5)):
-        (evals / f"{name.split('/')[-1]}.json").write_text(json.dumps({**report, "model": name, "steps": steps}))
+    for name, steps, samples in (("standing", None, None), ("models/regression.onnx", None, None),
+                                 ("models/bodiffusion.onnx", 5, 1), ("models/bodiffusion.onnx", 10, 4)):
+        (evals / f"{name.split('/')[-1]}{samples}.json").write_text(json.dumps(
+            {**report, "model": name, "steps": steps, "samples": samples, "noise": "per-window" if steps else None}))
     (tmp_path / "models/bodiffusion.json").write_text(json.dumps(
         {"kind": "diffusion", "model": {"depth": 3, "hidden": 256, "heads": 4}, "parameters": 4.2e6,
          "trained_steps": 1234, "trained_hours": 1.5, "weights": "model"}))
@@ -27,5 +29,6 @@ def test_card_tables_come_from_the_reports_and_sidecars(tmp_path):
     assert "| bodiffusion.onnx | diffusion | 3 × 256 (4) | 4.20 M | 1234 | 1.50 | model |" in text
     mpjpe = f"{report['overall']['mpjpe_cm']:.2f}"
     assert f"| BoDiffusion (ours), 5 DDIM steps | " in text and mpjpe in text
+    assert f"| BoDiffusion (ours), 10 DDIM steps, mean of 4 samples | " in text  # offline's own noise: not named
     assert "| trivial: standing body |" in text and "| regression baseline |" in text
     assert "Lower PE" in text and "0% better (minimum: 30% better)" in text  # the same numbers: no gain

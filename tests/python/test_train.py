@@ -1,10 +1,12 @@
 """Training end to end on a small synthetic cache: logs, checkpoints, resume, and DDP on gloo."""
 import json
 import os
+import shutil
 import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from bodiffusion.cli import main
@@ -48,6 +50,24 @@ def test_trains_logs_checkpoints_and_resumes(cache, tmp_path, kind):
     optimizer_path(out / "checkpoint.safetensors").unlink()  # the weights alone still resume
     train(config(cache, out, kind=kind, max_steps=12))
     assert read_checkpoint(out / "checkpoint.safetensors")[1]["step"] == 12
+
+
+def test_resuming_on_changed_data_restandardises(cache, tmp_path, capsys):
+    out = tmp_path / "run"
+    train(config(cache, out, max_steps=2))
+    first = read_checkpoint(out / "checkpoint.safetensors")[1]
+    changed = tmp_path / "changed"
+    shutil.copytree(cache, changed)
+    with np.load(changed / "train.npz") as data:
+        arrays = dict(data)
+    arrays["quat"] = arrays["quat"][::-1].copy()  # the same clips' frames, reversed: other windows
+    np.savez(changed / "train.npz", **arrays)
+    capsys.readouterr()
+    train(config(changed, out, max_steps=4))
+    assert "new statistics, EMA restarted" in capsys.readouterr().out
+    assert read_checkpoint(out / "checkpoint.safetensors")[1]["data_mean"] != first["data_mean"]
+    train(config(changed, out, max_steps=6))  # the same data again: nothing to say
+    assert "EMA restarted" not in capsys.readouterr().out
 
 
 def test_a_mismatched_config_does_not_resume(cache, tmp_path):

@@ -6,10 +6,20 @@ import { describe, expect, it } from 'vitest';
 import sampler from '../fixtures/sampler.json';
 import sidecar from '../fixtures/tiny-denoiser.json';
 import { ddimSample, ddimTimesteps } from '../../web/src/model/ddim';
-import { checkSidecar, DiffusionModel } from '../../web/src/model/models';
+import features from '../fixtures/features.json';
+import type { TrackingFrame } from '../../web/src/kinematics/features';
+import { fromRows } from '../../web/src/kinematics/rotations';
+import { defaultSkeleton } from '../../web/src/kinematics/skeleton';
+import { checkSidecar, DiffusionModel, frameNoise } from '../../web/src/model/models';
+import { synthesizeLatest, synthesizeOnline } from '../../web/src/model/synthesis';
 import { onnxDenoiser } from '../../web/src/model/onnxDenoiser';
 
 ort.env.wasm.numThreads = 1;
+
+const tracking: TrackingFrame[] = features.track_rot.map((rot, f) => ({
+  rot: rot.map((m) => fromRows(m)) as TrackingFrame['rot'],
+  pos: features.track_pos[f] as TrackingFrame['pos'],
+}));
 
 describe('DDIM sampler', () => {
   it('respaces timesteps exactly as Python does', () => {
@@ -41,26 +51,58 @@ describe('DDIM sampler', () => {
     expect(() => checkSidecar(zero)).toThrow(/positive deviations/);
     const noClip = { ...sidecar, diffusion: { ...sidecar.diffusion, clip_x0_deviations: undefined } };
     expect(() => checkSidecar(noClip)).toThrow(/x̂0 clip must be a positive number of deviations/);
+    const badSamples = { ...sidecar, diffusion: { ...sidecar.diffusion, default_samples: 0.5 } };
+    expect(() => checkSidecar(badSamples)).toThrow(/default_samples must be a whole number ≥ 1, got 0.5/);
     expect(checkSidecar(sidecar).diffusion?.data_mean).toHaveLength(132);
   });
 
-  it('samples a stream\'s windows from one noise, and other windows from their own', async () => {
+  it('gives every numbered frame its own noise, the same in every window that holds it', () => {
+    const [a, b] = frameNoise(3, [0, 1], 4, 2);
+    const frame = (z: Float32Array, window: number, i: number) => Array.from(z.subarray((window * 4 + i) * 132, (window * 4 + i + 1) * 132));
+    for (const z of [a, b]) for (let i = 0; i < 3; i++) expect(frame(z, 1, i)).toEqual(frame(z, 0, i + 1));
+    expect(frame(a, 0, 1)).not.toEqual(frame(a, 0, 0));
+    expect(frame(a, 0, 0)).not.toEqual(frame(b, 0, 0));  // the step draws differ from x_T
+    expect(frameNoise(4, [0], 4, 1)[0]).not.toEqual(frameNoise(3, [0], 4, 1)[0]);
+  });
+
+  it('samples a window from its frames\' noise: online, batched or one frame at a time, alike', async () => {
     const bytes = readFileSync(join(__dirname, '../fixtures', sampler.model));
     const session = await ort.InferenceSession.create(bytes, { executionProviders: ['wasm'] });
     const model = new DiffusionModel(session, ort.Tensor, checkSidecar(sidecar), 3);
+    expect(model.samples).toBe(sidecar.diffusion.default_samples);
     model.steps = 3;
     model.eta = 0.5;
+    model.samples = 1;
     const one = Float32Array.from(sampler.condition.flat());
     const cond = new Float32Array(2 * one.length);
     cond.set(one);
     cond.set(one, one.length);
     const half = (out: Float32Array) => [out.subarray(0, out.length / 2), out.subarray(out.length / 2)];
     const worst = (a: Float32Array, b: Float32Array) => a.reduce((m, v, i) => Math.max(m, Math.abs(v - b[i])), 0);
-    const [a, b] = half(await model.predict(cond, 2));
+    const [a, b] = half(await model.predict(cond, 2, [5, 46]));
     expect(worst(a, b)).toBeGreaterThan(1e-3);
-    const [c, d] = half(await model.predict(cond, 2, true));
+    const [c, d] = half(await model.predict(cond, 2, [5, 5]));
     expect(worst(c, d)).toBeLessThan(1e-6);
-    const [e] = half(await model.predict(cond, 2, true));  // the next call of the stream: the same noise again
-    expect(worst(c, e)).toBeLessThan(1e-6);
-  });
+    expect(worst(a, c)).toBeLessThan(1e-6);
+    await expect(model.predict(cond, 2, [5])).rejects.toThrow(/2 windows need 2 first-frame numbers/);
+    // The mean of samples: sample s is DDIM from frameNoise(seed, starts, W, draws, s).
+    model.samples = 3;
+    const [mean] = half(await model.predict(cond, 2, [5, 46]));
+    const denoise = onnxDenoiser(session, ort.Tensor, sidecar.window);
+    const alone = await Promise.all([0, 1, 2].map((s) => {
+      const z = frameNoise(3, [5], sidecar.window, 4, s);
+      return ddimSample(denoise, sidecar.diffusion, one, 1, { steps: 3, eta: 0.5, noise: z[0], stepNoise: (k) => z[k + 1] });
+    }));
+    expect(worst(alone[0], a)).toBeLessThan(1e-5);
+    expect(worst(alone[1], alone[0])).toBeGreaterThan(1e-3);
+    expect(worst(mean, alone[0].map((v, i) => (v + alone[1][i] + alone[2][i]) / 3))).toBeLessThan(1e-5);
+    model.samples = 0;
+    await expect(model.predict(cond, 2, [5, 46])).rejects.toThrow(/samples must be a whole number ≥ 1/);
+    model.samples = 1;  // the streams below: one sample each
+    const online = await synthesizeOnline(model, defaultSkeleton, tracking);
+    for (const f of [0, 20, 41]) {
+      const latest = await synthesizeLatest(model, defaultSkeleton, tracking.slice(Math.max(0, f - 41), f + 1), f);
+      expect(latest.localRot.flatMap((m) => Array.from(m))).toEqual(online[f].localRot.flatMap((m) => Array.from(m)));
+    }
+  }, 60_000);
 });

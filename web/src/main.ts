@@ -23,7 +23,7 @@ import type { Vec3 } from './kinematics/rotations';
 import { defaultSkeleton as skeleton } from './kinematics/skeleton';
 import type { PoseFrame } from './model/synthesis';
 import { MAX_BYTES, parseRecording, type Recording } from './recording/recording';
-import type { Backend, ModelName, Timing } from './worker/protocol';
+import type { Backend, ModelName, Sampling, Timing } from './worker/protocol';
 import { BodyView, MIRROR_DISTANCE_M, type ViewMode } from './xr/BodyView';
 import { calibrationScale } from './xr/calibration';
 import type { EmulatedHeadset } from './xr/EmulatedHeadset';
@@ -64,6 +64,7 @@ const state = {
   mode: (query.get('mode') === 'streaming' ? 'streaming' : 'offline') as 'offline' | 'streaming',
   model: (query.get('model') === 'regression' ? 'regression' : 'diffusion') as ModelName,
   steps: 5,
+  samples: 1,
   speed: 1,
   playing: true,
   time: 0,
@@ -88,6 +89,8 @@ let streamCollected: PoseFrame[] = [];
 let timing: Timing | null = null;
 let backendLabel = 'loading…';
 let modelReady = false;
+let samplingChosen = false;  // the sampler's settings start as the shipped model's defaults
+const sampling = (): Sampling => ({ steps: state.steps, samples: state.samples });
 let computeToken = 0;
 const consoleErrors: string[] = [];
 const recentPositions: Vec3[][] = [];
@@ -189,6 +192,8 @@ async function startEngine(): Promise<void> {
   };
   try {
     const ready = await engine.start(state.backend, MODELS);
+    if (!samplingChosen) Object.assign(state, ready.defaultSampling);
+    samplingChosen = true;
     backendLabel = `${ready.backend} — ${ready.note}`;
     modelReady = true;
     showStatus(`Model ready on ${ready.backend}. ${ready.note}.`);
@@ -202,7 +207,7 @@ async function startEngine(): Promise<void> {
 function startLive(): void {
   live = null;
   if (state.source === 'recording') return;
-  const session = new LiveSession(engine, () => ({ model: state.model, steps: state.steps, window: 41 }));
+  const session = new LiveSession(engine, () => ({ model: state.model, sampling: sampling(), window: 41 }));
   session.onError = (m) => showStatus(`Live synthesis failed: ${m}`, 'error');
   session.onTrackingFrame = (frame) => recorder.add(frame, session.latestPose());
   live = session;
@@ -262,9 +267,9 @@ async function recompute(): Promise<void> {
   if (!recording || !modelReady || state.mode !== 'offline') return;
   const token = ++computeToken;
   const rec = recording;
-  showStatus(`Synthesising ${rec.frames} frames offline (${state.model}${state.model === 'diffusion' ? `, ${state.steps} steps` : ''})…`);
+  showStatus(`Synthesising ${rec.frames} frames offline (${state.model}${state.model === 'diffusion' ? `, ${state.steps} steps × ${state.samples} samples` : ''})…`);
   try {
-    const result = await engine.offline(state.model, state.steps, rec.tracking);
+    const result = await engine.offline(state.model, sampling(), rec.tracking);
     if (token !== computeToken || rec !== recording) return;
     offlinePoses = result.poses;
     timing = result.timing;
@@ -279,7 +284,7 @@ function requestStreamFrame(frame: number): void {
   streamBusy = true;
   const rec = recording;
   const recent = rec.tracking.slice(Math.max(0, frame - 41), frame + 1);
-  engine.online(state.model, state.steps, recent).then((result) => {
+  engine.online(state.model, sampling(), recent, frame).then((result) => {
     if (rec === recording && state.mode === 'streaming') {
       streamPose = { frame, pose: result.poses[0] };
       streamCollected.push(result.poses[0]);
@@ -409,7 +414,8 @@ async function buildGui(): Promise<void> {
   gui.add(state, 'speed', 0.1, 2, 0.05).name('speed');
   gui.add(state, 'mode', { 'offline (whole clip)': 'offline', 'streaming (causal)': 'streaming' }).name('mode').onChange(() => void recompute());
   gui.add(state, 'model', { 'BoDiffusion': 'diffusion', 'regression baseline': 'regression' }).name('model').onChange(() => void recompute());
-  gui.add(state, 'steps', 1, 50, 1).name('DDIM steps').onFinishChange(() => void recompute());
+  gui.add(state, 'steps', 1, 50, 1).name('DDIM steps').listen().onFinishChange(() => void recompute());
+  gui.add(state, 'samples', 1, 8, 1).name('samples averaged').listen().onFinishChange(() => void recompute());
   gui.add(state, 'backend', { automatic: 'auto', WebGPU: 'webgpu', WASM: 'wasm' }).name('backend').onChange(() => void startEngine());
   gui.add(state, 'ghost', { beside: 'beside', overlaid: 'overlaid', hidden: 'hidden' }).name('ground truth');
   gui.add(state, 'errorColours').name('error colours');

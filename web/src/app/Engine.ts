@@ -1,7 +1,7 @@
 /** The page's side of the inference worker: requests as promises, and the worker's progress. */
 import type { TrackingFrame } from '../kinematics/features';
 import type { PoseFrame } from '../model/synthesis';
-import { type Backend, type ModelFiles, type ModelName, type Reply, type Request, type Timing, packTracking, unpackPoses } from '../worker/protocol';
+import { type Backend, type ModelFiles, type ModelName, type Reply, type Request, type Sampling, type Timing, packTracking, unpackPoses } from '../worker/protocol';
 
 export type Ready = Extract<Reply, { type: 'ready' }>;
 
@@ -39,13 +39,13 @@ export class Engine {
     });
   }
 
-  offline(model: ModelName, steps: number, tracking: TrackingFrame[]) {
-    return this.request({ type: 'offline', id: 0, model, steps, tracking: packTracking(tracking), frames: tracking.length });
+  offline(model: ModelName, sampling: Sampling, tracking: TrackingFrame[]) {
+    return this.request({ type: 'offline', id: 0, model, sampling, tracking: packTracking(tracking), frames: tracking.length });
   }
 
-  /** The newest frame's pose from the window of tracking ending there (causal). */
-  online(model: ModelName, steps: number, recent: TrackingFrame[]) {
-    return this.request({ type: 'online', id: 0, model, steps, tracking: packTracking(recent), frames: recent.length });
+  /** The newest frame's pose (number `newest` of its stream) from the window of tracking ending there (causal). */
+  online(model: ModelName, sampling: Sampling, recent: TrackingFrame[], newest: number) {
+    return this.request({ type: 'online', id: 0, model, sampling, tracking: packTracking(recent), frames: recent.length, newest });
   }
 
   private request(req: Extract<Request, { id: number }>): Promise<{ poses: PoseFrame[]; timing: Timing }> {

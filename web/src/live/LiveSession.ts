@@ -9,13 +9,13 @@ import type { Engine } from '../app/Engine';
 import type { TrackingFrame } from '../kinematics/features';
 import { type Mat3, matrixToQuat, quatSlerp, quatToMatrix } from '../kinematics/rotations';
 import type { PoseFrame } from '../model/synthesis';
-import type { ModelName, Timing } from '../worker/protocol';
+import type { ModelName, Sampling, Timing } from '../worker/protocol';
 import { RollingStats } from './RollingStats';
 import { type LiveSample, TrackingResampler } from './TrackingResampler';
 
 export interface LiveSettings {
   model: ModelName;
-  steps: number;
+  sampling: Sampling;
   window: number;
 }
 
@@ -91,10 +91,10 @@ export class LiveSession {
     if (this.requested === wanted) return;
     this.requested = wanted;
     this.busy = true;
-    const { model, steps } = this.settings();
+    const { model, sampling } = this.settings();
     const window = [...this.frames];
     const readAt = this.newestReadingMs;
-    this.engine.online(model, steps, window).then((result) => {
+    this.engine.online(model, sampling, window, wanted - 1).then((result) => {
       this.latestTracking = window[window.length - 1];
       this.previous = this.latest ? { pose: this.blendAt(performance.now()) ?? this.latest.pose, at: this.latest.at } : null;
       this.latest = { pose: result.poses[0], at: performance.now(), readAt, shown: false };

@@ -16,7 +16,7 @@ export interface Sidecar {
   fps: number;
   parameters: number;
   model: Record<string, number>;
-  diffusion?: Schedule & { default_steps: number; eta: number };
+  diffusion?: Schedule & { default_steps: number; default_samples?: number; eta: number };
   skeleton: { fingerprint: string; offsets: number[][] };
 }
 
@@ -33,8 +33,41 @@ export function checkSidecar(value: unknown): Sidecar {
     if (d.data_mean?.length !== POSE_DIM || d.data_std?.length !== POSE_DIM || !d.data_std.every((v) => v > 0))
       throw new Error(`model description: the motion standardisation needs ${POSE_DIM} means and ${POSE_DIM} positive deviations`);
     if (!(d.clip_x0_deviations > 0)) throw new Error('model description: the x̂0 clip must be a positive number of deviations');
+    if (d.default_samples !== undefined && !(Number.isInteger(d.default_samples) && d.default_samples >= 1))
+      throw new Error(`model description: default_samples must be a whole number ≥ 1, got ${JSON.stringify(d.default_samples)}`);
   }
   return s;
+}
+
+/** murmur3's 32-bit finaliser: neighbouring (seed, frame) pairs get unrelated generator states. */
+function mix32(h: number): number {
+  h = Math.imul(h ^ (h >>> 16), 0x85ebca6b);
+  h = Math.imul(h ^ (h >>> 13), 0xc2b2ae35);
+  return (h ^ (h >>> 16)) >>> 0;
+}
+
+/**
+ * The noise of numbered frames (export/bodiffusion/inference.py says why noise belongs to frames):
+ * for windows of `window` frames starting at frame numbers `starts`, `draws` arrays of B·W·132
+ * standard normal values, where a frame's values come from its own generator (seed, sample, number)
+ * and are the same in every window that holds it. (Python's generator differs; the shared sampler vectors
+ * pass the noise explicitly.)
+ */
+export function frameNoise(seed: number, starts: number[], window: number, draws: number, sample = 0): Float32Array[] {
+  const perFrame = new Map<number, Float32Array>();
+  const key = Math.imul(mix32(mix32(seed) + sample), 0x9e3779b1);
+  const of = (f: number) => {
+    let z = perFrame.get(f);
+    if (!z) perFrame.set(f, z = gaussian(mix32(key + f))(draws * POSE_DIM));
+    return z;
+  };
+  return Array.from({ length: draws }, (_, d) => {
+    const out = new Float32Array(starts.length * window * POSE_DIM);
+    starts.forEach((s, b) => {
+      for (let i = 0; i < window; i++) out.set(of(s + i).subarray(d * POSE_DIM, (d + 1) * POSE_DIM), (b * window + i) * POSE_DIM);
+    });
+    return out;
+  });
 }
 
 /** Standard normal numbers from a seeded generator (mulberry32 + Box–Muller). */
@@ -64,39 +97,39 @@ export class DiffusionModel implements MotionModel {
   readonly fps: number;
   steps: number;
   eta: number;
-  private noise: (n: number) => Float32Array;
-  private seed: number;
+  /** Each window's motion is the mean of this many samples (export/bodiffusion/inference.py). */
+  samples: number;
 
+  /** The same seed, frame numbers and conditions give the same motion. */
   constructor(private readonly session: InferenceSession, private readonly TensorClass: TensorCtor,
-    private readonly sidecar: Sidecar, seed = 0) {
+    private readonly sidecar: Sidecar, readonly seed = 0) {
     this.window = sidecar.window;
     this.fps = sidecar.fps;
     this.steps = sidecar.diffusion!.default_steps;
     this.eta = sidecar.diffusion!.eta;
-    this.seed = seed;
-    this.noise = gaussian(seed);
+    this.samples = sidecar.diffusion!.default_samples ?? 1;
   }
 
-  /** Restarts the noise sequence: the same seed and inputs give the same motion. */
-  reseed(seed: number): void {
-    this.seed = seed;
-    this.noise = gaussian(seed);
+  async predict(cond: Float32Array, batch: number, starts: number[]): Promise<Float32Array> {
+    if (starts.length !== batch) throw new Error(`${batch} windows need ${batch} first-frame numbers, got ${starts.length}`);
+    const k = this.samples;
+    if (!Number.isInteger(k) || k < 1) throw new Error(`samples must be a whole number ≥ 1, got ${k}`);
+    // Sample s of every window, one after the other in one batch: x_T, then fresh noise per step when η > 0.
+    const draws = Array.from({ length: k }, (_, s) => frameNoise(this.seed, starts, this.window, this.eta > 0 ? 1 + this.steps : 1, s));
+    const stacked = (d: number) => concat(draws.map((sample) => sample[d]));
+    const repeated = concat(Array(k).fill(cond));
+    const out = await ddimSample(onnxDenoiser(this.session, this.TensorClass, this.window), this.sidecar.diffusion!, repeated,
+      k * batch, { steps: this.steps, eta: this.eta, noise: stacked(0), stepNoise: (step) => stacked(step + 1) });
+    const mean = new Float32Array(out.length / k);
+    for (let s = 0; s < k; s++) for (let i = 0; i < mean.length; i++) mean[i] += out[s * mean.length + i] / k;
+    return mean;
   }
+}
 
-  predict(cond: Float32Array, batch: number, sameNoise = false): Promise<Float32Array> {
-    const one = this.window * POSE_DIM;
-    // The same noise for every window: the seed's first draws, whatever came before.
-    const shared = sameNoise ? gaussian(this.seed) : null;
-    const draw = () => {
-      if (!shared) return this.noise(batch * one);
-      const z = shared(one);
-      const tiled = new Float32Array(batch * one);
-      for (let b = 0; b < batch; b++) tiled.set(z, b * one);
-      return tiled;
-    };
-    return ddimSample(onnxDenoiser(this.session, this.TensorClass, this.window), this.sidecar.diffusion!, cond, batch,
-      { steps: this.steps, eta: this.eta, noise: draw(), stepNoise: draw });
-  }
+function concat(parts: Float32Array[]): Float32Array {
+  const out = new Float32Array(parts.reduce((n, p) => n + p.length, 0));
+  parts.reduce((at, p) => (out.set(p, at), at + p.length), 0);
+  return out;
 }
 
 export class RegressionModel implements MotionModel {

@@ -4,6 +4,10 @@
  * every frame has a full window (and a previous frame for velocities).
  * - offline: windows every 20 frames plus one ending at the last, blended with tent weights;
  * - online (causal): the window ending at each frame gives that frame.
+ * The diffusion model's noise belongs to frame numbers (export/bodiffusion/inference.py says why):
+ * online, frames are numbered from the first tracking frame (the padding gets −W … −1), so that
+ * windows one frame apart share their noise where they overlap; offline, every window gets frame
+ * numbers of its own, and the blend averages independent samples.
  */
 import { condition, type CanonicalFrame, type TrackingFrame } from '../kinematics/features';
 import { type Mat3, type Vec3, matrixTo6d, multiply, sixdToMatrix, transpose } from '../kinematics/rotations';
@@ -17,8 +21,8 @@ const COND_DIM = 54;
 export interface MotionModel {
   readonly window: number;
   readonly fps: number;
-  /** Motions for `batch` windows; `sameNoise`: every window samples from one noise draw (streams). */
-  predict(cond: Float32Array, batch: number, sameNoise?: boolean): Promise<Float32Array>;
+  /** Motions for `batch` windows whose first frames are numbered `starts`. */
+  predict(cond: Float32Array, batch: number, starts: number[]): Promise<Float32Array>;
 }
 
 export interface PoseFrame {
@@ -52,18 +56,20 @@ function poseFromSixd(skeleton: Skeleton, sixd: number[][], headPos: Vec3): Pose
   return { localRot, rootPos: [headPos[0] + d[0], headPos[1] + d[1], headPos[2] + d[2]] };
 }
 
-async function predictWindows(model: MotionModel, frames: TrackingFrame[], ends: number[], batch: number, sameNoise = false) {
+/** Windows ending at `ends` of the padded `frames`; `start(k)`: the number of window k's first frame. */
+async function predictWindows(model: MotionModel, frames: TrackingFrame[], ends: number[], batch: number,
+  start: (k: number) => number) {
   const w = model.window;
   const results: { motion: Float32Array; offset: number; frame: CanonicalFrame }[] = [];
-  for (let start = 0; start < ends.length; start += batch) {
-    const chunk = ends.slice(start, start + batch);
+  for (let first = 0; first < ends.length; first += batch) {
+    const chunk = ends.slice(first, first + batch);
     const cond = new Float32Array(chunk.length * w * COND_DIM);
     const canon = chunk.map((end, b) => {
       const c = windowCondition(frames, end, w, model.fps);
       cond.set(c.cond, b * w * COND_DIM);
       return c.frame;
     });
-    const motion = await model.predict(cond, chunk.length, sameNoise);
+    const motion = await model.predict(cond, chunk.length, chunk.map((_, b) => start(first + b)));
     canon.forEach((frame, b) => results.push({ motion, offset: b * w * POSE_DIM, frame }));
   }
   return results;
@@ -77,7 +83,7 @@ export async function synthesizeOffline(model: MotionModel, skeleton: Skeleton, 
   const ends: number[] = [];
   for (let e = Math.min(2 * w - 1, last); e <= last; e += OFFLINE_STRIDE) ends.push(e);
   if (ends[ends.length - 1] !== last) ends.push(last);
-  const windows = await predictWindows(model, frames, ends, batch);
+  const windows = await predictWindows(model, frames, ends, batch, (k) => k * w);  // apart: independent draws
   const acc = frames.map(() => Array.from({ length: NUM_JOINTS }, () => new Float64Array(6)));
   const weight = new Float64Array(frames.length);
   windows.forEach(({ motion, offset, frame }, k) => {
@@ -93,13 +99,14 @@ export async function synthesizeOffline(model: MotionModel, skeleton: Skeleton, 
 }
 
 /**
- * Online: the pose of the newest frame from the window of W + 1 tracking frames ending there. A
- * stream's windows all start from the same noise (export/bodiffusion/inference.py says why).
+ * Online: the pose of the newest frame, number `newest` of its stream, from the window of W + 1
+ * tracking frames ending there (`recent` holds at least that one).
  */
-export async function synthesizeLatest(model: MotionModel, skeleton: Skeleton, recent: TrackingFrame[]): Promise<PoseFrame> {
+export async function synthesizeLatest(model: MotionModel, skeleton: Skeleton, recent: TrackingFrame[],
+  newest = recent.length - 1): Promise<PoseFrame> {
   const w = model.window;
   const frames = recent.length > w ? recent.slice(recent.length - w - 1) : padded(recent, w + 1 - recent.length);
-  const [{ motion, offset, frame }] = await predictWindows(model, frames, [w], 1, true);
+  const [{ motion, offset, frame }] = await predictWindows(model, frames, [w], 1, () => newest - w + 1);
   return poseFromSixd(skeleton, worldSixd(motion, offset + (w - 1) * POSE_DIM, frame), frames[w].pos[0]);
 }
 
@@ -109,7 +116,7 @@ export async function synthesizeOnline(model: MotionModel, skeleton: Skeleton, t
   const w = model.window;
   const frames = padded(tracking, w);
   const ends = tracking.map((_, f) => f + w);
-  const windows = await predictWindows(model, frames, ends, batch, true);
+  const windows = await predictWindows(model, frames, ends, batch, (k) => k - w + 1);
   return windows.map(({ motion, offset, frame }, f) =>
     poseFromSixd(skeleton, worldSixd(motion, offset + (w - 1) * POSE_DIM, frame), tracking[f].pos[0]));
 }

@@ -90,7 +90,8 @@ async function init(requested: Backend | 'auto', files: Record<ModelName, ModelF
   const diffusion = models.get('diffusion')?.sidecar;
   const any = [...models.values()][0].sidecar;
   return { type: 'ready', backend, note, window: any.window, fps: any.fps,
-    defaultSteps: diffusion?.diffusion?.default_steps ?? 5, models: [...models.keys()] };
+    defaultSampling: { steps: diffusion?.diffusion?.default_steps ?? 5, samples: diffusion?.diffusion?.default_samples ?? 1 },
+    models: [...models.keys()] };
 }
 
 /** Times the model's calls: per window (a batch counts as its windows) and per denoiser forward. */
@@ -99,9 +100,9 @@ function timed(model: MotionModel, steps: number) {
   let windows = 0;
   const wrapped: MotionModel = {
     window: model.window, fps: model.fps,
-    async predict(cond, batch, sameNoise) {
+    async predict(cond, batch, starts) {
       const start = performance.now();
-      const out = await model.predict(cond, batch, sameNoise);
+      const out = await model.predict(cond, batch, starts);
       ms += performance.now() - start;
       windows += batch;
       return out;
@@ -118,15 +119,12 @@ async function handle(req: Request): Promise<void> {
   }
   const entry = models.get(req.model);
   if (!entry) throw new Error(`model ${req.model} is not loaded`);
-  if (entry.model instanceof DiffusionModel) {
-    entry.model.steps = req.steps;
-    entry.model.reseed(0);  // every request alike: a stream's windows then all start from one noise
-  }
+  if (entry.model instanceof DiffusionModel) Object.assign(entry.model, req.sampling);
   const tracking = unpackTracking(req.tracking, req.frames);
-  const { wrapped, timing } = timed(entry.model, req.steps);
+  const { wrapped, timing } = timed(entry.model, req.sampling.steps);
   const poses = req.type === 'offline'
     ? await synthesizeOffline(wrapped, defaultSkeleton, tracking)
-    : [await synthesizeLatest(wrapped, defaultSkeleton, tracking)];
+    : [await synthesizeLatest(wrapped, defaultSkeleton, tracking, req.newest)];
   const packed = packPoses(poses);
   scope.postMessage({ type: 'result', id: req.id, poses: packed, frames: poses.length, timing: timing() }, [packed.buffer]);
 }

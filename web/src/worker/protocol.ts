@@ -9,16 +9,20 @@ export type ModelName = 'diffusion' | 'regression';
 
 export interface ModelFiles { onnx: string; json: string }
 
+/** The diffusion sampler's settings: DDIM steps, and how many samples each window's motion averages. */
+export interface Sampling { steps: number; samples: number }
+
 export type Request =
   | { type: 'init'; backend: Backend | 'auto'; models: Record<ModelName, ModelFiles>; baseUrl: string }
-  | { type: 'offline'; id: number; model: ModelName; steps: number; tracking: Float32Array; frames: number }
-  | { type: 'online'; id: number; model: ModelName; steps: number; tracking: Float32Array; frames: number };
+  | { type: 'offline'; id: number; model: ModelName; sampling: Sampling; tracking: Float32Array; frames: number }
+  /** `newest`: the stream's number of the last tracking frame (the noise belongs to frame numbers). */
+  | { type: 'online'; id: number; model: ModelName; sampling: Sampling; tracking: Float32Array; frames: number; newest: number };
 
 export interface Timing { msPerForward: number; msPerWindow: number; windows: number }
 
 export type Reply =
   | { type: 'progress'; file: string; loaded: number; total: number }
-  | { type: 'ready'; backend: Backend; note: string; window: number; fps: number; defaultSteps: number; models: ModelName[] }
+  | { type: 'ready'; backend: Backend; note: string; window: number; fps: number; defaultSampling: Sampling; models: ModelName[] }
   | { type: 'result'; id: number; poses: Float32Array; frames: number; timing: Timing }
   | { type: 'error'; id?: number; message: string };
 
