@@ -11,13 +11,12 @@ import numpy as np
 from .bone_check import bone_angles_deg
 from .catalog import ClipEntry, list_clips
 from .dataset import map_clips
-from .retarget import retarget
+from .retarget import JUMP_DEG_AT_30HZ, retarget
 from .rotations import geodesic_angle
 from .skeleton import JOINT_NAMES, PARENTS, Skeleton
 from .source import MocapFormatError
 
 _BONES = [j for j, p in enumerate(PARENTS) if p >= 0]
-JUMP_DEG_AT_30HZ = 45.0  # a local rotation turning this far in 1/30 s is a fit's jump, not motion
 
 
 def jump_frames(local_rot: np.ndarray, fps: float) -> np.ndarray:

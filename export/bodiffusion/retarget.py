@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .kinds import SkeletonKind, Spec, detect_kind
-from .rotations import fit_rotation, rotation_between, yaw_rotation
+from .rotations import fit_rotation, geodesic_angle, rotation_between, yaw_rotation
 from .skeleton import FOOT_JOINTS, NUM_JOINTS, PARENTS, Skeleton, children
 from .source import MocapFormatError, SourceMotion
 
@@ -23,6 +23,7 @@ _TYPICAL_HEAD_HEIGHT_M = 1.5
 # Height above the floor of the lowest foot joint when a foot is planted (joint is inside the foot).
 FOOT_JOINT_CLEARANCE_M = 0.03
 _TPOSE_FRAME_DEG = 10.0
+JUMP_DEG_AT_30HZ = 45.0  # a local rotation turning this far in 1/30 s is a fit's jump (or a glitch), not motion
 
 
 @dataclass
@@ -186,7 +187,7 @@ def retarget(motion: SourceMotion, skeleton: Skeleton, kind: SkeletonKind | None
     if src_leg <= 0:
         raise MocapFormatError(motion.path, "source skeleton has zero leg length")
     root = points[:, 0] * (skeleton.leg_length() / src_leg)
-    start = _leading_tpose_frames(local)
+    start = _leading_tpose_frames(local) or _leading_reference_frames(motion, kind, local)
     local, root, points, unswung = local[start:], root[start:], points[start:], unswung[start:]
     _, pos = skeleton.forward_kinematics(local, root)
     floor = np.percentile(pos[:, FOOT_JOINTS, 1].min(axis=1), 5)
@@ -194,6 +195,19 @@ def retarget(motion: SourceMotion, skeleton: Skeleton, kind: SkeletonKind | None
     return Retargeted(kind=kind.name, fps=motion.fps, local_rot=local, root_pos=root,
                       source_points=points * unit, unswung_global=unswung, unit_m=unit,
                       dropped_tpose_frames=start)
+
+
+def _leading_reference_frames(motion: SourceMotion, kind: SkeletonKind, local: np.ndarray) -> int:
+    """How many first frames hold the file's own reference pose and then jump into the motion (half
+    the CMU files start with one such frame: their zero pose is not our T-pose). Frames that leave
+    the reference pose smoothly are motion, and stay."""
+    ref = reference_local_rotations(motion, kind)
+    near = np.rad2deg(geodesic_angle(motion.rotations[:, 1:], ref[None, 1:])).mean(axis=1) < _TPOSE_FRAME_DEG
+    n = int(np.argmin(near)) if not near.all() else 0
+    if n == 0:
+        return 0
+    turn = np.rad2deg(geodesic_angle(local[n], local[n - 1])).max()
+    return n if turn > JUMP_DEG_AT_30HZ * 30.0 / motion.fps else 0
 
 
 def _leading_tpose_frames(local: np.ndarray) -> int:

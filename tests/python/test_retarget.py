@@ -84,3 +84,14 @@ def test_a_reactidle_chest_turns_smoothly():
         step = np.rad2deg(geodesic_angle(clip.local_rot[1:, j], clip.local_rot[:-1, j]))
         # 24 fps idle standing (a quick head turn reaches 9° a frame); a random twist jumped up to 180°
         assert step.max() < 20.0 and np.percentile(step, 99) < 3.0, name
+
+
+@needs_mocap
+def test_a_leading_reference_pose_frame_is_dropped_only_where_the_motion_jumps_from_it():
+    """CMU's 05_13 starts with one frame in the file's zero pose (not our T-pose), then jumps into
+    the dance (the pelvis alone turns 128°); 12_01 leaves its zero pose smoothly: all motion."""
+    jumped = retarget(read_bvh(MOCAP / "cmu/05/05_13.bvh.gz"), SKELETON)
+    assert jumped.dropped_tpose_frames == 1
+    first = np.rad2deg(geodesic_angle(jumped.local_rot[1], jumped.local_rot[0])).max()
+    assert first < 45.0 * 30.0 / jumped.fps
+    assert retarget(read_bvh(MOCAP / "cmu/12/12_01.bvh.gz"), SKELETON).dropped_tpose_frames == 0
