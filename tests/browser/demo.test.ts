@@ -16,7 +16,8 @@ declare const api: () => any;
 
 let browser: Browser;
 let preview: { url: string; stop: () => void };
-let reference: PoseFrame[];
+let reference: PoseFrame[];  // the model's default sampling (several samples per window)
+let referenceOneSample: PoseFrame[];  // what the page runs on WASM unless asked for more
 
 beforeAll(async () => {
   preview = await startPreview();
@@ -26,6 +27,8 @@ beforeAll(async () => {
   const model = new DiffusionModel(session, ort.Tensor, sidecar);
   const rec = parseRecording(readFileSync('public/recordings/walk.json', 'utf8'));
   reference = await synthesizeOffline(model, defaultSkeleton, rec.tracking);
+  model.samples = 1;
+  referenceOneSample = await synthesizeOffline(model, defaultSkeleton, rec.tracking);
 });
 
 afterAll(async () => {
@@ -74,10 +77,11 @@ describe('demo page on WASM', () => {
     expect(hud).toMatch(/window\s+\d+\.\d+ ms/);
   });
 
-  it('synthesises what the Node-side reference synthesises', async () => {
+  it('synthesises what the Node-side reference synthesises (one sample per window on WASM)', async () => {
+    expect(await page.evaluate(() => api().status())).toMatch(/One sample per window on WASM/);
     const poses = await page.evaluate(() => api().offlinePoses());
-    expect(poses.length).toBe(reference.length);
-    expect(worstPoseDiff(poses, reference)).toBeLessThan(1e-3);
+    expect(poses.length).toBe(referenceOneSample.length);
+    expect(worstPoseDiff(poses, referenceOneSample)).toBeLessThan(1e-3);
   });
 
   it('moves the avatar bones along the synthesised motion', async () => {
@@ -91,7 +95,7 @@ describe('demo page on WASM', () => {
     const frame = await page.evaluate(() => { api().state.playing = false; return api().frameAt(); });
     await page.waitForTimeout(200);
     const joints = await page.evaluate(() => api().avatarJoints());
-    const fk = defaultSkeleton.forwardKinematics(reference[frame].localRot, reference[frame].rootPos).globalPos;
+    const fk = defaultSkeleton.forwardKinematics(referenceOneSample[frame].localRot, referenceOneSample[frame].rootPos).globalPos;
     fk.forEach((p, j) => expect(Math.hypot(...p.map((v, i) => v - joints[j][i]))).toBeLessThan(2e-3));
     await page.evaluate(() => { api().state.playing = true; });
   });
@@ -144,6 +148,17 @@ describe('demo page on WASM', () => {
 
   it('logs no errors to the console', () => {
     expect(log.errors).toEqual([]);
+  });
+});
+
+describe('demo page sampling from the query', () => {
+  it('takes the sampling from the query, and says what it ignored', async () => {
+    const { page: asked, log: askedLog } = await openPage(browser, `${preview.url}?backend=wasm&samples=4&steps=lots`);
+    await waitFor(asked, () => api()?.ready(), 'the offline synthesis with 4 samples');
+    expect(await asked.evaluate(() => api().status())).toMatch(/Ignored steps=lots: it must be a whole number from 1 to 50/);
+    expect(worstPoseDiff(await asked.evaluate(() => api().offlinePoses()), reference)).toBeLessThan(1e-3);
+    expect(askedLog.errors).toEqual([]);
+    await asked.close();
   });
 });
 

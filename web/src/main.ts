@@ -89,8 +89,28 @@ let streamCollected: PoseFrame[] = [];
 let timing: Timing | null = null;
 let backendLabel = 'loading…';
 let modelReady = false;
-let samplingChosen = false;  // the sampler's settings start as the shipped model's defaults
+let samplingChosen = false;  // the sampler's settings start as the query's or the shipped model's
 const sampling = (): Sampling => ({ steps: state.steps, samples: state.samples });
+
+const queryProblems: string[] = [];
+const samplingNotice: { text: string; kind: 'info' | 'error' } = { text: '', kind: 'info' };
+/** A whole number in lo … hi from the query, or null (absent); a bad value is said, not dropped silently. */
+function queryInt(name: string, lo: number, hi: number): number | null {
+  const text = query.get(name);
+  if (text === null) return null;
+  const value = Number(text);
+  if (Number.isInteger(value) && value >= lo && value <= hi) return value;
+  queryProblems.push(`Ignored ${name}=${text}: it must be a whole number from ${lo} to ${hi}.`);
+  return null;
+}
+const asked = { steps: queryInt('steps', 1, 50), samples: queryInt('samples', 1, 8) };
+
+/** The model's defaults, where the query named none; on WASM one sample, so that live modes keep up. */
+function initialSampling(defaults: Sampling, backend: Backend): Sampling & { note: string } {
+  const fewer = asked.samples === null && backend === 'wasm' && defaults.samples > 1;
+  return { steps: asked.steps ?? defaults.steps, samples: fewer ? 1 : asked.samples ?? defaults.samples,
+    note: fewer ? `One sample per window on WASM (the model's default, ${defaults.samples}, costs ${defaults.samples}× as much).` : '' };
+}
 let computeToken = 0;
 const consoleErrors: string[] = [];
 const recentPositions: Vec3[][] = [];
@@ -192,11 +212,16 @@ async function startEngine(): Promise<void> {
   };
   try {
     const ready = await engine.start(state.backend, MODELS);
-    if (!samplingChosen) Object.assign(state, ready.defaultSampling);
+    let note = '';
+    if (!samplingChosen) {
+      const initial = initialSampling(ready.defaultSampling, ready.backend);
+      ({ steps: state.steps, samples: state.samples, note } = initial);
+    }
     samplingChosen = true;
     backendLabel = `${ready.backend} — ${ready.note}`;
     modelReady = true;
-    showStatus(`Model ready on ${ready.backend}. ${ready.note}.`);
+    Object.assign(samplingNotice, { text: `${note} ${queryProblems.join(' ')}`.trim(), kind: queryProblems.length ? 'error' : 'info' });
+    showStatus(`Model ready on ${ready.backend}. ${ready.note}. ${samplingNotice.text}`.trim(), samplingNotice.kind);
     await recompute();
   } catch (err) {
     backendLabel = 'none';
@@ -273,7 +298,7 @@ async function recompute(): Promise<void> {
     if (token !== computeToken || rec !== recording) return;
     offlinePoses = result.poses;
     timing = result.timing;
-    showStatus('');
+    showStatus(samplingNotice.text, samplingNotice.kind);  // what the page chose or ignored stays said
   } catch (err) {
     if (token === computeToken) showStatus(`Synthesis failed: ${(err as Error).message}`, 'error');
   }
@@ -414,8 +439,12 @@ async function buildGui(): Promise<void> {
   gui.add(state, 'speed', 0.1, 2, 0.05).name('speed');
   gui.add(state, 'mode', { 'offline (whole clip)': 'offline', 'streaming (causal)': 'streaming' }).name('mode').onChange(() => void recompute());
   gui.add(state, 'model', { 'BoDiffusion': 'diffusion', 'regression baseline': 'regression' }).name('model').onChange(() => void recompute());
-  gui.add(state, 'steps', 1, 50, 1).name('DDIM steps').listen().onFinishChange(() => void recompute());
-  gui.add(state, 'samples', 1, 8, 1).name('samples averaged').listen().onFinishChange(() => void recompute());
+  const samplingChanged = () => {
+    Object.assign(samplingNotice, { text: '', kind: 'info' });  // the user's own choice now
+    void recompute();
+  };
+  gui.add(state, 'steps', 1, 50, 1).name('DDIM steps').listen().onFinishChange(samplingChanged);
+  gui.add(state, 'samples', 1, 8, 1).name('samples averaged').listen().onFinishChange(samplingChanged);
   gui.add(state, 'backend', { automatic: 'auto', WebGPU: 'webgpu', WASM: 'wasm' }).name('backend').onChange(() => void startEngine());
   gui.add(state, 'ghost', { beside: 'beside', overlaid: 'overlaid', hidden: 'hidden' }).name('ground truth');
   gui.add(state, 'errorColours').name('error colours');
