@@ -8,11 +8,12 @@ repeated in front, so that the first frames have windows too):
   overlap with tent weights, in the world frame;
 - online (causal): one window ending at each frame, whose last frame is the output — what live
   tracking gets.
-The diffusion model's noise belongs to frames, not to windows: each frame has its own draw (from
-the seed and its frame number), the same in every window that holds it. Windows one frame apart
-then start from the same noise shifted by a frame, and give neighbouring motions; independent
-draws per window made each online frame a different sample of the body (jitter 75 at 5 steps),
-and one noise for every window pinned the last frame to a noise-determined pose (MPJPE 15 cm).
+Online, the diffusion model's noise belongs to frames, not to windows: each frame has its own
+draw (from the seed and its frame number), the same in every window that holds it. Windows one
+frame apart then start from the same noise shifted by a frame, and give neighbouring motions;
+independent draws per window made each online frame a different sample of the body (jitter 75 at
+5 steps), and one noise for every window pinned the last frame to a noise-determined pose (MPJPE
+15 cm). Offline windows each draw their own (`default_noise`).
 """
 from __future__ import annotations
 
@@ -24,8 +25,8 @@ import torch
 
 from .diffusion import GaussianDiffusion
 from .features import condition, heading
-from .rotations import axis_rotation, matrix_to_6d, sixd_to_matrix, yaw_rotation
 from .model import POSE_DIM
+from .rotations import axis_rotation, matrix_to_6d, sixd_to_matrix, yaw_rotation
 from .skeleton import NUM_JOINTS, Skeleton
 
 OFFLINE_STRIDE = 20

@@ -75,6 +75,7 @@ describe('demo page on WASM', () => {
     const hud = await page.locator('#hud pre').textContent();
     expect(hud).toMatch(/denoiser\s+\d+\.\d+ ms \/ call/);
     expect(hud).toMatch(/window\s+\d+\.\d+ ms/);
+    expect(hud).toMatch(/model\s+BoDiffusion, 5 steps × 1 sample\n/);
   });
 
   it('synthesises what the Node-side reference synthesises (one sample per window on WASM)', async () => {

@@ -91,6 +91,8 @@ let backendLabel = 'loading…';
 let modelReady = false;
 let samplingChosen = false;  // the sampler's settings start as the query's or the shipped model's
 const sampling = (): Sampling => ({ steps: state.steps, samples: state.samples });
+const modelLabel = () => (state.model === 'diffusion'
+  ? `BoDiffusion, ${state.steps} steps × ${state.samples} sample${state.samples === 1 ? '' : 's'}` : 'regression baseline');
 
 const queryProblems: string[] = [];
 const samplingNotice: { text: string; kind: 'info' | 'error' } = { text: '', kind: 'info' };
@@ -292,7 +294,7 @@ async function recompute(): Promise<void> {
   if (!recording || !modelReady || state.mode !== 'offline') return;
   const token = ++computeToken;
   const rec = recording;
-  showStatus(`Synthesising ${rec.frames} frames offline (${state.model}${state.model === 'diffusion' ? `, ${state.steps} steps × ${state.samples} samples` : ''})…`);
+  showStatus(`Synthesising ${rec.frames} frames offline (${modelLabel()})…`);
   try {
     const result = await engine.offline(state.model, sampling(), rec.tracking);
     if (token !== computeToken || rec !== recording) return;
@@ -348,7 +350,7 @@ function liveFrame(now: number, frame: XRFrame | undefined): void {
   }
   const lost = live.resampler.state.map((s, k) => (s === 'tracked' ? '' : `${['head', 'left hand', 'right hand'][k]} ${s}`)).filter(Boolean);
   hud.update({ renderFps, msPerForward: live.timing?.msPerForward ?? NaN, msPerWindow: live.timing?.msPerWindow ?? NaN,
-    backend: backendLabel, mpjpeCm: NaN, lowerPeCm: NaN, jitter: NaN, tracking: lost.length ? `LOST: ${lost.join(', ')}` : 'all tracked',
+    backend: backendLabel, model: modelLabel(), mpjpeCm: NaN, lowerPeCm: NaN, jitter: NaN, tracking: lost.length ? `LOST: ${lost.join(', ')}` : 'all tracked',
     latencyMs: [live.latency.percentile(50), live.latency.percentile(95)] }, false);
   if (xr.active) xrPanel.show(recorder.recording ? [...hud.lines, `REC ${(recorder.frames / 30).toFixed(1)} s (A / X: stop)`] : hud.lines, now);
 }
@@ -396,7 +398,8 @@ stage.setFrameCallback((now, xrFrame) => {
     }
     stage.follow(new THREE.Vector3(pose.rootPos[0] + (ghost.visible ? offset.x / 2 : 0), 0, pose.rootPos[2]));
   }
-  hud.update({ renderFps, msPerForward: timing?.msPerForward ?? NaN, msPerWindow: timing?.msPerWindow ?? NaN, backend: backendLabel, ...values },
+  hud.update({ renderFps, msPerForward: timing?.msPerForward ?? NaN, msPerWindow: timing?.msPerWindow ?? NaN, backend: backendLabel,
+    model: modelLabel(), ...values },
     frame !== lastShownFrame);
   lastShownFrame = frame;
 });

@@ -4,6 +4,8 @@ export interface HudValues {
   msPerForward: number;
   msPerWindow: number;
   backend: string;
+  /** Which model runs, and for the diffusion model its sampling. */
+  model: string;
   mpjpeCm: number;
   lowerPeCm: number;
   jitter: number;
@@ -38,6 +40,7 @@ export class Hud {
       `denoiser   ${f(v.msPerForward, 2)} ms / call`,
       `window     ${f(v.msPerWindow, 1)} ms`,
       `backend    ${v.backend}`,
+      `model      ${v.model}`,
       `MPJPE      ${f(v.mpjpeCm)} cm`,
       `Lower PE   ${f(v.lowerPeCm)} cm`,
       `jitter     ${f(v.jitter / 100, 2)} (m/s³ ÷ 100)`,
