@@ -12,7 +12,8 @@ describe('BVH export', () => {
     for (const pose of poses.slice(0, 5)) {
       for (const m of pose.localRot) {
         const back = eulerToMatrix(matrixToEulerZXY(m), 'ZXY');
-        back.forEach((v, i) => expect(Math.abs(v - m[i])).toBeLessThan(1e-9));
+        // The fixture's matrices are rounded to 9 decimals (orthonormal to about 1e-9).
+        back.forEach((v, i) => expect(Math.abs(v - m[i])).toBeLessThan(1e-8));
       }
     }
   });
