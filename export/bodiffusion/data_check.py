@@ -11,18 +11,11 @@ import numpy as np
 from .bone_check import bone_angles_deg
 from .catalog import ClipEntry, list_clips
 from .dataset import map_clips
-from .retarget import JUMP_DEG_AT_30HZ, retarget
-from .rotations import geodesic_angle
+from .retarget import jump_frames, retarget
 from .skeleton import JOINT_NAMES, PARENTS, Skeleton
 from .source import MocapFormatError
 
 _BONES = [j for j, p in enumerate(PARENTS) if p >= 0]
-
-
-def jump_frames(local_rot: np.ndarray, fps: float) -> np.ndarray:
-    """(F, 22, 3, 3) → (F − 1,) whether some joint turned more than a jump from each frame to the next."""
-    step = np.rad2deg(geodesic_angle(local_rot[1:], local_rot[:-1]))
-    return (step > JUMP_DEG_AT_30HZ * 30.0 / fps).any(axis=-1)
 
 
 class _Checker:

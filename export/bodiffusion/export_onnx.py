@@ -23,7 +23,7 @@ MAX_ABS_DIFF = 1e-4
 DEFAULT_STEPS = 5
 # The page's default: each window the mean of 4 DDIM samples. On training clips (3 per source, 30 s,
 # offline, 10 steps) 1 / 2 / 4 samples gave MPJPE 7.38 / 6.47 / 5.84 cm and jitter 4.40 / 3.14 / 2.28;
-# online (5 steps) 10.17 / 9.64 / 8.86 cm. One batch of 4 on WebGPU costs about what one window does.
+# online (5 steps) 10.17 / 9.64 / 8.86 cm. The page starts at one sample on WASM, where 4 cost about 4× (npm run bench).
 DEFAULT_SAMPLES = 4
 FEATURE_LAYOUT = {
     "per_joint": ["position", "position", "position", "rot6d", "rot6d", "rot6d", "rot6d", "rot6d", "rot6d",

@@ -197,23 +197,26 @@ def retarget(motion: SourceMotion, skeleton: Skeleton, kind: SkeletonKind | None
                       dropped_tpose_frames=start)
 
 
+def jump_frames(local_rot: np.ndarray, fps: float) -> np.ndarray:
+    """(F, J, 3, 3) → (F − 1,) whether some joint turned more than a jump from each frame to the next."""
+    step = np.rad2deg(geodesic_angle(local_rot[1:], local_rot[:-1]))
+    return (step > JUMP_DEG_AT_30HZ * 30.0 / fps).any(axis=-1)
+
+
+def _leading_frames_near(local_rot: np.ndarray, pose: np.ndarray) -> int:
+    """How many first frames hold `pose` (J, 3, 3): every joint but the root near it, on average."""
+    near = np.rad2deg(geodesic_angle(local_rot[:, 1:], pose[None, 1:])).mean(axis=1) < _TPOSE_FRAME_DEG
+    return int(np.argmin(near)) if not near.all() else 0
+
+
+def _leading_tpose_frames(local: np.ndarray) -> int:
+    """How many first frames are the calibration T-pose (on our skeleton, every rotation identity)."""
+    return _leading_frames_near(local, np.broadcast_to(np.eye(3), local.shape[1:]))
+
+
 def _leading_reference_frames(motion: SourceMotion, kind: SkeletonKind, local: np.ndarray) -> int:
     """How many first frames hold the file's own reference pose and then jump into the motion (half
     the CMU files start with one such frame: their zero pose is not our T-pose). Frames that leave
     the reference pose smoothly are motion, and stay."""
-    ref = reference_local_rotations(motion, kind)
-    near = np.rad2deg(geodesic_angle(motion.rotations[:, 1:], ref[None, 1:])).mean(axis=1) < _TPOSE_FRAME_DEG
-    n = int(np.argmin(near)) if not near.all() else 0
-    if n == 0:
-        return 0
-    turn = np.rad2deg(geodesic_angle(local[n], local[n - 1])).max()
-    return n if turn > JUMP_DEG_AT_30HZ * 30.0 / motion.fps else 0
-
-
-def _leading_tpose_frames(local: np.ndarray) -> int:
-    """How many first frames are the calibration T-pose (every joint but the root near rest)."""
-    cos = (np.trace(local[:, 1:], axis1=-2, axis2=-1) - 1) / 2
-    mean_deg = np.rad2deg(np.arccos(np.clip(cos, -1, 1))).mean(axis=1)
-    still = mean_deg < _TPOSE_FRAME_DEG
-    n = int(np.argmin(still)) if not still.all() else 0
-    return n
+    n = _leading_frames_near(motion.rotations, reference_local_rotations(motion, kind))
+    return n if n and jump_frames(local[n - 1:n + 1], motion.fps)[0] else 0

@@ -4,7 +4,7 @@ import json
 import numpy as np
 
 from bodiffusion.cli import main
-from bodiffusion.data_check import jump_frames
+from bodiffusion.retarget import jump_frames
 from bodiffusion.dataset import WindowCache
 from bodiffusion.rotations import axis_rotation
 from bodiffusion.features import window_sample

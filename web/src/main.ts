@@ -214,15 +214,14 @@ async function startEngine(): Promise<void> {
   };
   try {
     const ready = await engine.start(state.backend, MODELS);
-    let note = '';
-    if (!samplingChosen) {
-      const initial = initialSampling(ready.defaultSampling, ready.backend);
-      ({ steps: state.steps, samples: state.samples, note } = initial);
+    if (!samplingChosen) {  // the first start only: a backend switch keeps what the user has
+      samplingChosen = true;
+      const { note, ...initial } = initialSampling(ready.defaultSampling, ready.backend);
+      Object.assign(state, initial);
+      Object.assign(samplingNotice, { text: [note, ...queryProblems].join(' ').trim(), kind: queryProblems.length ? 'error' : 'info' });
     }
-    samplingChosen = true;
     backendLabel = `${ready.backend} — ${ready.note}`;
     modelReady = true;
-    Object.assign(samplingNotice, { text: `${note} ${queryProblems.join(' ')}`.trim(), kind: queryProblems.length ? 'error' : 'info' });
     showStatus(`Model ready on ${ready.backend}. ${ready.note}. ${samplingNotice.text}`.trim(), samplingNotice.kind);
     await recompute();
   } catch (err) {
