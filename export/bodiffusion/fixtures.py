@@ -5,7 +5,7 @@ fk.json: forward kinematics of hand-built poses on the shipped skeleton.
 features.json: a short real clip (CMU 02_01, walking; free for all uses) cut into one window:
 tracking, the 54-D condition, the canonical frame and the targets.
 sampler.json (+ tiny-denoiser.onnx/.json): DDIM through a small random-weight denoiser, for given
-noise, and the respaced timesteps.
+noise, the respaced timesteps, and the values of the frame noise generator (noise.py).
 synthesis.json (+ tiny-regression.onnx/.json): offline and online sliding-window synthesis of the
 features clip's tracking.
 """
@@ -123,12 +123,13 @@ def _random_onnx(out: Path, kind: str, name: str, seed: int) -> Path:
 
 def sampler_vectors(out: Path, condition_window: np.ndarray) -> dict:
     """What the Python sampler makes of one real condition window through a small random-weight
-    denoiser exported to ONNX, for given noise (η = 0 and η > 0)."""
+    denoiser exported to ONNX, for given noise (η = 0 and η > 0); and the frame noise generator's values."""
     import onnxruntime as ort
     import torch
 
     from .diffusion import GaussianDiffusion, ddim_timesteps
     from .inference import _OnnxDenoiser
+    from .noise import frame_noise
 
     onnx_path = _random_onnx(out, "diffusion", "tiny-denoiser", 7)
     denoiser = _OnnxDenoiser(ort.InferenceSession(str(onnx_path), providers=["CPUExecutionProvider"]))
@@ -141,7 +142,11 @@ def sampler_vectors(out: Path, condition_window: np.ndarray) -> dict:
     for steps, eta in ((5, 0.0), (4, 0.5)):
         x = diffusion.ddim_sample(denoiser, cond, steps, eta, noise=noise.clone(), step_noise=step_noise)
         cases.append({"steps": steps, "eta": eta, "output": _round(x[0].numpy())})
+    frames = [-41, -1, 0, 1, 2, 30_000]  # negative numbers pad the start of an online stream
+    frame_noise_case = {"seed": 3, "sample": 2, "draws": 2, "frames": frames,
+                        "values": _round(frame_noise(3, np.array(frames), 2, sample=2).numpy())}
     return {"model": onnx_path.name, "condition": _round(condition_window), "noise": _round(noise[0].numpy()),
+            "frame_noise": frame_noise_case,
             "step_noise": [_round(z[0].numpy()) for z in step_noise], "cases": cases,
             "timesteps": {str(n): ddim_timesteps(n).tolist() for n in (1, 2, 3, 5, 7, 10, 20, 33, 50, 1000)}}
 

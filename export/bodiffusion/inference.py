@@ -26,6 +26,7 @@ import torch
 from .diffusion import GaussianDiffusion
 from .features import condition, heading
 from .model import POSE_DIM
+from .noise import frame_noise
 from .rotations import axis_rotation, matrix_to_6d, sixd_to_matrix, yaw_rotation
 from .skeleton import NUM_JOINTS, Skeleton
 
@@ -40,15 +41,6 @@ class Predictor:
         """Motions (N, W, 132) for the conditions (N, W, 54) of windows whose first frames are
         numbered `starts` (N,); a model that samples takes each frame's noise from its number."""
         raise NotImplementedError
-
-
-def frame_noise(seed: int, frames: np.ndarray, draws: int, sample: int = 0) -> torch.Tensor:
-    """`draws` standard normal poses for each frame number in `frames` (any shape, any integers)
-    → (draws, *frames.shape, 132); a frame's come from a generator of its own (seed, sample, number)."""
-    numbers, inverse = np.unique(frames, return_inverse=True)
-    table = np.stack([np.random.default_rng((seed, sample, int(f) & 0xFFFFFFFF)).standard_normal((draws, POSE_DIM), np.float32)
-                      for f in numbers], axis=1)
-    return torch.from_numpy(table[:, inverse.reshape(frames.shape)])
 
 
 def _batched(fn, cond: np.ndarray, starts: np.ndarray, batch: int) -> np.ndarray:

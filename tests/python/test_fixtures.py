@@ -5,6 +5,7 @@ import numpy as np
 
 from bodiffusion.features import condition, window_sample
 from bodiffusion.fixtures import feature_vectors
+from bodiffusion.noise import frame_noise
 from bodiffusion.skeleton import Skeleton
 
 from conftest import FIXTURES, MOCAP, needs_mocap
@@ -38,6 +39,12 @@ def test_feature_vectors_match():
     np.testing.assert_allclose(cond2, fx["condition"], atol=1e-6)
     np.testing.assert_allclose(rot_c, fx["canonical_rot"], atol=1e-8)
     np.testing.assert_allclose(trans_c, fx["canonical_trans"], atol=1e-8)
+
+
+def test_frame_noise_vectors_match():
+    fx = load("sampler.json")["frame_noise"]
+    values = frame_noise(fx["seed"], np.array(fx["frames"]), fx["draws"], sample=fx["sample"]).numpy()
+    np.testing.assert_allclose(values, fx["values"], atol=1e-6)
 
 
 @needs_mocap

@@ -9,7 +9,8 @@ from bodiffusion.cli import main
 from bodiffusion.evaluate import evaluate
 from bodiffusion.export_onnx import export_model
 from bodiffusion.features import tracked_from_pose
-from bodiffusion.inference import StandingPredictor, frame_noise, load_predictor, synthesize
+from bodiffusion.inference import StandingPredictor, load_predictor, synthesize
+from bodiffusion.noise import frame_noise
 from bodiffusion.metrics import clip_sums, summarise
 from bodiffusion.model import MODEL_CONFIGS
 from bodiffusion.rotations import axis_rotation, geodesic_angle, yaw_rotation
@@ -47,6 +48,16 @@ def test_noise_belongs_to_frames():
     assert torch.equal(noise[:, 0, 1:], noise[:, 1, :2])
     assert (noise[:, 0, 0] - noise[:, 0, 1]).abs().max() > 0.1
     assert not torch.equal(frame_noise(8, np.array([[0]]), 1), frame_noise(7, np.array([[0]]), 1))
+    assert not torch.equal(frame_noise(7, np.array([[0]]), 1, sample=1), frame_noise(7, np.array([[0]]), 1))
+    # x_T does not depend on how many step draws follow it.
+    assert torch.equal(frame_noise(7, np.array([[0, 1]]), 3)[0], frame_noise(7, np.array([[0, 1]]), 1)[0])
+
+
+def test_frame_noise_is_standard_normal():
+    z = frame_noise(0, np.arange(-500, 500), 2).numpy().ravel()
+    assert abs(z.mean()) < 0.01 and abs(z.std() - 1) < 0.01
+    assert abs(np.mean(z[0::2] * z[1::2])) < 0.01  # Box–Muller's pairs are uncorrelated
+    assert abs(np.mean(z > 1.96) - 0.025) < 0.002
 
 
 class _RecordingPredictor(StandingPredictor):

@@ -10,7 +10,8 @@ import features from '../fixtures/features.json';
 import type { TrackingFrame } from '../../web/src/kinematics/features';
 import { fromRows } from '../../web/src/kinematics/rotations';
 import { defaultSkeleton } from '../../web/src/kinematics/skeleton';
-import { checkSidecar, DiffusionModel, frameNoise } from '../../web/src/model/models';
+import { frameNoise } from '../../web/src/model/frameNoise';
+import { checkSidecar, DiffusionModel } from '../../web/src/model/models';
 import { synthesizeLatest, synthesizeOnline } from '../../web/src/model/synthesis';
 import { onnxDenoiser } from '../../web/src/model/onnxDenoiser';
 
@@ -63,6 +64,22 @@ describe('DDIM sampler', () => {
     expect(frame(a, 0, 1)).not.toEqual(frame(a, 0, 0));
     expect(frame(a, 0, 0)).not.toEqual(frame(b, 0, 0));  // the step draws differ from x_T
     expect(frameNoise(4, [0], 4, 1)[0]).not.toEqual(frameNoise(3, [0], 4, 1)[0]);
+  });
+
+  it('draws the same frame noise as Python', () => {
+    const fx = sampler.frame_noise;
+    // Windows of one frame each: draw d of frame f is values[d][f].
+    const ours = frameNoise(fx.seed, fx.frames, 1, fx.draws, fx.sample);
+    const worst = ours.reduce((m, z, d) => Math.max(m, ...Array.from(z, (v, i) => Math.abs(v - fx.values[d].flat()[i]))), 0);
+    expect(worst).toBeLessThan(1e-6);
+  });
+
+  it('draws standard normal frame noise', () => {
+    const [z] = frameNoise(0, Array.from({ length: 200 }, (_, i) => i - 100), 1, 1);
+    const mean = z.reduce((a, b) => a + b, 0) / z.length;
+    const variance = z.reduce((a, b) => a + (b - mean) ** 2, 0) / z.length;
+    expect(Math.abs(mean)).toBeLessThan(0.02);
+    expect(Math.abs(variance - 1)).toBeLessThan(0.03);
   });
 
   it('samples a window from its frames\' noise: online, batched or one frame at a time, alike', async () => {

@@ -9,7 +9,7 @@ import sidecarJson from '../fixtures/tiny-regression.json';
 import type { TrackingFrame } from '../../web/src/kinematics/features';
 import { fromRows } from '../../web/src/kinematics/rotations';
 import { defaultSkeleton } from '../../web/src/kinematics/skeleton';
-import { checkSidecar, gaussian, RegressionModel } from '../../web/src/model/models';
+import { checkSidecar, RegressionModel } from '../../web/src/model/models';
 import { type PoseFrame, synthesizeLatest, synthesizeOffline, synthesizeOnline } from '../../web/src/model/synthesis';
 
 ort.env.wasm.numThreads = 1;
@@ -44,14 +44,5 @@ describe('synthesis', async () => {
       const latest = await synthesizeLatest(model, defaultSkeleton, tracking.slice(0, f + 1));
       expect(worstDiff([latest], { local_rot: [synthesis.modes.online.local_rot[f]], root_pos: [synthesis.modes.online.root_pos[f]] })).toBeLessThan(1e-4);
     }
-  });
-
-  it('seeded noise is standard normal', () => {
-    const z = gaussian(3)(20000);
-    const mean = z.reduce((a, b) => a + b, 0) / z.length;
-    const variance = z.reduce((a, b) => a + (b - mean) ** 2, 0) / z.length;
-    expect(Math.abs(mean)).toBeLessThan(0.03);
-    expect(Math.abs(variance - 1)).toBeLessThan(0.05);
-    expect(gaussian(3)(5)).toEqual(gaussian(3)(5));
   });
 });

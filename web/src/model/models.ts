@@ -4,6 +4,7 @@
  */
 import type { InferenceSession, Tensor } from 'onnxruntime-web';
 import { ddimSample, POSE_DIM, type Schedule } from './ddim';
+import { frameNoise } from './frameNoise';
 import { onnxDenoiser } from './onnxDenoiser';
 import type { MotionModel } from './synthesis';
 
@@ -37,59 +38,6 @@ export function checkSidecar(value: unknown): Sidecar {
       throw new Error(`model description: default_samples must be a whole number ≥ 1, got ${JSON.stringify(d.default_samples)}`);
   }
   return s;
-}
-
-/** murmur3's 32-bit finaliser: neighbouring (seed, frame) pairs get unrelated generator states. */
-function mix32(h: number): number {
-  h = Math.imul(h ^ (h >>> 16), 0x85ebca6b);
-  h = Math.imul(h ^ (h >>> 13), 0xc2b2ae35);
-  return (h ^ (h >>> 16)) >>> 0;
-}
-
-/**
- * The noise of numbered frames (export/bodiffusion/inference.py says why noise belongs to frames):
- * for windows of `window` frames starting at frame numbers `starts`, `draws` arrays of B·W·132
- * standard normal values, where a frame's values come from its own generator (seed, sample, number)
- * and are the same in every window that holds it. (Python's generator differs; the shared sampler vectors
- * pass the noise explicitly.)
- */
-export function frameNoise(seed: number, starts: number[], window: number, draws: number, sample = 0): Float32Array[] {
-  const perFrame = new Map<number, Float32Array>();
-  const key = Math.imul(mix32(mix32(seed) + sample), 0x9e3779b1);
-  const of = (f: number) => {
-    let z = perFrame.get(f);
-    if (!z) perFrame.set(f, z = gaussian(mix32(key + f))(draws * POSE_DIM));
-    return z;
-  };
-  return Array.from({ length: draws }, (_, d) => {
-    const out = new Float32Array(starts.length * window * POSE_DIM);
-    starts.forEach((s, b) => {
-      for (let i = 0; i < window; i++) out.set(of(s + i).subarray(d * POSE_DIM, (d + 1) * POSE_DIM), (b * window + i) * POSE_DIM);
-    });
-    return out;
-  });
-}
-
-/** Standard normal numbers from a seeded generator (mulberry32 + Box–Muller). */
-export function gaussian(seed: number): (n: number) => Float32Array {
-  let a = seed >>> 0;
-  const uniform = () => {
-    a = (a + 0x6d2b79f5) >>> 0;
-    let t = a;
-    t = Math.imul(t ^ (t >>> 15), t | 1);
-    t ^= t + Math.imul(t ^ (t >>> 7), t | 61);
-    return ((t ^ (t >>> 14)) >>> 0) / 4294967296;
-  };
-  return (n) => {
-    const out = new Float32Array(n);
-    for (let i = 0; i < n; i += 2) {
-      const r = Math.sqrt(-2 * Math.log(1 - uniform()));
-      const th = 2 * Math.PI * uniform();
-      out[i] = r * Math.cos(th);
-      if (i + 1 < n) out[i + 1] = r * Math.sin(th);
-    }
-    return out;
-  };
 }
 
 export class DiffusionModel implements MotionModel {
