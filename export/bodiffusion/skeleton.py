@@ -28,6 +28,7 @@ FOOT_JOINTS = [7, 8, 10, 11]
 
 SKELETON_JSON = Path(__file__).with_name("skeleton.json")
 SKELETON_FORMAT = 1
+_FLIP_X = np.array([-1.0, 1.0, 1.0])  # the reflection that swaps the body's left (+X) and right
 
 
 def children(joint: int) -> list[int]:
@@ -66,6 +67,21 @@ class Skeleton:
                        for n, p, o in zip(JOINT_NAMES, PARENTS, self.offsets)],
             "provenance": provenance,
         }
+
+    def is_symmetric(self) -> bool:
+        """Whether every joint's offset is its mirror joint's, reflected in the x = 0 plane."""
+        flip = [mirror_joint(j) for j in range(NUM_JOINTS)]
+        return bool(np.allclose(self.offsets * _FLIP_X, self.offsets[flip], atol=1e-6))
+
+    def mirror(self, local_rot: np.ndarray, root_pos: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The motion (..., 22, 3, 3), (..., 3) reflected in the world's x = 0 plane, left and right
+        swapped: each rotation conjugated by the reflection (so still a rotation) and taken from the
+        mirror joint. On a symmetric skeleton its joints are the original's, reflected."""
+        if not self.is_symmetric():
+            raise ValueError("only a left-right symmetric skeleton can mirror a motion")
+        flip = [mirror_joint(j) for j in range(NUM_JOINTS)]
+        reflect = np.diag(_FLIP_X)
+        return reflect @ local_rot[..., flip, :, :] @ reflect, root_pos * _FLIP_X
 
     def fingerprint(self) -> str:
         """Identifies the offsets, so that data made for another skeleton is not used with this one."""

@@ -48,6 +48,7 @@ class TrainConfig:
     checkpoint_every: int = 250
     threads: int | None = None
     seed: int = 0
+    mirror: bool = False  # train on each window or, half the time, its mirror image (left ↔ right)
     extra: dict = field(default_factory=dict)
 
     @classmethod
@@ -75,16 +76,23 @@ def build_model(kind: str, config: ModelConfig) -> torch.nn.Module:
 
 
 class Batches:
-    """Random training pairs (condition, target) cut from the window cache."""
+    """Random training pairs (condition, target) cut from the window cache; with `mirror`, each
+    random window is mirrored (left ↔ right) with probability ½, which doubles the motions seen."""
 
-    def __init__(self, cache: WindowCache, skeleton: Skeleton, seed: int):
-        self.cache, self.skeleton = cache, skeleton
+    def __init__(self, cache: WindowCache, skeleton: Skeleton, seed: int, mirror: bool = False):
+        if mirror and not skeleton.is_symmetric():
+            raise ValueError("mirroring needs a left-right symmetric skeleton")
+        self.cache, self.skeleton, self.mirror = cache, skeleton, mirror
         self.rng = np.random.default_rng(seed)
 
     def sample(self, size: int, index: np.ndarray | None = None) -> tuple[torch.Tensor, torch.Tensor]:
-        if index is None:
+        random = index is None
+        if random:
             index = self.rng.integers(0, len(self.cache), size)
         rot, root = self.cache.poses(index)
+        if random and self.mirror:
+            flip = self.rng.random(len(index)) < 0.5
+            rot[flip], root[flip] = self.skeleton.mirror(rot[flip], root[flip])
         cond, target = window_sample(self.skeleton, rot, root, self.cache.fps)
         return (torch.from_numpy(cond.astype(np.float32)),
                 torch.from_numpy(target.reshape(*target.shape[:-2], -1).astype(np.float32)))
@@ -92,7 +100,8 @@ class Batches:
 
 def motion_statistics(cache: WindowCache, skeleton: Skeleton, windows: int = 16384) -> tuple[list, list]:
     """Per-channel mean and standard deviation of the target motion over random training windows
-    (a fixed draw, so that every run of a cache gets the same standardisation)."""
+    as recorded, never mirrored (a fixed draw, so that every run of a cache gets the same
+    standardisation)."""
     batches = Batches(cache, skeleton, seed=2024)
     targets = torch.cat([batches.sample(1024)[1].flatten(0, 1) for _ in range(max(1, windows // 1024))])
     std = targets.std(dim=0).clamp_min(MIN_STD)
@@ -221,7 +230,8 @@ def train(config: TrainConfig) -> Path:
     net = torch.nn.parallel.DistributedDataParallel(model) if distributed else model
 
     skeleton = Skeleton.load()
-    batches = Batches(WindowCache(Path(config.cache) / "train.npz", skeleton), skeleton, config.seed + 1000 * rank + step)
+    batches = Batches(WindowCache(Path(config.cache) / "train.npz", skeleton), skeleton, config.seed + 1000 * rank + step,
+                      config.mirror)
     val_cache = WindowCache(Path(config.cache) / "val.npz", skeleton)
     val_index = np.random.default_rng(12345).integers(0, len(val_cache), 512)
     val_batch = Batches(val_cache, skeleton, 0).sample(0, val_index)

@@ -77,3 +77,24 @@ def test_canonical_frame_puts_the_last_head_at_the_origin_facing_z():
     rot_c, trans_c = canonical_frame(np.array(fx["track_rot"])[-1, 0], np.array(fx["track_pos"])[-1, 0])
     np.testing.assert_allclose(rot_c, fx["canonical_rot"], atol=1e-9)
     np.testing.assert_allclose(trans_c, fx["canonical_trans"], atol=1e-9)
+
+
+def test_a_mirrored_motion_is_the_reflection_of_the_original():
+    """On the symmetric skeleton, mirroring a real clip reflects every joint in x = 0 and swaps
+    left and right; its rotations stay rotations and mirroring twice gives the clip back."""
+    fx = json.loads((FIXTURES / "features.json").read_text())
+    sk = Skeleton.load()
+    local, root = np.array(fx["local_rot"]), np.array(fx["root_pos"])
+    m_local, m_root = sk.mirror(local, root)
+    np.testing.assert_allclose(np.linalg.det(m_local), 1.0, atol=1e-6)
+    _, pos = sk.forward_kinematics(local, root)
+    _, m_pos = sk.forward_kinematics(m_local, m_root)
+    left, right = TRACKED[1], TRACKED[2]
+    np.testing.assert_allclose(m_pos[..., left, :], pos[..., right, :] * [-1, 1, 1], atol=1e-9)
+    np.testing.assert_allclose(m_pos[..., 7, :], pos[..., 8, :] * [-1, 1, 1], atol=1e-9)  # ankles
+    back_local, back_root = sk.mirror(m_local, m_root)
+    np.testing.assert_allclose(back_local, local, atol=1e-12)
+    np.testing.assert_allclose(back_root, root, atol=1e-12)
+    lopsided = Skeleton(sk.offsets * [1.1, 1, 1] * (np.arange(NUM_JOINTS) % 2 + 1)[:, None])
+    with pytest.raises(ValueError, match="symmetric skeleton"):
+        lopsided.mirror(local, root)

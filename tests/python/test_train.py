@@ -87,3 +87,26 @@ def test_torchrun_two_processes_on_gloo(cache, tmp_path):
     assert result.returncode == 0, result.stderr[-2000:]
     _, meta = read_checkpoint(tmp_path / "ddp/checkpoint.safetensors")
     assert meta["step"] == 4
+
+
+def test_mirroring_flips_about_half_the_random_windows(cache):
+    """With mirroring, a random batch holds the same windows as without, about half of them as
+    their mirror images; evaluation windows (given indices) are never mirrored."""
+    from bodiffusion.dataset import WindowCache
+    from bodiffusion.features import window_sample
+    from bodiffusion.skeleton import Skeleton
+    from bodiffusion.train import Batches
+    sk = Skeleton.load()
+    windows = WindowCache(Path(cache) / "train.npz", sk)
+    plain, mirrored = Batches(windows, sk, 5), Batches(windows, sk, 5, mirror=True)
+    cond, target = plain.sample(64)
+    m_cond, m_target = mirrored.sample(64)
+    index = np.random.default_rng(5).integers(0, len(windows), 64)
+    same = np.isclose(m_target.numpy(), target.numpy(), atol=1e-6).all(axis=(1, 2))
+    assert 16 < same.sum() < 48
+    rot, root = windows.poses(index[~same])
+    expected_cond, expected_target = window_sample(sk, *sk.mirror(rot, root), windows.fps)
+    np.testing.assert_allclose(m_target.numpy()[~same], expected_target.reshape(*expected_target.shape[:-2], -1), atol=1e-6)
+    np.testing.assert_allclose(m_cond.numpy()[~same], expected_cond, atol=1e-5)
+    fixed = np.arange(8)
+    assert np.array_equal(mirrored.sample(0, fixed)[1].numpy(), plain.sample(0, fixed)[1].numpy())
