@@ -28,6 +28,7 @@ on() { ev --mode online --max-clips "$ONLINE_CLIPS" --clip-seconds "$ONLINE_SECO
   for s in 5 10 20 50; do on --model public/models/bodiffusion.onnx --steps "$s" --json "$OUT/diffusion_online_$s.json"; done
   on --model public/models/bodiffusion.onnx --steps 5 --noise per-window --json "$OUT/diffusion_online_5_per_window.json"
   on --model public/models/bodiffusion.onnx --steps 5 --samples 4 --json "$OUT/diffusion_online_5_mean4.json"
+  off --model public/models/bodiffusion.onnx --steps 10 --samples 8 --json "$OUT/diffusion_offline_10_mean8.json"
 ) &
 wait
 .venv/bin/bodiffusion card --evals "$OUT" --card public/models/MODEL_CARD.md
