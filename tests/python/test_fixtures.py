@@ -44,7 +44,7 @@ def test_feature_vectors_match():
 def test_frame_noise_vectors_match():
     fx = load("sampler.json")["frame_noise"]
     values = frame_noise(fx["seed"], np.array(fx["frames"]), fx["draws"], sample=fx["sample"]).numpy()
-    np.testing.assert_allclose(values, fx["values"], atol=1e-6)
+    np.testing.assert_allclose(values, fx["values"], atol=1e-8)
 
 
 @needs_mocap

@@ -71,7 +71,7 @@ describe('DDIM sampler', () => {
     // Windows of one frame each: draw d of frame f is values[d][f].
     const ours = frameNoise(fx.seed, fx.frames, 1, fx.draws, fx.sample);
     const worst = ours.reduce((m, z, d) => Math.max(m, ...Array.from(z, (v, i) => Math.abs(v - fx.values[d].flat()[i]))), 0);
-    expect(worst).toBeLessThan(1e-6);
+    expect(worst).toBeLessThan(1e-8);  // the fixture's 9-decimal rounding: the same float32 values
   });
 
   it('draws standard normal frame noise', () => {
