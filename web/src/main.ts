@@ -42,8 +42,26 @@ const app = document.querySelector<HTMLDivElement>('#app')!;
 const statusBox = document.querySelector<HTMLDivElement>('#status')!;
 // A link can choose what the page starts with: ?recording=salsa.json&model=regression&mode=streaming&backend=wasm
 const query = new URLSearchParams(location.search);
+const queryProblems: string[] = [];  // said in the status once the model is ready
+/** A whole number in lo … hi from the query, or null (absent); a bad value is said, not dropped silently. */
+function queryInt(name: string, lo: number, hi: number): number | null {
+  const text = query.get(name);
+  if (text === null) return null;
+  const value = Number(text);
+  if (Number.isInteger(value) && value >= lo && value <= hi) return value;
+  queryProblems.push(`Ignored ${name}=${text}: it must be a whole number from ${lo} to ${hi}.`);
+  return null;
+}
+/** One of `choices` from the query, the first where absent; a bad value is said, not dropped silently. */
+function queryChoice<T extends string>(name: string, choices: readonly T[]): T {
+  const text = query.get(name);
+  if (text === null || (choices as readonly string[]).includes(text)) return (text ?? choices[0]) as T;
+  queryProblems.push(`Ignored ${name}=${text}: it must be one of ${choices.join(', ')}.`);
+  return choices[0];
+}
+const quality = queryChoice('quality', ['high', 'low'] as const);
 // ?quality=low also starts the renderer without antialiasing (fixed once the WebGL context exists).
-const stage = new Stage(app, { antialias: query.get('quality') !== 'low' });
+const stage = new Stage(app, { antialias: quality !== 'low' });
 const hud = new Hud(document.body);
 const engine = new Engine();
 const avatar = new Mannequin(skeleton);
@@ -59,10 +77,10 @@ stage.scene.add(xrPanel);
 let glb: GlbAvatar | null = null;
 
 const state = {
-  source: (['stream', 'puppet'].includes(query.get('source') ?? '') ? query.get('source') : 'recording') as 'recording' | 'stream' | 'puppet' | 'xr',
+  source: queryChoice('source', ['recording', 'stream', 'puppet'] as const) as 'recording' | 'stream' | 'puppet' | 'xr',
   recording: query.get('recording') ?? 'walk.json',
-  mode: (query.get('mode') === 'streaming' ? 'streaming' : 'offline') as 'offline' | 'streaming',
-  model: (query.get('model') === 'regression' ? 'regression' : 'diffusion') as ModelName,
+  mode: queryChoice('mode', ['offline', 'streaming'] as const),
+  model: queryChoice<ModelName>('model', ['diffusion', 'regression']),
   steps: 5,
   samples: 1,
   speed: 1,
@@ -70,9 +88,9 @@ const state = {
   time: 0,
   ghost: 'beside' as 'beside' | 'overlaid' | 'hidden',
   errorColours: true,
-  backend: (query.get('backend') ?? 'auto') as Backend | 'auto',
+  backend: queryChoice<Backend | 'auto'>('backend', ['auto', 'webgpu', 'wasm']),
   view: 'mirror' as ViewMode,
-  quality: (query.get('quality') === 'low' ? 'low' : 'high') as 'high' | 'low',
+  quality,
 };
 stage.setQuality(state.quality);
 
@@ -94,17 +112,7 @@ const sampling = (): Sampling => ({ steps: state.steps, samples: state.samples }
 const modelLabel = () => (state.model === 'diffusion'
   ? `BoDiffusion, ${state.steps} steps × ${state.samples} sample${state.samples === 1 ? '' : 's'}` : 'regression baseline');
 
-const queryProblems: string[] = [];
-const samplingNotice: { text: string; kind: 'info' | 'error' } = { text: '', kind: 'info' };
-/** A whole number in lo … hi from the query, or null (absent); a bad value is said, not dropped silently. */
-function queryInt(name: string, lo: number, hi: number): number | null {
-  const text = query.get(name);
-  if (text === null) return null;
-  const value = Number(text);
-  if (Number.isInteger(value) && value >= lo && value <= hi) return value;
-  queryProblems.push(`Ignored ${name}=${text}: it must be a whole number from ${lo} to ${hi}.`);
-  return null;
-}
+const startNotice: { text: string; kind: 'info' | 'error' } = { text: '', kind: 'info' };
 const asked = { steps: queryInt('steps', 1, 50), samples: queryInt('samples', 1, 8) };
 
 /** The model's defaults, where the query named none; on WASM one sample, so that live modes keep up. */
@@ -124,7 +132,7 @@ const frameIntervals = new RollingStats(16384);
 const recorder = new SessionRecorder(30);
 // ?xr=emulate: an emulated headset (iwer) stands in for a real one; it must be installed before
 // the VR button looks for WebXR.
-const emulator: EmulatedHeadset | null = query.get('xr') === 'emulate'
+const emulator: EmulatedHeadset | null = queryChoice('xr', ['off', 'emulate'] as const) === 'emulate'
   ? new (await import('./xr/EmulatedHeadset')).EmulatedHeadset() : null;
 let sourceBeforeXr = state.source;
 const xrPending = { calibrate: false, placeMirror: false };
@@ -218,11 +226,11 @@ async function startEngine(): Promise<void> {
       samplingChosen = true;
       const { note, ...initial } = initialSampling(ready.defaultSampling, ready.backend);
       Object.assign(state, initial);
-      Object.assign(samplingNotice, { text: [note, ...queryProblems].join(' ').trim(), kind: queryProblems.length ? 'error' : 'info' });
+      Object.assign(startNotice, { text: [note, ...queryProblems].join(' ').trim(), kind: queryProblems.length ? 'error' : 'info' });
     }
     backendLabel = `${ready.backend} — ${ready.note}`;
     modelReady = true;
-    showStatus(`Model ready on ${ready.backend}. ${ready.note}. ${samplingNotice.text}`.trim(), samplingNotice.kind);
+    showStatus(`Model ready on ${ready.backend}. ${ready.note}. ${startNotice.text}`.trim(), startNotice.kind);
     await recompute();
   } catch (err) {
     backendLabel = 'none';
@@ -299,7 +307,7 @@ async function recompute(): Promise<void> {
     if (token !== computeToken || rec !== recording) return;
     offlinePoses = result.poses;
     timing = result.timing;
-    showStatus(samplingNotice.text, samplingNotice.kind);  // what the page chose or ignored stays said
+    showStatus(startNotice.text, startNotice.kind);  // what the page chose or ignored stays said
   } catch (err) {
     if (token === computeToken) showStatus(`Synthesis failed: ${(err as Error).message}`, 'error');
   }
@@ -442,7 +450,7 @@ async function buildGui(): Promise<void> {
   gui.add(state, 'mode', { 'offline (whole clip)': 'offline', 'streaming (causal)': 'streaming' }).name('mode').onChange(() => void recompute());
   gui.add(state, 'model', { 'BoDiffusion': 'diffusion', 'regression baseline': 'regression' }).name('model').onChange(() => void recompute());
   const samplingChanged = () => {
-    Object.assign(samplingNotice, { text: '', kind: 'info' });  // the user's own choice now
+    Object.assign(startNotice, { text: '', kind: 'info' });  // the user's own choice now
     void recompute();
   };
   gui.add(state, 'steps', 1, 50, 1).name('DDIM steps').listen().onFinishChange(samplingChanged);
