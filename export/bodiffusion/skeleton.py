@@ -28,7 +28,7 @@ FOOT_JOINTS = [7, 8, 10, 11]
 
 SKELETON_JSON = Path(__file__).with_name("skeleton.json")
 SKELETON_FORMAT = 1
-_FLIP_X = np.array([-1.0, 1.0, 1.0])  # the reflection that swaps the body's left (+X) and right
+FLIP_X = np.array([-1.0, 1.0, 1.0])  # the reflection that swaps the body's left (+X) and right
 
 
 def children(joint: int) -> list[int]:
@@ -42,6 +42,9 @@ def mirror_joint(joint: int) -> int:
         if name.startswith(a):
             return JOINT_NAMES.index(b + name[len(a):])
     return joint
+
+
+MIRROR_JOINTS = [mirror_joint(j) for j in range(NUM_JOINTS)]  # each joint's mirror joint
 
 
 @dataclass(frozen=True)
@@ -70,8 +73,7 @@ class Skeleton:
 
     def is_symmetric(self) -> bool:
         """Whether every joint's offset is its mirror joint's, reflected in the x = 0 plane."""
-        flip = [mirror_joint(j) for j in range(NUM_JOINTS)]
-        return bool(np.allclose(self.offsets * _FLIP_X, self.offsets[flip], atol=1e-6))
+        return bool(np.allclose(self.offsets * FLIP_X, self.offsets[MIRROR_JOINTS], atol=1e-6))
 
     def mirror(self, local_rot: np.ndarray, root_pos: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The motion (..., 22, 3, 3), (..., 3) reflected in the world's x = 0 plane, left and right
@@ -79,9 +81,8 @@ class Skeleton:
         mirror joint. On a symmetric skeleton its joints are the original's, reflected."""
         if not self.is_symmetric():
             raise ValueError("only a left-right symmetric skeleton can mirror a motion")
-        flip = [mirror_joint(j) for j in range(NUM_JOINTS)]
-        reflect = np.diag(_FLIP_X)
-        return reflect @ local_rot[..., flip, :, :] @ reflect, root_pos * _FLIP_X
+        reflect = np.diag(FLIP_X)
+        return reflect @ local_rot[..., MIRROR_JOINTS, :, :] @ reflect, root_pos * FLIP_X
 
     def fingerprint(self) -> str:
         """Identifies the offsets, so that data made for another skeleton is not used with this one."""

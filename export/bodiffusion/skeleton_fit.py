@@ -20,7 +20,7 @@ import numpy as np
 
 from .kinds import detect_kind
 from .retarget import reference_bones
-from .skeleton import JOINT_NAMES, NUM_JOINTS, PARENTS, Skeleton, mirror_joint
+from .skeleton import FLIP_X, JOINT_NAMES, MIRROR_JOINTS, NUM_JOINTS, PARENTS, Skeleton, mirror_joint
 from .source import SourceMotion
 
 _MIN_BONE_M = 0.01
@@ -54,11 +54,10 @@ def fit_skeleton(motions: list[SourceMotion]) -> tuple[Skeleton, dict]:
         kind = detect_kind(m)
         bones = reference_bones(m, kind)
         per_kind.setdefault(kind.name, {})[np.round(bones, 4).tobytes()] = bones
-    flip = [mirror_joint(j) for j in range(NUM_JOINTS)]
     kind_pos, kind_len = [], []
     for skeletons in per_kind.values():
         bones = np.stack(list(skeletons.values()))
-        bones = np.concatenate([bones, bones[:, flip] * np.array([-1.0, 1.0, 1.0])])
+        bones = np.concatenate([bones, bones[:, MIRROR_JOINTS] * FLIP_X])
         kind_pos.append(_nanmedian(np.stack([_positions(b) for b in bones])))
         kind_len.append(np.median(np.linalg.norm(bones, axis=-1), axis=0))
     kind_pos = np.stack(kind_pos)

@@ -80,8 +80,6 @@ class Batches:
     random window is mirrored (left ↔ right) with probability ½, which doubles the motions seen."""
 
     def __init__(self, cache: WindowCache, skeleton: Skeleton, seed: int, mirror: bool = False):
-        if mirror and not skeleton.is_symmetric():
-            raise ValueError("mirroring needs a left-right symmetric skeleton")
         self.cache, self.skeleton, self.mirror = cache, skeleton, mirror
         self.rng = np.random.default_rng(seed)
 
