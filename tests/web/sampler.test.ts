@@ -70,7 +70,8 @@ describe('DDIM sampler', () => {
     const fx = sampler.frame_noise;
     // Windows of one frame each: draw d of frame f is values[d][f].
     const ours = frameNoise(fx.seed, fx.frames, 1, fx.draws, fx.sample);
-    const worst = ours.reduce((m, z, d) => Math.max(m, ...Array.from(z, (v, i) => Math.abs(v - fx.values[d].flat()[i]))), 0);
+    const expected = fx.values.map((draw) => draw.flat());
+    const worst = ours.reduce((m, z, d) => z.reduce((w, v, i) => Math.max(w, Math.abs(v - expected[d][i])), m), 0);
     expect(worst).toBeLessThan(1e-8);  // the fixture's 9-decimal rounding: the same float32 values
   });
 
