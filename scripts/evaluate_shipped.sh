@@ -6,15 +6,16 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 MOCAP=${MOCAP:-../shared/mocap}
 OUT=public/models/eval
-# Evaluating on this CPU is slow (one denoiser call per window and step; online mode has a window
-# per frame), so both modes use clips evenly spread over each source, online only their start.
-OFFLINE_CLIPS=${OFFLINE_CLIPS:-12}
+# Offline: every validation clip (OFFLINE_CLIPS=N keeps N per source, for a quicker look). Online
+# mode has a window per frame, too slow on this CPU for the whole split: clips evenly spread over
+# each source, only their start.
+OFFLINE_CLIPS=${OFFLINE_CLIPS:-}
 ONLINE_CLIPS=${ONLINE_CLIPS:-4}
 ONLINE_SECONDS=${ONLINE_SECONDS:-6}
 mkdir -p "$OUT"
 ev() { .venv/bin/bodiffusion evaluate --mocap "$MOCAP" --split val --threads 1 "$@" > /dev/null 2>&1; }
 
-off() { ev --mode offline --max-clips "$OFFLINE_CLIPS" "$@"; }
+off() { ev --mode offline ${OFFLINE_CLIPS:+--max-clips "$OFFLINE_CLIPS"} "$@"; }
 on() { ev --mode online --max-clips "$ONLINE_CLIPS" --clip-seconds "$ONLINE_SECONDS" "$@"; }
 (
   off --model standing --json "$OUT/standing_offline.json"
@@ -28,6 +29,9 @@ on() { ev --mode online --max-clips "$ONLINE_CLIPS" --clip-seconds "$ONLINE_SECO
   for s in 5 10 20 50; do on --model public/models/bodiffusion.onnx --steps "$s" --json "$OUT/diffusion_online_$s.json"; done
   on --model public/models/bodiffusion.onnx --steps 5 --noise per-window --json "$OUT/diffusion_online_5_per_window.json"
   on --model public/models/bodiffusion.onnx --steps 5 --samples 4 --json "$OUT/diffusion_online_5_mean4.json"
+  on --model public/models/regression.onnx --smoothing one-euro --json "$OUT/regression_online_one_euro.json"
+  on --model public/models/bodiffusion.onnx --steps 5 --smoothing one-euro --json "$OUT/diffusion_online_5_one_euro.json"
+  on --model public/models/bodiffusion.onnx --steps 5 --samples 4 --smoothing one-euro --json "$OUT/diffusion_online_5_mean4_one_euro.json"
   off --model public/models/bodiffusion.onnx --steps 10 --samples 8 --json "$OUT/diffusion_offline_10_mean8.json"
 ) &
 wait

@@ -90,11 +90,13 @@ def cmd_evaluate(args) -> int:
 
     from .evaluate import evaluate, print_report, write_json
     from .inference import load_predictor
+    from .smoothing import OneEuro
     if args.threads:
         torch.set_num_threads(args.threads)
     predictor = load_predictor(args.model, args.steps, args.eta, args.seed, args.samples)
     report = evaluate(predictor, args.mocap, Skeleton.load(args.skeleton), args.mode, args.split,
-                      args.clip_seconds, args.save_positions, args.max_clips, args.noise)
+                      args.clip_seconds, args.save_positions, args.max_clips, args.noise,
+                      OneEuro() if args.smoothing == "one-euro" else None)
     report["model"] = args.model
     print_report(report)
     write_json(report, args.json)
@@ -185,6 +187,8 @@ def build_parser() -> argparse.ArgumentParser:
     ev.add_argument("--noise", choices=["per-frame", "per-window"],
                     help="diffusion: each frame its own noise in every window holding it, or a draw per window "
                          "(default: per frame online, per window offline, as the page)")
+    ev.add_argument("--smoothing", choices=["none", "one-euro"], default="none",
+                    help="online: the live page's 1€ filter on the poses (default none, the paper's protocol)")
     ev.add_argument("--split", choices=["all", "train", "val"], default="all")
     ev.add_argument("--clip-seconds", dest="clip_seconds", type=float, help="use only the first S seconds of each clip")
     ev.add_argument("--max-clips", dest="max_clips", type=int, help="at most N clips per source, evenly spread")

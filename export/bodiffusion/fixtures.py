@@ -7,7 +7,7 @@ tracking, the 54-D condition, the canonical frame and the targets.
 sampler.json (+ tiny-denoiser.onnx/.json): DDIM through a small random-weight denoiser, for given
 noise, the respaced timesteps, and the values of the frame noise generator (noise.py).
 synthesis.json (+ tiny-regression.onnx/.json): offline and online sliding-window synthesis of the
-features clip's tracking.
+features clip's tracking (online also through the 1€ filter), and the 1€ filter alone.
 """
 from __future__ import annotations
 
@@ -22,6 +22,7 @@ from .features import condition, tracked_from_pose, window_sample
 from .rotations import (axis_angle_to_matrix, euler_to_matrix, matrix_to_6d, matrix_to_axis_angle,
                         matrix_to_quat, quat_slerp, quat_to_matrix, sixd_to_matrix)
 from .skeleton import NUM_JOINTS, Skeleton
+from .smoothing import OneEuro, OneEuroPoseFilter
 
 FIXTURE_CLIP = "02_01"
 FIXTURE_START = 20
@@ -162,10 +163,20 @@ def synthesis_vectors(out: Path, skeleton: Skeleton, track_rot: np.ndarray, trac
     predictor = RegressionPredictor(ort.InferenceSession(str(onnx_path), providers=["CPUExecutionProvider"]),
                                     FIXTURE_WINDOW, FIXTURE_FPS)
     modes = {}
-    for mode in ("offline", "online"):
-        local, root = synthesize(predictor, skeleton, track_rot, track_pos, mode)
-        modes[mode] = {"local_rot": _round(local), "root_pos": _round(root)}
-    return {"model": onnx_path.name, "modes": modes}
+    for name, mode, smoothing in (("offline", "offline", None), ("online", "online", None),
+                                  ("online_one_euro", "online", OneEuro())):
+        local, root = synthesize(predictor, skeleton, track_rot, track_pos, mode, smoothing=smoothing)
+        modes[name] = {"local_rot": _round(local), "root_pos": _round(root)}
+    return {"model": onnx_path.name, "modes": modes, "one_euro": one_euro_vectors(np.random.default_rng(7))}
+
+
+def one_euro_vectors(rng: np.random.Generator) -> dict:
+    """The 1€ filter alone on random 6D poses whose frame numbers skip, repeat and go back (a restart)."""
+    frames = [0, 1, 2, 5, 6, 6, 7, 3, 4, 40]
+    poses = np.cumsum(rng.normal(0, 0.1, (len(frames), NUM_JOINTS, 6)), axis=0)
+    f = OneEuroPoseFilter(FIXTURE_FPS)
+    out = [f.step(p, n).copy() for p, n in zip(poses, frames)]
+    return {"fps": FIXTURE_FPS, "frames": frames, "input": _round(poses), "output": _round(out)}
 
 
 def write_fixtures(mocap: str | Path, out: str | Path) -> list[Path]:

@@ -29,6 +29,7 @@ from .model import POSE_DIM
 from .noise import frame_noise
 from .rotations import axis_rotation, matrix_to_6d, sixd_to_matrix, yaw_rotation
 from .skeleton import NUM_JOINTS, Skeleton
+from .smoothing import OneEuro, smooth_sequence
 
 OFFLINE_STRIDE = 20
 
@@ -181,13 +182,16 @@ def default_noise(mode: str) -> str:
 
 
 def synthesize(predictor: Predictor, skeleton: Skeleton, track_rot: np.ndarray, track_pos: np.ndarray,
-               mode: str = "offline", noise: str | None = None) -> tuple[np.ndarray, np.ndarray]:
+               mode: str = "offline", noise: str | None = None,
+               smoothing: OneEuro | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Tracking (F, 3, 3, 3) rotations and (F, 3, 3) positions → local rotations (F, 22, 3, 3), root (F, 3).
     `noise`: "per-frame" or "per-window" (every window a draw of its own); by default the mode's own
-    (`default_noise`)."""
+    (`default_noise`). `smoothing` (online only): the 1€ filter on the poses, as the live page has it."""
     noise = noise or default_noise(mode)
     if noise not in NOISE_SCHEMES:
         raise ValueError(f"noise must be one of {', '.join(NOISE_SCHEMES)}, not {noise!r}")
+    if smoothing is not None and mode != "online":
+        raise ValueError("smoothing is for online synthesis (offline windows are blended already)")
     w, frames = predictor.window, track_rot.shape[0]
     pad = w  # frame 0 repeated: every output frame has a full window (and a previous frame)
     rot = np.concatenate([np.repeat(track_rot[:1], pad, axis=0), track_rot])
@@ -206,7 +210,7 @@ def synthesize(predictor: Predictor, skeleton: Skeleton, track_rot: np.ndarray, 
     cond, rot_c = _window_conditions(rot, pos, predictor.fps, ends, w)
     world = _to_world_6d(predictor.predict(cond, starts), rot_c)
     if mode == "online":
-        six = world[:, -1]
+        six = world[:, -1] if smoothing is None else smooth_sequence(world[:, -1], predictor.fps, smoothing)
     else:
         tent = np.minimum(np.arange(1, w + 1), np.arange(w, 0, -1)).astype(np.float64)
         acc = np.zeros((frames + pad, NUM_JOINTS, 6))

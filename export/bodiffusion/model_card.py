@@ -27,6 +27,8 @@ def _label(report: dict) -> str:
         label += f", {_setting(report)}"
     if report.get("noise") and report["noise"] != default_noise(report["mode"]):
         label += ", a noise draw per window" if report["noise"] == "per-window" else ", noise per frame"
+    if report.get("smoothing"):
+        label += ", 1€ filter"
     return label
 
 
@@ -47,13 +49,17 @@ def _table(reports: list[dict]) -> list[str]:
     return lines + [_row(r) for r in sorted(reports, key=order)]
 
 
-def _checks(offline: list[dict]) -> list[str]:
-    by = {Path(r.get("model", "")).stem + str(r.get("steps") or ""): r["overall"] for r in offline}
+def _compared(offline: list[dict]) -> tuple[dict, dict, dict] | None:
+    """The best offline diffusion report (by MPJPE), the regression's and the standing body's."""
+    by = {Path(r.get("model", "")).stem: r for r in offline if not r.get("steps")}
     diffusion = [r for r in offline if Path(r.get("model", "")).stem == "bodiffusion"]
     if not diffusion or "standing" not in by or "regression" not in by:
-        return []
-    best = min(diffusion, key=lambda r: r["overall"]["mpjpe_cm"])
-    d, s, g = best["overall"], by["standing"], by["regression"]
+        return None
+    return min(diffusion, key=lambda r: r["overall"]["mpjpe_cm"]), by["regression"], by["standing"]
+
+
+def _checks(best: dict, regression: dict, standing: dict) -> list[str]:
+    d, g, s = best["overall"], regression["overall"], standing["overall"]
     gain = 100 * (1 - d["lower_pe_cm"] / s["lower_pe_cm"])
     return [
         f"- Best offline setting: {_setting(best)}, MPJPE {d['mpjpe_cm']:.2f} cm "
@@ -64,6 +70,18 @@ def _checks(offline: list[dict]) -> list[str]:
         f"({'below' if d['jitter'] < g['jitter'] else 'NOT below'}) and the ground truth's {d['jitter_gt']:.2f} "
         f"({d['jitter'] / d['jitter_gt']:.2f}×; goal within 1.5×).",
     ]
+
+
+def _per_source(best: dict, regression: dict, standing: dict) -> list[str]:
+    """MPJPE, Hand PE and Lower PE of the three per source: the pooled numbers weigh sources by frames."""
+    metrics = (("mpjpe_cm", "MPJPE"), ("hand_pe_cm", "Hand PE"), ("lower_pe_cm", "Lower PE"))
+    lines = [f"Per source, {_setting(best)} / regression / standing (cm):", "",
+             "| source | clips | frames | " + " | ".join(name for _, name in metrics) + " |",
+             "|---|---|---|" + "---|" * len(metrics)]
+    for source, mine in best["per_source"].items():
+        cells = [" / ".join(f"{r['per_source'][source][k]:.2f}" for r in (best, regression, standing)) for k, _ in metrics]
+        lines.append(f"| {source} | {mine.get('clips', '?')} | {mine.get('frames', '?')} | " + " | ".join(cells) + " |")
+    return lines
 
 
 def results_section(eval_dir: str | Path) -> str:
@@ -85,8 +103,9 @@ def results_section(eval_dir: str | Path) -> str:
                   "Positions in cm, MPJVE in cm/s, jitter in m/s³ ÷ 100; FCAcc threshold "
                   f"{r0['fcacc_threshold_m_s']} m/s.", ""]
         lines += _table(group) + [""]
-        if mode == "offline":
-            lines += _checks(group) + [""]
+        compared = _compared(group) if mode == "offline" else None
+        if compared:
+            lines += _checks(*compared) + [""] + _per_source(*compared) + [""]
     lines.append(END)
     return "\n".join(lines)
 

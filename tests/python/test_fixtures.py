@@ -7,6 +7,7 @@ from bodiffusion.features import condition, window_sample
 from bodiffusion.fixtures import feature_vectors
 from bodiffusion.noise import frame_noise
 from bodiffusion.skeleton import Skeleton
+from bodiffusion.smoothing import OneEuroPoseFilter
 
 from conftest import FIXTURES, MOCAP, needs_mocap
 
@@ -51,3 +52,10 @@ def test_frame_noise_vectors_match():
 def test_feature_fixture_is_what_the_pipeline_makes_from_the_real_clip():
     fresh = feature_vectors(MOCAP, SKELETON)
     np.testing.assert_allclose(fresh["condition"], load("features.json")["condition"], atol=1e-7)
+
+
+def test_one_euro_vectors_match():
+    fx = load("synthesis.json")["one_euro"]
+    f = OneEuroPoseFilter(fx["fps"])
+    out = [f.step(np.array(pose), frame).copy() for pose, frame in zip(fx["input"], fx["frames"])]
+    np.testing.assert_allclose(out, fx["output"], atol=1e-8)

@@ -32,3 +32,7 @@ def test_card_tables_come_from_the_reports_and_sidecars(tmp_path):
     assert f"| BoDiffusion (ours), 10 DDIM steps, mean of 4 samples | " in text  # offline's own noise: not named
     assert "| trivial: standing body |" in text and "| regression baseline |" in text
     assert "Lower PE" in text and "0% better (minimum: 30% better)" in text  # the same numbers: no gain
+    cmu = report["per_source"]["cmu"]
+    assert cmu["clips"] == report["clips"] and cmu["frames"] == report["frames"]  # one source
+    m = f"{cmu['mpjpe_cm']:.2f}"
+    assert f"| cmu | {cmu['clips']} | {cmu['frames']} | {m} / {m} / {m} |" in text  # per source: diffusion / regression / standing

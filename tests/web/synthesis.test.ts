@@ -10,6 +10,7 @@ import type { TrackingFrame } from '../../web/src/kinematics/features';
 import { fromRows } from '../../web/src/kinematics/rotations';
 import { defaultSkeleton } from '../../web/src/kinematics/skeleton';
 import { checkSidecar, RegressionModel } from '../../web/src/model/models';
+import { DEFAULT_ONE_EURO, OneEuroPoseFilter } from '../../web/src/model/oneEuroFilter';
 import { type PoseFrame, synthesizeLatest, synthesizeOffline, synthesizeOnline } from '../../web/src/model/synthesis';
 
 ort.env.wasm.numThreads = 1;
@@ -44,5 +45,32 @@ describe('synthesis', async () => {
       const latest = await synthesizeLatest(model, defaultSkeleton, tracking.slice(0, f + 1));
       expect(worstDiff([latest], { local_rot: [synthesis.modes.online.local_rot[f]], root_pos: [synthesis.modes.online.root_pos[f]] })).toBeLessThan(1e-4);
     }
+  });
+
+  it('online through the 1€ filter matches Python, batched or frame by frame with one filter', async () => {
+    const expected = synthesis.modes.online_one_euro;
+    expect(worstDiff(await synthesizeOnline(model, defaultSkeleton, tracking, 16, DEFAULT_ONE_EURO), expected)).toBeLessThan(1e-4);
+    expect(worstDiff(await synthesizeOnline(model, defaultSkeleton, tracking), expected)).toBeGreaterThan(1e-3);  // it does smooth
+    const smoother = new OneEuroPoseFilter(model.fps);
+    for (let f = 0; f < tracking.length; f++) {
+      const latest = await synthesizeLatest(model, defaultSkeleton, tracking.slice(0, f + 1), f, smoother);
+      expect(worstDiff([latest], { local_rot: [expected.local_rot[f]], root_pos: [expected.root_pos[f]] })).toBeLessThan(1e-4);
+    }
+  });
+});
+
+describe('1€ pose filter', () => {
+  it('matches Python where frame numbers skip, repeat and go back', () => {
+    const { fps, frames, input, output } = synthesis.one_euro;
+    const filter = new OneEuroPoseFilter(fps);
+    frames.forEach((frame, i) => {
+      const out = filter.step(input[i], frame);
+      out.forEach((joint, j) => joint.forEach((v, c) => expect(Math.abs(v - output[i][j][c])).toBeLessThan(1e-8)));
+    });
+  });
+
+  it('refuses settings that are no filter', () => {
+    expect(() => new OneEuroPoseFilter(30, { ...DEFAULT_ONE_EURO, minCutoff: 0 })).toThrow(/1€ filter/);
+    expect(() => new OneEuroPoseFilter(30, { ...DEFAULT_ONE_EURO, beta: -1 })).toThrow(/1€ filter/);
   });
 });

@@ -81,6 +81,7 @@ const state = {
   recording: query.get('recording') ?? 'walk.json',
   mode: queryChoice('mode', ['offline', 'streaming'] as const),
   model: queryChoice<ModelName>('model', ['diffusion', 'regression']),
+  smoothing: queryChoice('smoothing', ['on', 'off'] as const) === 'on',  // the 1€ filter on streamed and live poses
   steps: 5,
   samples: 1,
   speed: 1,
@@ -241,7 +242,7 @@ async function startEngine(): Promise<void> {
 function startLive(): void {
   live = null;
   if (state.source === 'recording') return;
-  const session = new LiveSession(engine, () => ({ model: state.model, sampling: sampling(), window: 41 }));
+  const session = new LiveSession(engine, () => ({ model: state.model, sampling: sampling(), window: 41, smooth: state.smoothing }));
   session.onError = (m) => showStatus(`Live synthesis failed: ${m}`, 'error');
   session.onTrackingFrame = (frame) => recorder.add(frame, session.latestPose());
   live = session;
@@ -318,7 +319,7 @@ function requestStreamFrame(frame: number): void {
   streamBusy = true;
   const rec = recording;
   const recent = rec.tracking.slice(Math.max(0, frame - 41), frame + 1);
-  engine.online(state.model, sampling(), recent, frame).then((result) => {
+  engine.online(state.model, sampling(), recent, frame, state.smoothing).then((result) => {
     if (rec === recording && state.mode === 'streaming') {
       streamPose = { frame, pose: result.poses[0] };
       streamCollected.push(result.poses[0]);
@@ -455,6 +456,7 @@ async function buildGui(): Promise<void> {
   };
   gui.add(state, 'steps', 1, 50, 1).name('DDIM steps').listen().onFinishChange(samplingChanged);
   gui.add(state, 'samples', 1, 8, 1).name('samples averaged').listen().onFinishChange(samplingChanged);
+  gui.add(state, 'smoothing').name('smoothing (1€, streaming/live)');
   gui.add(state, 'backend', { automatic: 'auto', WebGPU: 'webgpu', WASM: 'wasm' }).name('backend').onChange(() => void startEngine());
   gui.add(state, 'ghost', { beside: 'beside', overlaid: 'overlaid', hidden: 'hidden' }).name('ground truth');
   gui.add(state, 'errorColours').name('error colours');

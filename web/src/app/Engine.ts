@@ -43,9 +43,9 @@ export class Engine {
     return this.request({ type: 'offline', id: 0, model, sampling, tracking: packTracking(tracking), frames: tracking.length });
   }
 
-  /** The newest frame's pose (number `newest` of its stream) from the window of tracking ending there (causal). */
-  online(model: ModelName, sampling: Sampling, recent: TrackingFrame[], newest: number) {
-    return this.request({ type: 'online', id: 0, model, sampling, tracking: packTracking(recent), frames: recent.length, newest });
+  /** The newest frame's pose (number `newest` of its stream) from the window of tracking ending there (causal), 1€-filtered if `smooth`. */
+  online(model: ModelName, sampling: Sampling, recent: TrackingFrame[], newest: number, smooth: boolean) {
+    return this.request({ type: 'online', id: 0, model, sampling, tracking: packTracking(recent), frames: recent.length, newest, smooth });
   }
 
   private request(req: Extract<Request, { id: number }>): Promise<{ poses: PoseFrame[]; timing: Timing }> {

@@ -17,6 +17,8 @@ export interface LiveSettings {
   model: ModelName;
   sampling: Sampling;
   window: number;
+  /** The 1€ filter on the poses. */
+  smooth: boolean;
 }
 
 function blend(a: PoseFrame, b: PoseFrame, u: number): PoseFrame {
@@ -91,10 +93,10 @@ export class LiveSession {
     if (this.requested === wanted) return;
     this.requested = wanted;
     this.busy = true;
-    const { model, sampling } = this.settings();
+    const { model, sampling, smooth } = this.settings();
     const window = [...this.frames];
     const readAt = this.newestReadingMs;
-    this.engine.online(model, sampling, window, wanted - 1).then((result) => {
+    this.engine.online(model, sampling, window, wanted - 1, smooth).then((result) => {
       this.latestTracking = window[window.length - 1];
       this.previous = this.latest ? { pose: this.blendAt(performance.now()) ?? this.latest.pose, at: this.latest.at } : null;
       this.latest = { pose: result.poses[0], at: performance.now(), readAt, shown: false };

@@ -3,7 +3,8 @@
  * export/bodiffusion/inference.py. The first tracking frame is repeated W times in front, so that
  * every frame has a full window (and a previous frame for velocities).
  * - offline: windows every 20 frames plus one ending at the last, blended with tent weights;
- * - online (causal): the window ending at each frame gives that frame.
+ * - online (causal): the window ending at each frame gives that frame, optionally through the 1€
+ *   filter (oneEuroFilter.ts), the pelvis then hung under the tracked head as always.
  * The diffusion model's noise belongs to frame numbers (export/bodiffusion/inference.py says why):
  * online, frames are numbered from the first tracking frame (the padding gets −W … −1), so that
  * windows one frame apart share their noise where they overlap; offline, every window gets frame
@@ -13,6 +14,7 @@ import { condition, type CanonicalFrame, type TrackingFrame } from '../kinematic
 import { type Mat3, type Vec3, matrixTo6d, multiply, sixdToMatrix, transpose } from '../kinematics/rotations';
 import { NUM_JOINTS, type Skeleton } from '../kinematics/skeleton';
 import { POSE_DIM } from './ddim';
+import { type OneEuro, OneEuroPoseFilter } from './oneEuroFilter';
 
 export const OFFLINE_STRIDE = 20;
 const COND_DIM = 54;
@@ -103,20 +105,24 @@ export async function synthesizeOffline(model: MotionModel, skeleton: Skeleton, 
  * tracking frames ending there (`recent` holds at least that one).
  */
 export async function synthesizeLatest(model: MotionModel, skeleton: Skeleton, recent: TrackingFrame[],
-  newest = recent.length - 1): Promise<PoseFrame> {
+  newest = recent.length - 1, smoother?: OneEuroPoseFilter): Promise<PoseFrame> {
   const w = model.window;
   const frames = recent.length > w ? recent.slice(recent.length - w - 1) : padded(recent, w + 1 - recent.length);
   const [{ motion, offset, frame }] = await predictWindows(model, frames, [w], 1, () => newest - w + 1);
-  return poseFromSixd(skeleton, worldSixd(motion, offset + (w - 1) * POSE_DIM, frame), frames[w].pos[0]);
+  const sixd = worldSixd(motion, offset + (w - 1) * POSE_DIM, frame);
+  return poseFromSixd(skeleton, smoother ? smoother.step(sixd, newest) : sixd, frames[w].pos[0]);
 }
 
-/** Online over a whole recording, as live tracking would see it, batched for speed. */
+/** Online over a whole recording, as live tracking would see it, batched for speed; `smoothing`: the 1€ filter. */
 export async function synthesizeOnline(model: MotionModel, skeleton: Skeleton, tracking: TrackingFrame[],
-  batch = 16): Promise<PoseFrame[]> {
+  batch = 16, smoothing?: OneEuro): Promise<PoseFrame[]> {
   const w = model.window;
   const frames = padded(tracking, w);
   const ends = tracking.map((_, f) => f + w);
   const windows = await predictWindows(model, frames, ends, batch, (k) => k - w + 1);
-  return windows.map(({ motion, offset, frame }, f) =>
-    poseFromSixd(skeleton, worldSixd(motion, offset + (w - 1) * POSE_DIM, frame), tracking[f].pos[0]));
+  const smoother = smoothing && new OneEuroPoseFilter(model.fps, smoothing);
+  return windows.map(({ motion, offset, frame }, f) => {
+    const sixd = worldSixd(motion, offset + (w - 1) * POSE_DIM, frame);
+    return poseFromSixd(skeleton, smoother ? smoother.step(sixd, f) : sixd, tracking[f].pos[0]);
+  });
 }

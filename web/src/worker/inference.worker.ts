@@ -5,11 +5,13 @@
 import * as ort from 'onnxruntime-web/webgpu';
 import { defaultSkeleton } from '../kinematics/skeleton';
 import { checkSidecar, DiffusionModel, RegressionModel, type Sidecar } from '../model/models';
+import { OneEuroPoseFilter } from '../model/oneEuroFilter';
 import { synthesizeLatest, synthesizeOffline, type MotionModel } from '../model/synthesis';
 import { type Backend, type ModelFiles, type ModelName, type Reply, type Request, packPoses, unpackTracking } from './protocol';
 
 const scope = self as unknown as { postMessage(m: Reply, transfer?: Transferable[]): void; onmessage: ((e: MessageEvent<Request>) => void) | null };
 const models = new Map<ModelName, { model: MotionModel; sidecar: Sidecar }>();
+const smoothers = new Map<ModelName, OneEuroPoseFilter>();  // one stream at a time per model
 
 async function fetchWithProgress(url: string): Promise<Uint8Array> {
   const response = await fetch(url);
@@ -63,6 +65,7 @@ async function init(requested: Backend | 'auto', files: Record<ModelName, ModelF
       : ` (one thread: ${import.meta.env.DEV ? 'dev server; `npm run build && npm run preview` for threads' : 'the page is not cross-origin isolated'})`;
   }
   models.clear();
+  smoothers.clear();
   for (const name of Object.keys(files) as ModelName[]) {
     const { onnx, json } = files[name];
     const response = await fetch(json);
@@ -112,6 +115,16 @@ function timed(model: MotionModel, steps: number) {
   return { wrapped, timing: () => ({ msPerWindow: ms / windows, msPerForward: ms / windows / forwards, windows }) };
 }
 
+/** The model's 1€ filter while its stream is smoothed; turned off, it is dropped, so that it restarts when turned on. */
+function smoother(model: ModelName, smooth: boolean, fps: number): OneEuroPoseFilter | undefined {
+  if (!smooth) {
+    smoothers.delete(model);
+    return undefined;
+  }
+  if (!smoothers.has(model)) smoothers.set(model, new OneEuroPoseFilter(fps));
+  return smoothers.get(model);
+}
+
 async function handle(req: Request): Promise<void> {
   if (req.type === 'init') {
     scope.postMessage(await init(req.backend, req.models, req.baseUrl));
@@ -124,7 +137,7 @@ async function handle(req: Request): Promise<void> {
   const { wrapped, timing } = timed(entry.model, req.sampling.steps);
   const poses = req.type === 'offline'
     ? await synthesizeOffline(wrapped, defaultSkeleton, tracking)
-    : [await synthesizeLatest(wrapped, defaultSkeleton, tracking, req.newest)];
+    : [await synthesizeLatest(wrapped, defaultSkeleton, tracking, req.newest, smoother(req.model, req.smooth, entry.model.fps))];
   const packed = packPoses(poses);
   scope.postMessage({ type: 'result', id: req.id, poses: packed, frames: poses.length, timing: timing() }, [packed.buffer]);
 }
