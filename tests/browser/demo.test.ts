@@ -154,11 +154,12 @@ describe('demo page on WASM', () => {
 
 describe('demo page sampling from the query', () => {
   it('takes the sampling from the query, and says what it ignored', async () => {
-    const { page: asked, log: askedLog } = await openPage(browser, `${preview.url}?backend=wasm&samples=4&steps=lots&model=bodiffusion`);
+    const { page: asked, log: askedLog } = await openPage(browser, `${preview.url}?backend=wasm&samples=4&steps=lots&model=bodiffusion&smoothing=maybe`);
     await waitFor(asked, () => api()?.ready(), 'the offline synthesis with 4 samples');
     const status = await asked.evaluate(() => api().status());
     expect(status).toMatch(/Ignored steps=lots: it must be a whole number from 1 to 50/);
     expect(status).toMatch(/Ignored model=bodiffusion: it must be one of diffusion, regression/);
+    expect(status).toMatch(/Ignored smoothing=maybe: it must be one of on, off/);
     expect(worstPoseDiff(await asked.evaluate(() => api().offlinePoses()), reference)).toBeLessThan(1e-3);
     expect(askedLog.errors).toEqual([]);
     await asked.close();
