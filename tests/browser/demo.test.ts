@@ -181,6 +181,7 @@ describe('live path (a recording replayed as a live stream)', () => {
     expect(lost.state[1]).toBe('neutral');
     expect(finite(lost.pose)).toBe(true);
     expect(await page.locator('#hud pre').textContent()).toMatch(/LOST: left hand neutral/);
+    expect(await page.locator('#hud pre').textContent()).toMatch(/model\s+BoDiffusion, \d+ steps × \d+ samples?, 1€ filter\n/);  // on by default
     await page.evaluate(() => api().dropJoint(1, false));
     await page.waitForTimeout(800);
     const back = await page.evaluate(() => api().live());

@@ -110,8 +110,10 @@ let backendLabel = 'loading…';
 let modelReady = false;
 let samplingChosen = false;  // the sampler's settings start as the query's or the shipped model's
 const sampling = (): Sampling => ({ steps: state.steps, samples: state.samples });
+const streamed = () => state.source !== 'recording' || state.mode === 'streaming';
 const modelLabel = () => (state.model === 'diffusion'
-  ? `BoDiffusion, ${state.steps} steps × ${state.samples} sample${state.samples === 1 ? '' : 's'}` : 'regression baseline');
+  ? `BoDiffusion, ${state.steps} steps × ${state.samples} sample${state.samples === 1 ? '' : 's'}` : 'regression baseline')
+  + (streamed() && state.smoothing ? ', 1€ filter' : '');
 
 const startNotice: { text: string; kind: 'info' | 'error' } = { text: '', kind: 'info' };
 const asked = { steps: queryInt('steps', 1, 50), samples: queryInt('samples', 1, 8) };
