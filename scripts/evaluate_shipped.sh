@@ -22,6 +22,9 @@ on() { ev --mode online --max-clips "$ONLINE_CLIPS" --clip-seconds "$ONLINE_SECO
   off --model public/models/regression.onnx --json "$OUT/regression_offline.json"
   for s in 5 10 20 50; do off --model public/models/bodiffusion.onnx --steps "$s" --json "$OUT/diffusion_offline_$s.json"; done
   for s in 5 10; do off --model public/models/bodiffusion.onnx --steps "$s" --samples 4 --json "$OUT/diffusion_offline_${s}_mean4.json"; done
+  # As the page shows it: the head and wrists put at their tracking (--reach).
+  off --model public/models/regression.onnx --reach --json "$OUT/regression_offline_reach.json"
+  off --model public/models/bodiffusion.onnx --steps 5 --samples 4 --reach --json "$OUT/diffusion_offline_5_mean4_reach.json"
 ) &
 (
   on --model standing --json "$OUT/standing_online.json"
@@ -32,6 +35,9 @@ on() { ev --mode online --max-clips "$ONLINE_CLIPS" --clip-seconds "$ONLINE_SECO
   on --model public/models/regression.onnx --smoothing one-euro --json "$OUT/regression_online_one_euro.json"
   on --model public/models/bodiffusion.onnx --steps 5 --smoothing one-euro --json "$OUT/diffusion_online_5_one_euro.json"
   on --model public/models/bodiffusion.onnx --steps 5 --samples 4 --smoothing one-euro --json "$OUT/diffusion_online_5_mean4_one_euro.json"
+  on --model public/models/regression.onnx --smoothing one-euro --reach --json "$OUT/regression_online_one_euro_reach.json"
+  on --model public/models/bodiffusion.onnx --steps 5 --smoothing one-euro --reach --json "$OUT/diffusion_online_5_one_euro_reach.json"
+  on --model public/models/bodiffusion.onnx --steps 5 --samples 4 --smoothing one-euro --reach --json "$OUT/diffusion_online_5_mean4_one_euro_reach.json"
   off --model public/models/bodiffusion.onnx --steps 10 --samples 8 --json "$OUT/diffusion_offline_10_mean8.json"
 ) &
 wait

@@ -96,7 +96,7 @@ def cmd_evaluate(args) -> int:
     predictor = load_predictor(args.model, args.steps, args.eta, args.seed, args.samples)
     report = evaluate(predictor, args.mocap, Skeleton.load(args.skeleton), args.mode, args.split,
                       args.clip_seconds, args.save_positions, args.max_clips, args.noise,
-                      OneEuro() if args.smoothing == "one-euro" else None)
+                      OneEuro() if args.smoothing == "one-euro" else None, args.reach)
     report["model"] = args.model
     print_report(report)
     write_json(report, args.json)
@@ -189,6 +189,9 @@ def build_parser() -> argparse.ArgumentParser:
                          "(default: per frame online, per window offline, as the page)")
     ev.add_argument("--smoothing", choices=["none", "one-euro"], default="none",
                     help="online: the live page's 1€ filter on the poses (default none, the paper's protocol)")
+    ev.add_argument("--reach", action="store_true",
+                    help="put the head and wrists at their tracking by IK on the arms, as the page does "
+                         "(default off, the paper's protocol)")
     ev.add_argument("--split", choices=["all", "train", "val"], default="all")
     ev.add_argument("--clip-seconds", dest="clip_seconds", type=float, help="use only the first S seconds of each clip")
     ev.add_argument("--max-clips", dest="max_clips", type=int, help="at most N clips per source, evenly spread")

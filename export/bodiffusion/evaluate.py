@@ -21,7 +21,7 @@ from .source import MocapFormatError
 def evaluate(predictor: Predictor, mocap: str | Path, skeleton: Skeleton, mode: str = "offline",
              split: str = "all", clip_seconds: float | None = None,
              save_positions: str | Path | None = None, max_clips: int | None = None,
-             noise: str | None = None, smoothing: OneEuro | None = None) -> dict:
+             noise: str | None = None, smoothing: OneEuro | None = None, reach: bool = False) -> dict:
     entries = [e for e in list_clips(mocap) if split == "all" or e.split == split]
     if not entries:
         raise ValueError(f"{mocap}: no clips in split {split!r}")
@@ -40,7 +40,7 @@ def evaluate(predictor: Predictor, mocap: str | Path, skeleton: Skeleton, mode: 
             keep = max(int(round(clip_seconds * predictor.fps)), 4)
             gt_rot, gt_root = gt_rot[:keep], gt_root[:keep]
         track_rot, track_pos = tracked_from_pose(skeleton, gt_rot, gt_root)
-        pred_rot, pred_root = synthesize(predictor, skeleton, track_rot, track_pos, mode, noise, smoothing)
+        pred_rot, pred_root = synthesize(predictor, skeleton, track_rot, track_pos, mode, noise, smoothing, reach)
         if not (np.all(np.isfinite(pred_rot)) and np.all(np.isfinite(pred_root))):
             raise RuntimeError(f"{entry.path}: the model produced a non-finite pose")
         sums.setdefault(entry.source, []).append(clip_sums(skeleton, pred_rot, pred_root, gt_rot, gt_root, predictor.fps))
@@ -60,6 +60,7 @@ def evaluate(predictor: Predictor, mocap: str | Path, skeleton: Skeleton, mode: 
         "samples": predictor.samples if isinstance(predictor, DiffusionPredictor) else None, "clips": len(every), "frames": int(sum(s["frames"] for s in every)),
         "split": split, "clip_seconds": clip_seconds, "max_clips_per_source": max_clips,
         "smoothing": None if smoothing is None else {"filter": "one-euro", **asdict(smoothing)},
+        "reach": reach,
         "fcacc_threshold_m_s": CONTACT_SPEED_M_S,
         "failed": failed,
     }

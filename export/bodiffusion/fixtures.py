@@ -7,7 +7,8 @@ tracking, the 54-D condition, the canonical frame and the targets.
 sampler.json (+ tiny-denoiser.onnx/.json): DDIM through a small random-weight denoiser, for given
 noise, the respaced timesteps, and the values of the frame noise generator (noise.py).
 synthesis.json (+ tiny-regression.onnx/.json): offline and online sliding-window synthesis of the
-features clip's tracking (online also through the 1€ filter), and the 1€ filter alone.
+features clip's tracking (online also through the 1€ filter, both also with the head and wrists
+put at their tracking), and the 1€ filter alone.
 """
 from __future__ import annotations
 
@@ -20,7 +21,7 @@ from .catalog import list_clips
 from .dataset import prepare_clip
 from .features import condition, tracked_from_pose, window_sample
 from .rotations import (axis_angle_to_matrix, euler_to_matrix, matrix_to_6d, matrix_to_axis_angle,
-                        matrix_to_quat, quat_slerp, quat_to_matrix, sixd_to_matrix)
+                        matrix_to_quat, quat_slerp, quat_to_matrix, rotation_between, sixd_to_matrix)
 from .skeleton import NUM_JOINTS, Skeleton
 from .smoothing import OneEuro, OneEuroPoseFilter
 
@@ -44,6 +45,8 @@ def rotation_vectors(rng: np.random.Generator) -> dict:
     noisy_6d = matrix_to_6d(mats) + rng.normal(0, 0.05, (6, 6))
     q0, q1 = matrix_to_quat(mats[:3]), matrix_to_quat(mats[3:])
     t = np.array([0.0, 0.3, 1.0])
+    u = rng.normal(size=(4, 3))
+    between = (np.concatenate([u, u[:1], u[:1]]), np.concatenate([rng.normal(size=(4, 3)), 2 * u[:1], -u[:1]]))  # … parallel, opposite
     return {
         "euler": euler,
         "matrices": _round(mats),
@@ -57,6 +60,7 @@ def rotation_vectors(rng: np.random.Generator) -> dict:
         "slerp": {"q0": _round(q0), "q1": _round(q1), "t": _round(t), "out": _round(quat_slerp(q0, q1, t))},
         "axis_angle": _round(matrix_to_axis_angle(mats)),
         "axis_angle_matrix": _round(axis_angle_to_matrix(matrix_to_axis_angle(mats))),
+        "between": {"u": _round(between[0]), "v": _round(between[1]), "matrix": _round(rotation_between(*between))},
     }
 
 
@@ -163,9 +167,11 @@ def synthesis_vectors(out: Path, skeleton: Skeleton, track_rot: np.ndarray, trac
     predictor = RegressionPredictor(ort.InferenceSession(str(onnx_path), providers=["CPUExecutionProvider"]),
                                     FIXTURE_WINDOW, FIXTURE_FPS)
     modes = {}
-    for name, mode, smoothing in (("offline", "offline", None), ("online", "online", None),
-                                  ("online_one_euro", "online", OneEuro())):
-        local, root = synthesize(predictor, skeleton, track_rot, track_pos, mode, smoothing=smoothing)
+    for name, mode, smoothing, reach in (("offline", "offline", None, False), ("online", "online", None, False),
+                                         ("online_one_euro", "online", OneEuro(), False),
+                                         ("offline_reach", "offline", None, True),
+                                         ("online_one_euro_reach", "online", OneEuro(), True)):
+        local, root = synthesize(predictor, skeleton, track_rot, track_pos, mode, smoothing=smoothing, reach=reach)
         modes[name] = {"local_rot": _round(local), "root_pos": _round(root)}
     return {"model": onnx_path.name, "modes": modes, "one_euro": one_euro_vectors(np.random.default_rng(7))}
 

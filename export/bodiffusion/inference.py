@@ -27,6 +27,7 @@ from .diffusion import GaussianDiffusion
 from .features import condition, heading
 from .model import POSE_DIM
 from .noise import frame_noise
+from .reach import reach_tracking
 from .rotations import axis_rotation, matrix_to_6d, sixd_to_matrix, yaw_rotation
 from .skeleton import NUM_JOINTS, Skeleton
 from .smoothing import OneEuro, smooth_sequence
@@ -183,10 +184,11 @@ def default_noise(mode: str) -> str:
 
 def synthesize(predictor: Predictor, skeleton: Skeleton, track_rot: np.ndarray, track_pos: np.ndarray,
                mode: str = "offline", noise: str | None = None,
-               smoothing: OneEuro | None = None) -> tuple[np.ndarray, np.ndarray]:
+               smoothing: OneEuro | None = None, reach: bool = False) -> tuple[np.ndarray, np.ndarray]:
     """Tracking (F, 3, 3, 3) rotations and (F, 3, 3) positions → local rotations (F, 22, 3, 3), root (F, 3).
     `noise`: "per-frame" or "per-window" (every window a draw of its own); by default the mode's own
-    (`default_noise`). `smoothing` (online only): the 1€ filter on the poses, as the live page has it."""
+    (`default_noise`). `smoothing` (online only): the 1€ filter on the poses, as the live page has it.
+    `reach`: the head and wrists put at their tracking last (reach.py), as the page has it."""
     noise = noise or default_noise(mode)
     if noise not in NOISE_SCHEMES:
         raise ValueError(f"noise must be one of {', '.join(NOISE_SCHEMES)}, not {noise!r}")
@@ -222,4 +224,4 @@ def synthesize(predictor: Predictor, skeleton: Skeleton, track_rot: np.ndarray, 
     local = sixd_to_matrix(six)
     glob, _ = skeleton.forward_kinematics(local, np.zeros((frames, 3)))
     root = track_pos[:, 0] + skeleton.head_to_pelvis(glob)
-    return local, root
+    return (reach_tracking(skeleton, local, root, track_rot, track_pos) if reach else local), root

@@ -29,6 +29,8 @@ def _label(report: dict) -> str:
         label += ", a noise draw per window" if report["noise"] == "per-window" else ", noise per frame"
     if report.get("smoothing"):
         label += ", 1€ filter"
+    if report.get("reach"):
+        label += ", IK to the tracking"
     return label
 
 
@@ -50,7 +52,9 @@ def _table(reports: list[dict]) -> list[str]:
 
 
 def _compared(offline: list[dict]) -> tuple[dict, dict, dict] | None:
-    """The best offline diffusion report (by MPJPE), the regression's and the standing body's."""
+    """The best offline diffusion report (by MPJPE), the regression's and the standing body's, all
+    as the models give them (no IK after them)."""
+    offline = [r for r in offline if not r.get("reach")]
     by = {Path(r.get("model", "")).stem: r for r in offline if not r.get("steps")}
     diffusion = [r for r in offline if Path(r.get("model", "")).stem == "bodiffusion"]
     if not diffusion or "standing" not in by or "regression" not in by:

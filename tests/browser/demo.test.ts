@@ -6,7 +6,7 @@ import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { defaultSkeleton } from '../../web/src/kinematics/skeleton';
 import { checkSidecar, DiffusionModel } from '../../web/src/model/models';
 import { type PoseFrame, synthesizeOffline } from '../../web/src/model/synthesis';
-import { parseRecording } from '../../web/src/recording/recording';
+import { parseRecording, type Recording } from '../../web/src/recording/recording';
 import { launch, openPage, startPreview, waitFor } from './harness';
 
 ort.env.wasm.numThreads = 1;
@@ -18,6 +18,7 @@ let browser: Browser;
 let preview: { url: string; stop: () => void };
 let reference: PoseFrame[];  // the model's default sampling (several samples per window)
 let referenceOneSample: PoseFrame[];  // what the page runs on WASM unless asked for more
+let walk: Recording;
 
 beforeAll(async () => {
   preview = await startPreview();
@@ -25,10 +26,10 @@ beforeAll(async () => {
   const sidecar = checkSidecar(JSON.parse(readFileSync('public/models/bodiffusion.json', 'utf8')));
   const session = await ort.InferenceSession.create(readFileSync('public/models/bodiffusion.onnx'), { executionProviders: ['wasm'] });
   const model = new DiffusionModel(session, ort.Tensor, sidecar);
-  const rec = parseRecording(readFileSync('public/recordings/walk.json', 'utf8'));
-  reference = await synthesizeOffline(model, defaultSkeleton, rec.tracking);
+  walk = parseRecording(readFileSync('public/recordings/walk.json', 'utf8'));
+  reference = await synthesizeOffline(model, defaultSkeleton, walk.tracking, { reach: true });  // the page's default
   model.samples = 1;
-  referenceOneSample = await synthesizeOffline(model, defaultSkeleton, rec.tracking);
+  referenceOneSample = await synthesizeOffline(model, defaultSkeleton, walk.tracking, { reach: true });
 });
 
 afterAll(async () => {
@@ -75,7 +76,7 @@ describe('demo page on WASM', () => {
     const hud = await page.locator('#hud pre').textContent();
     expect(hud).toMatch(/denoiser\s+\d+\.\d+ ms \/ call/);
     expect(hud).toMatch(/window\s+\d+\.\d+ ms/);
-    expect(hud).toMatch(/model\s+BoDiffusion, 5 steps × 1 sample\n/);
+    expect(hud).toMatch(/model\s+BoDiffusion, 5 steps × 1 sample, IK\n/);
   });
 
   it('synthesises what the Node-side reference synthesises (one sample per window on WASM)', async () => {
@@ -83,6 +84,13 @@ describe('demo page on WASM', () => {
     const poses = await page.evaluate(() => api().offlinePoses());
     expect(poses.length).toBe(referenceOneSample.length);
     expect(worstPoseDiff(poses, referenceOneSample)).toBeLessThan(1e-3);
+    // The hands are on the tracking (IK on by default): each wrist where the recording has it.
+    poses.forEach((p: { localRot: number[][]; rootPos: number[] }, f: number) => {
+      const { globalPos } = defaultSkeleton.forwardKinematics(p.localRot.map((m) => Float64Array.from(m)), p.rootPos);
+      for (const [joint, k] of [[20, 1], [21, 2]]) {
+        expect(Math.hypot(...globalPos[joint].map((v, i) => v - walk.tracking[f].pos[k][i]))).toBeLessThan(0.01);
+      }
+    });
   });
 
   it('moves the avatar bones along the synthesised motion', async () => {
@@ -181,7 +189,7 @@ describe('live path (a recording replayed as a live stream)', () => {
     expect(lost.state[1]).toBe('neutral');
     expect(finite(lost.pose)).toBe(true);
     expect(await page.locator('#hud pre').textContent()).toMatch(/LOST: left hand neutral/);
-    expect(await page.locator('#hud pre').textContent()).toMatch(/model\s+BoDiffusion, \d+ steps × \d+ samples?, 1€ filter\n/);  // on by default
+    expect(await page.locator('#hud pre').textContent()).toMatch(/model\s+BoDiffusion, \d+ steps × \d+ samples?, 1€ filter, IK\n/);  // both on by default
     await page.evaluate(() => api().dropJoint(1, false));
     await page.waitForTimeout(800);
     const back = await page.evaluate(() => api().live());

@@ -17,6 +17,9 @@ def test_card_tables_come_from_the_reports_and_sidecars(tmp_path):
                                  ("models/bodiffusion.onnx", 5, 1), ("models/bodiffusion.onnx", 10, 4)):
         (evals / f"{name.split('/')[-1]}{samples}.json").write_text(json.dumps(
             {**report, "model": name, "steps": steps, "samples": samples, "noise": "per-window" if steps else None}))
+    ik = {**report, "overall": {**report["overall"], "mpjpe_cm": 0.01, "lower_pe_cm": 0.01}}  # better, but after IK
+    (evals / "bodiffusion_reach.json").write_text(json.dumps(
+        {**ik, "model": "models/bodiffusion.onnx", "steps": 10, "samples": 4, "noise": "per-window", "reach": True}))
     (tmp_path / "models/bodiffusion.json").write_text(json.dumps(
         {"kind": "diffusion", "model": {"depth": 3, "hidden": 256, "heads": 4}, "parameters": 4.2e6,
          "trained_steps": 1234, "trained_hours": 1.5, "weights": "model"}))
@@ -32,6 +35,7 @@ def test_card_tables_come_from_the_reports_and_sidecars(tmp_path):
     assert f"| BoDiffusion (ours), 10 DDIM steps, mean of 4 samples | " in text  # offline's own noise: not named
     assert "| trivial: standing body |" in text and "| regression baseline |" in text
     assert "Lower PE" in text and "0% better (minimum: 30% better)" in text  # the same numbers: no gain
+    assert "| BoDiffusion (ours), 10 DDIM steps, mean of 4 samples, IK to the tracking | " in text  # listed, not compared
     cmu = report["per_source"]["cmu"]
     assert cmu["clips"] == report["clips"] and cmu["frames"] == report["frames"]  # one source
     m = f"{cmu['mpjpe_cm']:.2f}"

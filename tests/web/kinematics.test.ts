@@ -5,8 +5,8 @@ import features from '../fixtures/features.json';
 import rotations from '../fixtures/rotations.json';
 import { condition, heading, poseFromPrediction, type TrackingFrame } from '../../web/src/kinematics/features';
 import {
-  type Mat3, eulerToMatrix, fromRows, matrixTo6d, matrixToAxisAngle, matrixToQuat, multiply, quatSlerp,
-  quatToMatrix, sixdToMatrix,
+  type Mat3, axisAngleToMatrix, eulerToMatrix, fromRows, matrixTo6d, matrixToAxisAngle, matrixToQuat, multiply, quatSlerp,
+  quatToMatrix, rotationBetween, sixdToMatrix,
 } from '../../web/src/kinematics/rotations';
 import { TRACKED, defaultSkeleton } from '../../web/src/kinematics/skeleton';
 
@@ -33,9 +33,12 @@ describe('rotations', () => {
       expectClose(matrixToQuat(m), rotations.quat[i]);
       expectClose(quatToMatrix(rotations.quat[i]), fromRows(rotations.quat_to_matrix[i]));
       expectClose(matrixToAxisAngle(m), rotations.axis_angle[i]);
+      expectClose(axisAngleToMatrix(rotations.axis_angle[i]), fromRows(rotations.axis_angle_matrix[i]));
       // (the fixture matrices are rounded to 1e-9, so they are orthonormal only to that)
       expectClose(sixdToMatrix(matrixTo6d(m)), m, 1e-8);
     });
+    const { u, v, matrix } = rotations.between;  // random pairs, then a parallel and an opposite one
+    u.forEach((_, i) => expectClose(rotationBetween(u[i], v[i]), fromRows(matrix[i])));
     rotations.degenerate_sixd.forEach((d, i) => expectClose(sixdToMatrix(d), fromRows(rotations.degenerate_sixd_matrix[i])));
     const s = rotations.slerp;
     s.t.forEach((t, i) => expectClose(quatSlerp(s.q0[i], s.q1[i], t), s.out[i]));

@@ -49,11 +49,21 @@ describe('synthesis', async () => {
 
   it('online through the 1€ filter matches Python, batched or frame by frame with one filter', async () => {
     const expected = synthesis.modes.online_one_euro;
-    expect(worstDiff(await synthesizeOnline(model, defaultSkeleton, tracking, 16, DEFAULT_ONE_EURO), expected)).toBeLessThan(1e-4);
+    expect(worstDiff(await synthesizeOnline(model, defaultSkeleton, tracking, { smoothing: DEFAULT_ONE_EURO }), expected)).toBeLessThan(1e-4);
     expect(worstDiff(await synthesizeOnline(model, defaultSkeleton, tracking), expected)).toBeGreaterThan(1e-3);  // it does smooth
     const smoother = new OneEuroPoseFilter(model.fps);
     for (let f = 0; f < tracking.length; f++) {
-      const latest = await synthesizeLatest(model, defaultSkeleton, tracking.slice(0, f + 1), f, smoother);
+      const latest = await synthesizeLatest(model, defaultSkeleton, tracking.slice(0, f + 1), f, { smoother });
+      expect(worstDiff([latest], { local_rot: [expected.local_rot[f]], root_pos: [expected.root_pos[f]] })).toBeLessThan(1e-4);
+    }
+  });
+
+  it('puts the head and wrists at their tracking as Python does, offline and live (with the 1€ filter)', async () => {
+    expect(worstDiff(await synthesizeOffline(model, defaultSkeleton, tracking, { reach: true }), synthesis.modes.offline_reach)).toBeLessThan(1e-4);
+    const expected = synthesis.modes.online_one_euro_reach;
+    const smoother = new OneEuroPoseFilter(model.fps);
+    for (let f = 0; f < tracking.length; f++) {
+      const latest = await synthesizeLatest(model, defaultSkeleton, tracking.slice(0, f + 1), f, { smoother, reach: true });
       expect(worstDiff([latest], { local_rot: [expected.local_rot[f]], root_pos: [expected.root_pos[f]] })).toBeLessThan(1e-4);
     }
   });

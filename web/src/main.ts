@@ -82,6 +82,7 @@ const state = {
   mode: queryChoice('mode', ['offline', 'streaming'] as const),
   model: queryChoice<ModelName>('model', ['diffusion', 'regression']),
   smoothing: queryChoice('smoothing', ['on', 'off'] as const) === 'on',  // the 1€ filter on streamed and live poses
+  reach: queryChoice('reach', ['on', 'off'] as const) === 'on',  // the head and wrists put at their tracking (IK)
   steps: 5,
   samples: 1,
   speed: 1,
@@ -113,7 +114,7 @@ const sampling = (): Sampling => ({ steps: state.steps, samples: state.samples }
 const streamed = () => state.source !== 'recording' || state.mode === 'streaming';
 const modelLabel = () => (state.model === 'diffusion'
   ? `BoDiffusion, ${state.steps} steps × ${state.samples} sample${state.samples === 1 ? '' : 's'}` : 'regression baseline')
-  + (streamed() && state.smoothing ? ', 1€ filter' : '');
+  + (streamed() && state.smoothing ? ', 1€ filter' : '') + (state.reach ? ', IK' : '');
 
 const startNotice: { text: string; kind: 'info' | 'error' } = { text: '', kind: 'info' };
 const asked = { steps: queryInt('steps', 1, 50), samples: queryInt('samples', 1, 8) };
@@ -244,7 +245,7 @@ async function startEngine(): Promise<void> {
 function startLive(): void {
   live = null;
   if (state.source === 'recording') return;
-  const session = new LiveSession(engine, () => ({ model: state.model, sampling: sampling(), window: 41, smooth: state.smoothing }));
+  const session = new LiveSession(engine, () => ({ model: state.model, sampling: sampling(), window: 41, smooth: state.smoothing, reach: state.reach }));
   session.onError = (m) => showStatus(`Live synthesis failed: ${m}`, 'error');
   session.onTrackingFrame = (frame) => recorder.add(frame, session.latestPose());
   live = session;
@@ -306,7 +307,7 @@ async function recompute(): Promise<void> {
   const rec = recording;
   showStatus(`Synthesising ${rec.frames} frames offline (${modelLabel()})…`);
   try {
-    const result = await engine.offline(state.model, sampling(), rec.tracking);
+    const result = await engine.offline(state.model, sampling(), rec.tracking, state.reach);
     if (token !== computeToken || rec !== recording) return;
     offlinePoses = result.poses;
     timing = result.timing;
@@ -321,7 +322,7 @@ function requestStreamFrame(frame: number): void {
   streamBusy = true;
   const rec = recording;
   const recent = rec.tracking.slice(Math.max(0, frame - 41), frame + 1);
-  engine.online(state.model, sampling(), recent, frame, state.smoothing).then((result) => {
+  engine.online(state.model, sampling(), recent, frame, state.smoothing, state.reach).then((result) => {
     if (rec === recording && state.mode === 'streaming') {
       streamPose = { frame, pose: result.poses[0] };
       streamCollected.push(result.poses[0]);
@@ -459,6 +460,7 @@ async function buildGui(): Promise<void> {
   gui.add(state, 'steps', 1, 50, 1).name('DDIM steps').listen().onFinishChange(samplingChanged);
   gui.add(state, 'samples', 1, 8, 1).name('samples averaged').listen().onFinishChange(samplingChanged);
   gui.add(state, 'smoothing').name('smoothing (1€, streaming/live)');
+  gui.add(state, 'reach').name('hands on tracking (IK)').onChange(() => void recompute());
   gui.add(state, 'backend', { automatic: 'auto', WebGPU: 'webgpu', WASM: 'wasm' }).name('backend').onChange(() => void startEngine());
   gui.add(state, 'ghost', { beside: 'beside', overlaid: 'overlaid', hidden: 'hidden' }).name('ground truth');
   gui.add(state, 'errorColours').name('error colours');

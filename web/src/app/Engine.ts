@@ -39,13 +39,14 @@ export class Engine {
     });
   }
 
-  offline(model: ModelName, sampling: Sampling, tracking: TrackingFrame[]) {
-    return this.request({ type: 'offline', id: 0, model, sampling, tracking: packTracking(tracking), frames: tracking.length });
+  /** The whole recording's poses; with `reach`, the head and wrists put at their tracking. */
+  offline(model: ModelName, sampling: Sampling, tracking: TrackingFrame[], reach: boolean) {
+    return this.request({ type: 'offline', id: 0, model, sampling, tracking: packTracking(tracking), frames: tracking.length, reach });
   }
 
   /** The newest frame's pose (number `newest` of its stream) from the window of tracking ending there (causal), 1€-filtered if `smooth`. */
-  online(model: ModelName, sampling: Sampling, recent: TrackingFrame[], newest: number, smooth: boolean) {
-    return this.request({ type: 'online', id: 0, model, sampling, tracking: packTracking(recent), frames: recent.length, newest, smooth });
+  online(model: ModelName, sampling: Sampling, recent: TrackingFrame[], newest: number, smooth: boolean, reach: boolean) {
+    return this.request({ type: 'online', id: 0, model, sampling, tracking: packTracking(recent), frames: recent.length, newest, smooth, reach });
   }
 
   private request(req: Extract<Request, { id: number }>): Promise<{ poses: PoseFrame[]; timing: Timing }> {

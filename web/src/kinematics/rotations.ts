@@ -144,3 +144,33 @@ export function matrixToAxisAngle(m: Mat3): Vec3 {
   const scale = (2 * Math.atan2(sinHalf, q[3])) / sinHalf;
   return [q[0] * scale, q[1] * scale, q[2] * scale];
 }
+
+/** Rotation vector (axis × angle in radians) → matrix. */
+export function axisAngleToMatrix(v: ArrayLike<number>): Mat3 {
+  const angle = Math.hypot(v[0], v[1], v[2]);
+  const scale = angle < 1e-12 ? 0 : Math.sin(angle / 2) / angle;
+  return quatToMatrix([v[0] * scale, v[1] * scale, v[2] * scale, Math.cos(angle / 2)]);
+}
+
+const cross = (a: ArrayLike<number>, b: ArrayLike<number>): Vec3 =>
+  [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]];
+
+/** Smallest rotation taking direction u onto direction v (any lengths). */
+export function rotationBetween(uIn: ArrayLike<number>, vIn: ArrayLike<number>): Mat3 {
+  const nu = Math.hypot(uIn[0], uIn[1], uIn[2]);
+  const nv = Math.hypot(vIn[0], vIn[1], vIn[2]);
+  const u = [uIn[0] / nu, uIn[1] / nu, uIn[2] / nu];
+  const v = [vIn[0] / nv, vIn[1] / nv, vIn[2] / nv];
+  const cos = u[0] * v[0] + u[1] * v[1] + u[2] * v[2];
+  let axis = cross(u, v);
+  let angle: number;
+  if (cos < -1 + 1e-9) {  // antiparallel: π about any axis perpendicular to u
+    axis = cross(u, Math.abs(u[0]) < 0.9 ? [1, 0, 0] : [0, 1, 0]);
+    angle = Math.PI;
+  } else {
+    angle = Math.atan2(Math.hypot(...axis), cos);
+  }
+  const n = Math.hypot(...axis);
+  const s = n < 1e-12 ? 0 : angle / n;
+  return axisAngleToMatrix([axis[0] * s, axis[1] * s, axis[2] * s]);
+}

@@ -19,6 +19,8 @@ export interface LiveSettings {
   window: number;
   /** The 1€ filter on the poses. */
   smooth: boolean;
+  /** The head and wrists put at their tracking. */
+  reach: boolean;
 }
 
 function blend(a: PoseFrame, b: PoseFrame, u: number): PoseFrame {
@@ -93,10 +95,10 @@ export class LiveSession {
     if (this.requested === wanted) return;
     this.requested = wanted;
     this.busy = true;
-    const { model, sampling, smooth } = this.settings();
+    const { model, sampling, smooth, reach } = this.settings();
     const window = [...this.frames];
     const readAt = this.newestReadingMs;
-    this.engine.online(model, sampling, window, wanted - 1, smooth).then((result) => {
+    this.engine.online(model, sampling, window, wanted - 1, smooth, reach).then((result) => {
       this.latestTracking = window[window.length - 1];
       this.previous = this.latest ? { pose: this.blendAt(performance.now()) ?? this.latest.pose, at: this.latest.at } : null;
       this.latest = { pose: result.poses[0], at: performance.now(), readAt, shown: false };

@@ -5,6 +5,7 @@
  * - offline: windows every 20 frames plus one ending at the last, blended with tent weights;
  * - online (causal): the window ending at each frame gives that frame, optionally through the 1€
  *   filter (oneEuroFilter.ts), the pelvis then hung under the tracked head as always.
+ * Either can put the head and wrists at their tracking last (kinematics/reach.ts).
  * The diffusion model's noise belongs to frame numbers (export/bodiffusion/inference.py says why):
  * online, frames are numbered from the first tracking frame (the padding gets −W … −1), so that
  * windows one frame apart share their noise where they overlap; offline, every window gets frame
@@ -12,6 +13,7 @@
  */
 import { condition, type CanonicalFrame, type TrackingFrame } from '../kinematics/features';
 import { type Mat3, type Vec3, matrixTo6d, multiply, sixdToMatrix, transpose } from '../kinematics/rotations';
+import { reachTracking } from '../kinematics/reach';
 import { NUM_JOINTS, type Skeleton } from '../kinematics/skeleton';
 import { POSE_DIM } from './ddim';
 import { type OneEuro, OneEuroPoseFilter } from './oneEuroFilter';
@@ -51,11 +53,14 @@ function worldSixd(motion: Float32Array, offset: number, frame: CanonicalFrame):
   return out;
 }
 
-function poseFromSixd(skeleton: Skeleton, sixd: number[][], headPos: Vec3): PoseFrame {
+/** The pose of one frame: the pelvis hung under the tracked head; with `reach`, the head and wrists put at their tracking. */
+function poseFromSixd(skeleton: Skeleton, sixd: number[][], tracking: TrackingFrame, reach = false): PoseFrame {
   const localRot = sixd.map((d) => sixdToMatrix(d));
   const { globalRot } = skeleton.forwardKinematics(localRot, [0, 0, 0]);
   const d = skeleton.headToPelvis(globalRot);
-  return { localRot, rootPos: [headPos[0] + d[0], headPos[1] + d[1], headPos[2] + d[2]] };
+  const head = tracking.pos[0];
+  const rootPos: Vec3 = [head[0] + d[0], head[1] + d[1], head[2] + d[2]];
+  return { localRot: reach ? reachTracking(skeleton, localRot, rootPos, tracking) : localRot, rootPos };
 }
 
 /** Windows ending at `ends` of the padded `frames`; `start(k)`: the number of window k's first frame. */
@@ -77,8 +82,11 @@ async function predictWindows(model: MotionModel, frames: TrackingFrame[], ends:
   return results;
 }
 
+/** Windows per model call, and whether the head and wrists are put at their tracking last (kinematics/reach.ts). */
+export interface SynthesisOptions { batch?: number; reach?: boolean }
+
 export async function synthesizeOffline(model: MotionModel, skeleton: Skeleton, tracking: TrackingFrame[],
-  batch = 16): Promise<PoseFrame[]> {
+  { batch = 16, reach = false }: SynthesisOptions = {}): Promise<PoseFrame[]> {
   const w = model.window;
   const frames = padded(tracking, w);
   const last = frames.length - 1;
@@ -97,7 +105,7 @@ export async function synthesizeOffline(model: MotionModel, skeleton: Skeleton, 
       weight[f] += tent;
     }
   });
-  return tracking.map((t, f) => poseFromSixd(skeleton, acc[f + w].map((d) => Array.from(d, (v) => v / weight[f + w])), t.pos[0]));
+  return tracking.map((t, f) => poseFromSixd(skeleton, acc[f + w].map((d) => Array.from(d, (v) => v / weight[f + w])), t, reach));
 }
 
 /**
@@ -105,17 +113,17 @@ export async function synthesizeOffline(model: MotionModel, skeleton: Skeleton, 
  * tracking frames ending there (`recent` holds at least that one).
  */
 export async function synthesizeLatest(model: MotionModel, skeleton: Skeleton, recent: TrackingFrame[],
-  newest = recent.length - 1, smoother?: OneEuroPoseFilter): Promise<PoseFrame> {
+  newest = recent.length - 1, { smoother, reach = false }: { smoother?: OneEuroPoseFilter; reach?: boolean } = {}): Promise<PoseFrame> {
   const w = model.window;
   const frames = recent.length > w ? recent.slice(recent.length - w - 1) : padded(recent, w + 1 - recent.length);
   const [{ motion, offset, frame }] = await predictWindows(model, frames, [w], 1, () => newest - w + 1);
   const sixd = worldSixd(motion, offset + (w - 1) * POSE_DIM, frame);
-  return poseFromSixd(skeleton, smoother ? smoother.step(sixd, newest) : sixd, frames[w].pos[0]);
+  return poseFromSixd(skeleton, smoother ? smoother.step(sixd, newest) : sixd, frames[w], reach);
 }
 
 /** Online over a whole recording, as live tracking would see it, batched for speed; `smoothing`: the 1€ filter. */
 export async function synthesizeOnline(model: MotionModel, skeleton: Skeleton, tracking: TrackingFrame[],
-  batch = 16, smoothing?: OneEuro): Promise<PoseFrame[]> {
+  { batch = 16, smoothing, reach = false }: SynthesisOptions & { smoothing?: OneEuro } = {}): Promise<PoseFrame[]> {
   const w = model.window;
   const frames = padded(tracking, w);
   const ends = tracking.map((_, f) => f + w);
@@ -123,6 +131,6 @@ export async function synthesizeOnline(model: MotionModel, skeleton: Skeleton, t
   const smoother = smoothing && new OneEuroPoseFilter(model.fps, smoothing);
   return windows.map(({ motion, offset, frame }, f) => {
     const sixd = worldSixd(motion, offset + (w - 1) * POSE_DIM, frame);
-    return poseFromSixd(skeleton, smoother ? smoother.step(sixd, f) : sixd, tracking[f].pos[0]);
+    return poseFromSixd(skeleton, smoother ? smoother.step(sixd, f) : sixd, tracking[f], reach);
   });
 }

@@ -136,8 +136,9 @@ async function handle(req: Request): Promise<void> {
   const tracking = unpackTracking(req.tracking, req.frames);
   const { wrapped, timing } = timed(entry.model, req.sampling.steps);
   const poses = req.type === 'offline'
-    ? await synthesizeOffline(wrapped, defaultSkeleton, tracking)
-    : [await synthesizeLatest(wrapped, defaultSkeleton, tracking, req.newest, smoother(req.model, req.smooth, entry.model.fps))];
+    ? await synthesizeOffline(wrapped, defaultSkeleton, tracking, { reach: req.reach })
+    : [await synthesizeLatest(wrapped, defaultSkeleton, tracking, req.newest,
+      { smoother: smoother(req.model, req.smooth, entry.model.fps), reach: req.reach })];
   const packed = packPoses(poses);
   scope.postMessage({ type: 'result', id: req.id, poses: packed, frames: poses.length, timing: timing() }, [packed.buffer]);
 }

@@ -14,12 +14,13 @@ export interface Sampling { steps: number; samples: number }
 
 export type Request =
   | { type: 'init'; backend: Backend | 'auto'; models: Record<ModelName, ModelFiles>; baseUrl: string }
-  | { type: 'offline'; id: number; model: ModelName; sampling: Sampling; tracking: Float32Array; frames: number }
+  /** `reach`: the head and wrists put at their tracking (kinematics/reach.ts). */
+  | { type: 'offline'; id: number; model: ModelName; sampling: Sampling; tracking: Float32Array; frames: number; reach: boolean }
   /**
    * `newest`: the stream's number of the last tracking frame (the noise belongs to frame numbers);
    * `smooth`: through the 1€ filter, which the worker keeps per model and restarts where numbers go back.
    */
-  | { type: 'online'; id: number; model: ModelName; sampling: Sampling; tracking: Float32Array; frames: number; newest: number; smooth: boolean };
+  | { type: 'online'; id: number; model: ModelName; sampling: Sampling; tracking: Float32Array; frames: number; newest: number; smooth: boolean; reach: boolean };
 
 export interface Timing { msPerForward: number; msPerWindow: number; windows: number }
 
