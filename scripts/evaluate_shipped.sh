@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Every evaluation of the model card, on the validation split of ../shared/mocap, through the
 # shipped ONNX models, written to public/models/eval/; then the card's table is regenerated.
-# Two processes at a time, one thread each.
+# Two processes at a time, one thread each (about 45 min on the 2-core machine, other work beside).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 MOCAP=${MOCAP:-../shared/mocap}
