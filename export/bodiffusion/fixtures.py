@@ -181,7 +181,7 @@ def one_euro_vectors(rng: np.random.Generator) -> dict:
     frames = [0, 1, 2, 5, 6, 6, 7, 3, 4, 40]
     poses = np.cumsum(rng.normal(0, 0.1, (len(frames), NUM_JOINTS, 6)), axis=0)
     f = OneEuroPoseFilter(FIXTURE_FPS)
-    out = [f.step(p, n).copy() for p, n in zip(poses, frames)]
+    out = [f.step(p, n) for p, n in zip(poses, frames)]
     return {"fps": FIXTURE_FPS, "frames": frames, "input": _round(poses), "output": _round(out)}
 
 

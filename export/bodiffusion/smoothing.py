@@ -43,17 +43,17 @@ class OneEuroPoseFilter:
         self.value = self.speed = None
 
     def step(self, sixd: np.ndarray, frame: int) -> np.ndarray:
-        sixd = np.asarray(sixd, dtype=np.float64)
+        sixd = np.array(sixd, dtype=np.float64)  # a copy: the state is the filter's own
         if self.frame is None or frame <= self.frame:
             self.frame, self.value, self.speed = frame, sixd, np.zeros_like(sixd)
-            return sixd
+            return sixd.copy()
         s = self.settings
         dt = (frame - self.frame) / self.fps
         self.speed = self.speed + _alpha(s.d_cutoff, dt) * ((sixd - self.value) / dt - self.speed)
         cutoff = s.min_cutoff + s.beta * np.linalg.norm(self.speed, axis=-1, keepdims=True)
         self.value = self.value + _alpha(cutoff, dt) * (sixd - self.value)
         self.frame = frame
-        return self.value
+        return self.value.copy()
 
 
 def smooth_sequence(sixd: np.ndarray, fps: float, settings: OneEuro = OneEuro()) -> np.ndarray:

@@ -57,5 +57,5 @@ def test_feature_fixture_is_what_the_pipeline_makes_from_the_real_clip():
 def test_one_euro_vectors_match():
     fx = load("synthesis.json")["one_euro"]
     f = OneEuroPoseFilter(fx["fps"])
-    out = [f.step(np.array(pose), frame).copy() for pose, frame in zip(fx["input"], fx["frames"])]
+    out = [f.step(pose, frame) for pose, frame in zip(fx["input"], fx["frames"])]
     np.testing.assert_allclose(out, fx["output"], atol=1e-8)

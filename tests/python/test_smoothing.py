@@ -42,12 +42,15 @@ def test_frames_are_numbered_gaps_are_real_time_and_going_back_restarts():
     a, b = rng.normal(size=(2, 22, 6))
     f = OneEuroPoseFilter(FPS)
     f.step(a, 10)
-    one = f.step(b, 11).copy()
+    one = f.step(b, 11)
     f = OneEuroPoseFilter(FPS)
     f.step(a, 10)
-    later = f.step(b, 40).copy()  # a second later: the filter follows b more closely
+    later = f.step(b, 40)  # a second later: the filter follows b more closely
     assert np.abs(later - b).mean() < np.abs(one - b).mean()
     assert np.array_equal(f.step(a, 40), a) and np.array_equal(f.step(b, 3), b)  # no time passed, or back: afresh
+    mine = f.step(a, 4)
+    mine[:] = 0  # what the caller does with a result is not the filter's state
+    assert not np.allclose(f.step(a, 5), 0)
 
 
 @pytest.mark.parametrize("bad", [dict(min_cutoff=0), dict(d_cutoff=-1), dict(beta=-0.1)])
