@@ -125,7 +125,7 @@ describe('WebXR with an emulated headset', () => {
     expect(seen.wrists.every(Boolean)).toBe(true);
     expect(seen.state).toEqual(['tracked', 'tracked', 'tracked']);
     seen.hands.forEach((side: string, i: number) => {
-      expect(distance(seen.joints[side === 'left' ? 20 : 21], seen.wrists[i])).toBeLessThan(0.15);
+      expect(distance(seen.joints[side === 'left' ? 20 : 21], seen.wrists[i])).toBeLessThan(0.03);
     });
     await page.evaluate(() => api().emulator().useHands(false));
   });
