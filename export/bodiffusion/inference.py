@@ -13,7 +13,10 @@ draw (from the seed and its frame number), the same in every window that holds i
 frame apart then start from the same noise shifted by a frame, and give neighbouring motions;
 independent draws per window made each online frame a different sample of the body (jitter 75 at
 5 steps), and one noise for every window pinned the last frame to a noise-determined pose (MPJPE
-15 cm). Offline windows each draw their own (`default_noise`).
+15 cm). Offline windows each draw their own (`default_noise`). Starting each online window from
+the previous one's output, shifted a frame and noised to an intermediate step, drifted (10 steps,
+validation subset: from t = 500 MPJPE 15.5 cm, from t = 800 8.47 cm and jitter 10.1, against
+8.01 / 11.4 cold), so windows stay independent; the page smooths online poses instead (smoothing.py).
 """
 from __future__ import annotations
 
