@@ -4,7 +4,7 @@
  * tests/fixtures/synthesis.json pins both.
  */
 import type { TrackingFrame } from './features';
-import { type Mat3, type Vec3, apply, axisAngleToMatrix, multiply, rotationBetween, transpose } from './rotations';
+import { type Mat3, type Vec3, apply, axisAngleToMatrix, cross, multiply, rotationBetween, transpose } from './rotations';
 import { HEAD, type Skeleton } from './skeleton';
 
 /** Shoulder, elbow, wrist, the wrist's index in the tracking, and the elbow's hinge for a straight arm. */
@@ -33,7 +33,7 @@ export function reachTracking(skeleton: Skeleton, localRot: Mat3[], rootPos: Vec
     const toW = unit(sub(w, e));
     const now = Math.acos(clamp(toS[0] * toW[0] + toS[1] * toW[1] + toS[2] * toW[2], -1, 1));
     const wanted = Math.acos(clamp((upper ** 2 + fore ** 2 - reach ** 2) / (2 * upper * fore), -1, 1));
-    let normal: Vec3 = [toS[1] * toW[2] - toS[2] * toW[1], toS[2] * toW[0] - toS[0] * toW[2], toS[0] * toW[1] - toS[1] * toW[0]];
+    let normal = cross(toS, toW);
     if (norm(normal) < 1e-6) normal = apply(glob[elbow], hinge);
     const n = unit(normal);
     const bend = axisAngleToMatrix([n[0] * (wanted - now), n[1] * (wanted - now), n[2] * (wanted - now)]);

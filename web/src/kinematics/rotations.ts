@@ -152,7 +152,7 @@ export function axisAngleToMatrix(v: ArrayLike<number>): Mat3 {
   return quatToMatrix([v[0] * scale, v[1] * scale, v[2] * scale, Math.cos(angle / 2)]);
 }
 
-const cross = (a: ArrayLike<number>, b: ArrayLike<number>): Vec3 =>
+export const cross = (a: ArrayLike<number>, b: ArrayLike<number>): Vec3 =>
   [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]];
 
 /** Smallest rotation taking direction u onto direction v (any lengths). */
