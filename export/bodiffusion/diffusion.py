@@ -3,11 +3,17 @@
 The diffusion runs on standardised motion: each of the 132 6D channels minus its training-set
 mean, over its standard deviation (raw 6D channels vary by ~0.18, so unit noise would bury them
 ~30× deeper than the schedule was made for, and the network learnt to lean on x_t instead of the
-condition). T = 1000 steps of linear β, ε-prediction with learned variance (Nichol & Dhariwal):
-log Σ = f · log β_t + (1 − f) · log β̃_t with f = (v + 1) / 2. The loss is L_simple + λ · L_vlb,
-the vlb term seeing the mean through a stop-gradient. Sampling is DDIM over any respaced subset of
-the timesteps with any η (0: deterministic from the starting noise). The TypeScript sampler
-(web/src) runs the same DDIM loop from the schedule this module exports.
+condition). T = 1000 steps of linear β and a learned variance (Nichol & Dhariwal):
+log Σ = f · log β_t + (1 − f) · log β̃_t with f = (v + 1) / 2.
+
+The network predicts either ε (the paper's recipe; L_simple is the MSE of ε) or x̂0 itself
+(`prediction="x0"`, as AGRoL and SAGE do for few-step sampling: an ε-model's x̂0 multiplies its
+error by √(1−ᾱ)/√ᾱ, 157× at the top step; L_simple is then the MSE of x̂0 in raw 6D units, as the
+regression's loss, since standardised units would weigh a channel that hardly moves a million
+times over). The loss is L_simple + λ · L_vlb, the vlb term seeing the mean through a
+stop-gradient. Sampling is DDIM over any respaced subset of the timesteps with any η (0:
+deterministic from the starting noise). The TypeScript sampler (web/src) runs the same DDIM loop
+from the schedule this module exports.
 """
 from __future__ import annotations
 
@@ -36,7 +42,7 @@ def ddim_timesteps(steps: int, total: int = 1000) -> np.ndarray:
 
 
 def split_output(out: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-    """(B, W, 22 · 12) → ε and v, each (B, W, 132)."""
+    """(B, W, 22 · 12) → the prediction (ε or x̂0) and v, each (B, W, 132)."""
     out = out.reshape(*out.shape[:-1], NUM_JOINTS, OUT_CHANNELS)
     return out[..., :6].flatten(-2), out[..., 6:].flatten(-2)
 
@@ -46,6 +52,7 @@ def _normal_kl(mean1, logvar1, mean2, logvar2):
 
 
 CLIP_DEVIATIONS = 8.0
+PREDICTIONS = ("epsilon", "x0")
 
 
 class GaussianDiffusion:
@@ -57,9 +64,13 @@ class GaussianDiffusion:
     ±3 was worse, the 6D range [−1, 1] worse still, alone or on top of ±8 (clipping channels that
     live near ±1 bends the ε that DDIM carries on with)."""
 
-    def __init__(self, steps: int = 1000, vlb_weight: float = 1.0, data_mean=None, data_std=None):
+    def __init__(self, steps: int = 1000, vlb_weight: float = 1.0, data_mean=None, data_std=None,
+                 prediction: str = "epsilon"):
+        if prediction not in PREDICTIONS:
+            raise ValueError(f"prediction must be one of {', '.join(PREDICTIONS)}, not {prediction!r}")
         self.num_timesteps = steps
         self.vlb_weight = vlb_weight
+        self.prediction = prediction
         self._mean = torch.zeros(POSE_DIM) if data_mean is None else torch.as_tensor(data_mean, dtype=torch.float32)
         self._std = torch.ones(POSE_DIM) if data_std is None else torch.as_tensor(data_std, dtype=torch.float32)
         if self._mean.shape != (POSE_DIM,) or self._std.shape != (POSE_DIM,) or not bool((self._std > 0).all()):
@@ -81,7 +92,8 @@ class GaussianDiffusion:
     @classmethod
     def of(cls, meta: dict, **kwargs) -> "GaussianDiffusion":
         """The diffusion a checkpoint's metadata (or an export's `diffusion` entry) describes."""
-        return cls(data_mean=meta.get("data_mean"), data_std=meta.get("data_std"), **kwargs)
+        return cls(data_mean=meta.get("data_mean"), data_std=meta.get("data_std"),
+                   prediction=meta.get("prediction", "epsilon"), **kwargs)
 
     def normalize(self, motion: torch.Tensor) -> torch.Tensor:
         return (motion - self._mean.to(motion.device)) / self._std.to(motion.device)
@@ -102,27 +114,61 @@ class GaussianDiffusion:
     def _posterior_mean(self, x0, x_t, t):
         return self._at(self._post_c0, t, x_t) * x0 + self._at(self._post_ct, t, x_t) * x_t
 
+    def predicted_x0(self, x_t: torch.Tensor, t: torch.Tensor, prediction: torch.Tensor) -> torch.Tensor:
+        """x̂0 (standardised) from the network's prediction at x_t, t (B,)."""
+        return prediction if self.prediction == "x0" else self._x0_from_eps(x_t, t, prediction)
+
+    def unrolled_x_t(self, model: Denoiser, x0: torch.Tensor, cond: torch.Tensor, steps: int,
+                     noise: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """x_t as a `steps`-step DDIM (η = 0) feeds it to the network: at a random step k of that
+        schedule, x_t is the DDIM update from the model's own x̂0 at step k − 1, whose input was
+        x0 noised there (k = 0: x0 noised at the top step). Training on these inputs teaches the
+        network to correct its previous estimate, where x0 noised afresh would only teach it to
+        read the truth through noise (exposure bias). x0 standardised; returns x_t and t (B,)."""
+        ts = torch.as_tensor(ddim_timesteps(steps, self.num_timesteps)[::-1].copy())
+        k = torch.randint(0, len(ts), (x0.shape[0],))
+        t = ts[k].to(x0.device)
+        t_prev = ts[(k - 1).clamp_min(0)].to(x0.device)
+        x_prev = self.q_sample(x0, t_prev, noise)
+        with torch.no_grad():
+            x0_hat = self.predicted_x0(x_prev, t_prev, split_output(model(x_prev, t_prev.float(), cond))[0])
+            x0_hat = x0_hat.clamp(-CLIP_DEVIATIONS, CLIP_DEVIATIONS)
+        eps_hat = (x_prev - self._at(self._sqrt_ac, t_prev, x0) * x0_hat) / self._at(self._sqrt_1m_ac, t_prev, x0)
+        stepped = self._at(self._sqrt_ac, t, x0) * x0_hat + self._at(self._sqrt_1m_ac, t, x0) * eps_hat
+        return torch.where((k == 0).reshape(-1, *([1] * (x0.dim() - 1))).to(x0.device), x_prev, stepped), t
+
     def training_losses(self, model: Denoiser, x0: torch.Tensor, cond: torch.Tensor,
-                        t: torch.Tensor | None = None) -> dict[str, torch.Tensor]:
+                        t: torch.Tensor | None = None, unroll_steps: int | None = None) -> dict[str, torch.Tensor]:
         """Per-sample losses for a batch of motion `x0` (raw 6D): 'mse' (L_simple), 'vb' (L_vlb, nats
-        per dim of the standardised motion) and their sum 'loss'."""
-        x0 = self.normalize(x0)
-        if t is None:
-            t = torch.randint(0, self.num_timesteps, (x0.shape[0],), device=x0.device)
+        per dim of the standardised motion) and their sum 'loss'; 'x0' is the predicted motion (raw 6D),
+        for losses on it elsewhere. `unroll_steps`: x_t as that many DDIM steps give it
+        (`unrolled_x_t`, x̂0-models only) instead of x0 noised at a uniform t."""
+        raw_x0, x0 = x0, self.normalize(x0)
         noise = torch.randn_like(x0)
-        x_t = self.q_sample(x0, t, noise)
-        eps, v = split_output(model(x_t, t.float(), cond))
+        if unroll_steps is not None:
+            if self.prediction != "x0" or t is not None:
+                raise ValueError("unrolled training inputs are for x̂0-models, at the schedule's own timesteps")
+            x_t, t = self.unrolled_x_t(model, x0, cond, unroll_steps, noise)
+        else:
+            if t is None:
+                t = torch.randint(0, self.num_timesteps, (x0.shape[0],), device=x0.device)
+            x_t = self.q_sample(x0, t, noise)
+        out, v = split_output(model(x_t, t.float(), cond))
         dims = tuple(range(1, x0.dim()))
-        mse = ((eps - noise) ** 2).mean(dim=dims)
+        x0_hat = self.predicted_x0(x_t, t, out)
+        if self.prediction == "x0":
+            mse = ((self.denormalize(x0_hat) - raw_x0) ** 2).mean(dim=dims)
+        else:
+            mse = ((out - noise) ** 2).mean(dim=dims)
         frac = (v + 1) / 2
         logvar = frac * self._at(self._log_beta, t, x_t) + (1 - frac) * self._at(self._log_post_var, t, x_t)
         # Stop-gradient on the mean: the vlb term trains only the variance.
-        model_mean = self._posterior_mean(self._x0_from_eps(x_t, t, eps.detach()), x_t, t)
+        model_mean = self._posterior_mean(x0_hat.detach(), x_t, t)
         true_mean = self._posterior_mean(x0, x_t, t)
         kl = _normal_kl(true_mean, self._at(self._log_post_var, t, x_t), model_mean, logvar).mean(dim=dims)
         nll = (0.5 * (math.log(2 * math.pi) + logvar + (x0 - model_mean) ** 2 * torch.exp(-logvar))).mean(dim=dims)
         vb = torch.where(t == 0, nll, kl)
-        return {"mse": mse, "vb": vb, "loss": mse + self.vlb_weight * vb}
+        return {"mse": mse, "vb": vb, "loss": mse + self.vlb_weight * vb, "x0": self.denormalize(x0_hat)}
 
     @torch.no_grad()
     def ddim_sample(self, model: Denoiser, cond: torch.Tensor, steps: int, eta: float = 0.0,
@@ -138,8 +184,9 @@ class GaussianDiffusion:
         for k, t in enumerate(ts):
             t_prev = ts[k + 1] if k + 1 < len(ts) else -1
             a_t, a_prev = ac[t], (ac[t_prev] if t_prev >= 0 else 1.0)
-            eps, _ = split_output(model(x, torch.full((shape[0],), float(t)), cond))
-            x0 = ((x - math.sqrt(1 - a_t) * eps) / math.sqrt(a_t)).clamp(-CLIP_DEVIATIONS, CLIP_DEVIATIONS)
+            prediction, _ = split_output(model(x, torch.full((shape[0],), float(t)), cond))
+            x0 = (prediction if self.prediction == "x0" else (x - math.sqrt(1 - a_t) * prediction) / math.sqrt(a_t))
+            x0 = x0.clamp(-CLIP_DEVIATIONS, CLIP_DEVIATIONS)
             eps = (x - math.sqrt(a_t) * x0) / math.sqrt(1 - a_t)  # consistent with the clipped x0
             sigma = eta * math.sqrt((1 - a_prev) / (1 - a_t)) * math.sqrt(1 - a_t / a_prev)
             x = math.sqrt(a_prev) * x0 + math.sqrt(max(1 - a_prev - sigma ** 2, 0.0)) * eps
@@ -149,8 +196,9 @@ class GaussianDiffusion:
         return self.denormalize(x)
 
     def schedule(self) -> dict:
-        """What a sampler elsewhere needs: the ᾱ_t table, the standardisation and the x̂0 clip."""
+        """What a sampler elsewhere needs: the ᾱ_t table, the standardisation, what the network
+        predicts and the x̂0 clip."""
         listed = lambda v: [float(a) for a in v]  # noqa: E731
         return {"num_timesteps": self.num_timesteps, "beta_schedule": "linear",
                 "alphas_cumprod": listed(self.alphas_cumprod), "data_mean": listed(self._mean),
-                "data_std": listed(self._std), "clip_x0_deviations": CLIP_DEVIATIONS}
+                "data_std": listed(self._std), "prediction": self.prediction, "clip_x0_deviations": CLIP_DEVIATIONS}

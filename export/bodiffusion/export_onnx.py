@@ -102,7 +102,7 @@ def sidecar(meta: dict, name: str) -> dict:
         "output": {"name": "motion" if meta["kind"] == "regression" else "output",
                    "channels_per_joint": 6 if meta["kind"] == "regression" else OUT_CHANNELS,
                    "layout": "per joint: 6D local rotation (root: in the canonical frame)" if meta["kind"] == "regression"
-                   else "per joint: epsilon 6D, then variance interpolation v 6D"},
+                   else f"per joint: {meta.get('prediction', 'epsilon')} 6D, then variance interpolation v 6D"},
         "condition_dim": CONDITION_DIM,
         "features_per_joint": FEATURES_PER_JOINT,
         "feature_layout": FEATURE_LAYOUT,
@@ -111,6 +111,6 @@ def sidecar(meta: dict, name: str) -> dict:
                      "fingerprint": skeleton.fingerprint()},
     }
     if meta["kind"] == "diffusion":
-        out["diffusion"] = {**GaussianDiffusion.of(meta).schedule(), "prediction": "epsilon", "sampler": "ddim",
+        out["diffusion"] = {**GaussianDiffusion.of(meta).schedule(), "sampler": "ddim",
                             "default_steps": DEFAULT_STEPS, "default_samples": DEFAULT_SAMPLES, "eta": 0.0}
     return out

@@ -128,7 +128,8 @@ def _random_onnx(out: Path, kind: str, name: str, seed: int) -> Path:
 
 def sampler_vectors(out: Path, condition_window: np.ndarray) -> dict:
     """What the Python sampler makes of one real condition window through a small random-weight
-    denoiser exported to ONNX, for given noise (η = 0 and η > 0); and the frame noise generator's values."""
+    denoiser exported to ONNX, for given noise (η = 0 and η > 0, read as an ε- and as an x̂0-model); and
+    the frame noise generator's values."""
     import onnxruntime as ort
     import torch
 
@@ -142,11 +143,13 @@ def sampler_vectors(out: Path, condition_window: np.ndarray) -> dict:
     gen = torch.Generator().manual_seed(11)
     noise = torch.randn(1, cond.shape[1], 132, generator=gen)
     step_noise = [torch.randn(1, cond.shape[1], 132, generator=gen) for _ in range(4)]
-    diffusion = GaussianDiffusion.of(json.loads(onnx_path.with_suffix(".json").read_text())["diffusion"])
+    schedule = json.loads(onnx_path.with_suffix(".json").read_text())["diffusion"]
     cases = []
-    for steps, eta in ((5, 0.0), (4, 0.5)):
+    # The same network read as an x̂0-model too (the sampler differs only in how x̂0 is had).
+    for steps, eta, prediction in ((5, 0.0, "epsilon"), (4, 0.5, "epsilon"), (5, 0.0, "x0"), (4, 0.5, "x0")):
+        diffusion = GaussianDiffusion.of({**schedule, "prediction": prediction})
         x = diffusion.ddim_sample(denoiser, cond, steps, eta, noise=noise.clone(), step_noise=step_noise)
-        cases.append({"steps": steps, "eta": eta, "output": _round(x[0].numpy())})
+        cases.append({"steps": steps, "eta": eta, "prediction": prediction, "output": _round(x[0].numpy())})
     frames = [-41, -1, 0, 1, 2, 30_000]  # negative numbers pad the start of an online stream
     frame_noise_case = {"seed": 3, "sample": 2, "draws": 2, "frames": frames,
                         "values": _round(frame_noise(3, np.array(frames), 2, sample=2).numpy())}

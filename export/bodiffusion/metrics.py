@@ -3,7 +3,10 @@
 MPJRE [deg]: mean |Δ| of axis-angle components of local rotations, wrapped to [−π, π]
 (also the geodesic angle, which is more honest); MPJPE, Hand/Upper/Lower/Root PE [cm]; MPJVE
 [cm/s]; jitter [m/s³, reported ÷ 100, with the ground truth's beside it]; FCAcc: balanced accuracy
-of foot-contact labels (speed under a threshold) of ankles and feet.
+of foot-contact labels (speed under a threshold) of ankles and feet; foot skating [cm/s]: the mean
+horizontal speed of the predicted ankles and feet in the frames where the true ones are in contact
+(the same labels), the plausibility generative models claim over regression — with the ground
+truth's own beside it, which the contact threshold lets be above zero.
 """
 from __future__ import annotations
 
@@ -14,7 +17,7 @@ from .skeleton import FOOT_JOINTS, HAND_JOINTS, LOWER_BODY, UPPER_BODY, Skeleton
 
 CONTACT_SPEED_M_S = 0.3  # AvatarJLM's 0.005 m per frame at 60 Hz
 METRIC_KEYS = ("mpjre_deg", "mpjre_geodesic_deg", "mpjpe_cm", "mpjve_cm_s", "jitter", "jitter_gt", "hand_pe_cm",
-               "upper_pe_cm", "lower_pe_cm", "root_pe_cm", "fcacc")
+               "upper_pe_cm", "lower_pe_cm", "root_pe_cm", "fcacc", "foot_skate_cm_s", "foot_skate_gt_cm_s")
 
 
 def clip_sums(skeleton: Skeleton, pred_rot, pred_root, gt_rot, gt_root, fps: float) -> dict:
@@ -29,6 +32,7 @@ def clip_sums(skeleton: Skeleton, pred_rot, pred_root, gt_rot, gt_root, fps: flo
     speed_p = np.linalg.norm(vel_p[:, FOOT_JOINTS], axis=-1)
     speed_g = np.linalg.norm(vel_g[:, FOOT_JOINTS], axis=-1)
     contact_p, contact_g = speed_p < CONTACT_SPEED_M_S, speed_g < CONTACT_SPEED_M_S
+    slide = lambda v: np.linalg.norm(v[:, FOOT_JOINTS][..., [0, 2]], axis=-1)[contact_g].sum()  # noqa: E731
     return {
         "frames": len(p),
         "rot_abs": np.abs(diff).sum(), "rot_n": diff.size,
@@ -42,6 +46,7 @@ def clip_sums(skeleton: Skeleton, pred_rot, pred_root, gt_rot, gt_root, fps: flo
         "jit": jerk(p).sum(), "jit_gt": jerk(g).sum(), "jit_n": max(len(p) - 3, 0) * p.shape[1],
         "tp": np.sum(contact_p & contact_g), "pos": np.sum(contact_g),
         "tn": np.sum(~contact_p & ~contact_g), "neg": np.sum(~contact_g),
+        "skate": slide(vel_p), "skate_gt": slide(vel_g),
     }
 
 
@@ -63,4 +68,6 @@ def summarise(sums: list[dict]) -> dict:
         "lower_pe_cm": ratio("lower", "lower_n") * 100,
         "root_pe_cm": ratio("root", "root_n") * 100,
         "fcacc": float(np.nanmean([tpr, tnr])) * 100,
+        "foot_skate_cm_s": ratio("skate", "pos") * 100,
+        "foot_skate_gt_cm_s": ratio("skate_gt", "pos") * 100,
     }

@@ -16,7 +16,8 @@ START, END = "<!-- results:start -->", "<!-- results:end -->"
 TRAINING = ("<!-- training:start -->", "<!-- training:end -->")
 COLUMNS = [("mpjre_deg", "MPJRE°"), ("mpjre_geodesic_deg", "geodesic°"), ("mpjpe_cm", "MPJPE"),
            ("mpjve_cm_s", "MPJVE"), ("jitter", "Jitter"), ("jitter_gt", "Jitter GT"), ("hand_pe_cm", "Hand PE"),
-           ("upper_pe_cm", "Upper PE"), ("lower_pe_cm", "Lower PE"), ("root_pe_cm", "Root PE"), ("fcacc", "FCAcc %")]
+           ("upper_pe_cm", "Upper PE"), ("lower_pe_cm", "Lower PE"), ("root_pe_cm", "Root PE"), ("fcacc", "FCAcc %"),
+           ("foot_skate_cm_s", "Skate"), ("foot_skate_gt_cm_s", "Skate GT")]
 
 
 def _label(report: dict) -> str:
@@ -40,7 +41,7 @@ def _setting(report: dict) -> str:
 
 
 def _row(report: dict) -> str:
-    cells = [f"{report['overall'][k]:.2f}" for k, _ in COLUMNS]
+    cells = [f"{report['overall'][k]:.2f}" if k in report["overall"] else "–" for k, _ in COLUMNS]  # – : older report
     return f"| {_label(report)} | " + " | ".join(cells) + " |"
 
 

@@ -22,7 +22,8 @@ from tqdm import tqdm
 from .dataset import WindowCache
 from .diffusion import GaussianDiffusion
 from .features import window_sample
-from .model import MODEL_CONFIGS, BoDiffusionDiT, ModelConfig, parameter_count
+from .model import MODEL_CONFIGS, OUT_CHANNELS, POSE_DIM, BoDiffusionDiT, ModelConfig, parameter_count
+from .pose_losses import PoseLosses
 from .regression import RegressionModel, regression_loss
 from .skeleton import Skeleton
 
@@ -49,6 +50,11 @@ class TrainConfig:
     threads: int | None = None
     seed: int = 0
     mirror: bool = False  # train on each window or, half the time, its mirror image (left ↔ right)
+    prediction: str = "epsilon"  # what the diffusion network predicts: "epsilon" (the paper) or "x0"
+    init: str | None = None  # a regression checkpoint to start a fresh x̂0-model from (`start_from_regression`)
+    position_weight: float = 0.0  # losses on x̂0 (x̂0-models): joint positions, m² (pose_losses.py)
+    velocity_weight: float = 0.0  # and their velocities, (m/s)²
+    unroll_steps: int | None = None  # half of each batch as that many DDIM steps feed the network
     extra: dict = field(default_factory=dict)
 
     @classmethod
@@ -164,6 +170,27 @@ def load_weights(path: str | Path, use_ema: bool = True) -> tuple[torch.nn.Modul
     return model.eval(), meta
 
 
+def start_from_regression(model: BoDiffusionDiT, path: str | Path, diffusion: GaussianDiffusion) -> None:
+    """Load a regression checkpoint's EMA weights (the same backbone) into a fresh x̂0-model so that
+    it starts as that regression: the x_t input columns, never trained there (its input was zero),
+    are zeroed, and the output's x̂0 rows take the standardisation the diffusion runs in."""
+    regression, meta = load_weights(path)
+    if meta["kind"] != "regression" or ModelConfig(**meta["model"]) != model.config:
+        raise ValueError(f"{path} is a {meta['kind']} {meta['model']}, not a regression of this model")
+    if diffusion.prediction != "x0":
+        raise ValueError("only an x̂0-model starts as a regression (an ε-model predicts the noise)")
+    model.load_state_dict(regression.state_dict())
+    with torch.no_grad():
+        model.input_proj.weight[:, :POSE_DIM] = 0
+        rows = torch.arange(POSE_DIM)
+        rows = rows // 6 * OUT_CHANNELS + rows % 6  # each pose channel's row in the 12-per-joint output
+        linear = model.final_layer.linear
+        mean = diffusion.denormalize(torch.zeros(POSE_DIM))
+        std = diffusion.denormalize(torch.ones(POSE_DIM)) - mean
+        linear.weight[rows] /= std[:, None]
+        linear.bias[rows] = (linear.bias[rows] - mean) / std
+
+
 def _restore_optimizer(opt: torch.optim.Optimizer, tensors: dict[str, torch.Tensor]) -> None:
     state = opt.state_dict()
     for key, value in tensors.items():
@@ -217,8 +244,10 @@ def train(config: TrainConfig) -> Path:
         tensors, meta = read_checkpoint(ckpt_path)
         if optimizer_path(ckpt_path).exists():  # absent: resume with fresh optimizer moments
             tensors.update(load_file(str(optimizer_path(ckpt_path))))
-        if meta["kind"] != config.kind or meta["model"] != model_cfg.to_dict():
-            raise ValueError(f"{ckpt_path} is a {meta['kind']} {meta['model']}, not this config's model")
+        if meta["kind"] != config.kind or meta["model"] != model_cfg.to_dict() or \
+                (config.kind == "diffusion" and meta.get("prediction", "epsilon") != config.prediction):
+            raise ValueError(f"{ckpt_path} is a {meta['kind']} {meta['model']} predicting "
+                             f"{meta.get('prediction', 'epsilon')}, not this config's model")
         model.load_state_dict({k[6:]: v for k, v in tensors.items() if k.startswith("model.")})
         ema.load_state_dict({k[4:]: v for k, v in tensors.items() if k.startswith("ema.")})
         _restore_optimizer(opt, tensors)
@@ -241,22 +270,46 @@ def train(config: TrainConfig) -> Path:
             ema.load_state_dict(model.state_dict())  # an average over the old data space is no use
             if rank == 0:
                 print(f"{config.cache} is not the data {ckpt_path} was standardised with: new statistics, EMA restarted")
-    diffusion = GaussianDiffusion.of(stats, vlb_weight=config.vlb_weight)
+    diffusion = GaussianDiffusion.of({**stats, "prediction": config.prediction}, vlb_weight=config.vlb_weight)
+    if config.init and not resumed:
+        start_from_regression(model, config.init, diffusion)
+        ema.load_state_dict(model.state_dict())
+        if rank == 0:
+            print(f"started from the regression {config.init}")
+    pose_losses = PoseLosses(skeleton, batches.cache.fps)
+    if (config.position_weight or config.velocity_weight or config.unroll_steps) and config.prediction != "x0":
+        raise ValueError("position, velocity and unrolled training are for x̂0-models (prediction: x0)")
+
+    def diffusion_losses(module, cond, target, t=None, unroll=None):
+        losses = diffusion.training_losses(module, target, cond, t, unroll)
+        if config.position_weight or config.velocity_weight:
+            geo = pose_losses(losses["x0"], target)
+            losses.update(geo)
+            losses["loss"] = losses["loss"] + config.position_weight * geo["pos"] + config.velocity_weight * geo["vel"]
+        del losses["x0"]
+        return losses
 
     def loss_of(module, cond, target, generator_seed=None):
         if config.kind == "regression":
             return {"loss": regression_loss(module, cond, target)}
         if generator_seed is None:
-            return diffusion.training_losses(module, target, cond)
+            if not config.unroll_steps:
+                return diffusion_losses(module, cond, target)
+            half = cond.shape[0] // 2  # one half at uniform t, the other as the few-step sampler feeds it
+            parts = diffusion_losses(module, cond[:half], target[:half]), \
+                diffusion_losses(module, cond[half:], target[half:], unroll=config.unroll_steps)
+            return {k: torch.cat([parts[0][k], parts[1][k]]) for k in parts[0]}
         saved = torch.get_rng_state()  # the same t and noise at every validation, training RNG untouched
         torch.manual_seed(generator_seed)
         t = torch.randint(0, diffusion.num_timesteps, (cond.shape[0],))
-        losses = diffusion.training_losses(module, target, cond, t.to(device))
+        losses = diffusion_losses(module, cond, target, t.to(device))
         torch.set_rng_state(saved)
         return losses
 
     meta = {"kind": config.kind, "model": model_cfg.to_dict(), "train": asdict(config),
             "parameters": parameter_count(model), "fps": batches.cache.fps, "window": batches.cache.window, **stats}
+    if config.kind == "diffusion":
+        meta["prediction"] = config.prediction
     start = time.time()
     stop_hours = config.max_hours if config.max_hours is not None else float("inf")
     bar = tqdm(total=config.max_steps, initial=step, disable=rank != 0, desc=f"train {config.kind}", unit="step")

@@ -109,3 +109,61 @@ def test_frames_are_told_apart():
     b = model(x[:, perm], torch.tensor([10.0]), cond[:, perm])
     assert not torch.allclose(a, b, atol=1e-4)
     assert np.isfinite(b.detach().numpy()).all()
+
+
+def x0_oracle(x0: torch.Tensor, diffusion: GaussianDiffusion):
+    """An x̂0-model that knows the answer: returns the clean motion (standardised) whatever x_t is."""
+    target = diffusion.normalize(x0)
+
+    def model(x, t, cond):
+        out = torch.zeros(*x.shape[:2], 22, OUT_CHANNELS)
+        out[..., :6] = target.reshape(*x.shape[:2], 22, 6)
+        return out.reshape(*x.shape[:2], -1)
+    return model
+
+
+@pytest.mark.parametrize("steps, eta", [(1, 0.0), (5, 0.0), (20, 1.0)])
+def test_an_x0_model_that_knows_the_motion_samples_it(steps, eta):
+    channels = torch.arange(132.0)
+    diffusion = GaussianDiffusion(data_mean=0.2 * torch.sin(channels), data_std=0.2 + 0.05 * torch.cos(channels),
+                                  prediction="x0")
+    x0 = torch.rand(2, 41, 132) * 1.2 - 0.6
+    out = diffusion.ddim_sample(x0_oracle(x0, diffusion), torch.zeros(2, 41, 54), steps, eta,
+                                generator=torch.Generator().manual_seed(2))
+    assert torch.allclose(out, x0, atol=1e-5)
+    # Read as an ε-model, the same network gives something else: the prediction is honoured.
+    as_eps = GaussianDiffusion(data_mean=diffusion.denormalize(torch.zeros(132)),
+                               data_std=diffusion.denormalize(torch.ones(132)) - diffusion.denormalize(torch.zeros(132)))
+    assert not torch.allclose(as_eps.ddim_sample(x0_oracle(x0, diffusion), torch.zeros(2, 41, 54), steps, eta,
+                                                 generator=torch.Generator().manual_seed(2)), x0, atol=1e-2)
+    assert diffusion.schedule()["prediction"] == "x0" and GaussianDiffusion.of(diffusion.schedule()).prediction == "x0"
+    with pytest.raises(ValueError, match="prediction must be one of epsilon, x0"):
+        GaussianDiffusion(prediction="v")
+
+
+def test_the_x0_loss_is_in_raw_units_and_zero_for_the_truth():
+    channels = torch.arange(132.0)
+    diffusion = GaussianDiffusion(data_mean=0.1 * torch.cos(channels), data_std=0.02 + 0.2 * (1 + torch.sin(channels)),
+                                  prediction="x0")
+    x0, cond = torch.rand(4, 41, 132) - 0.5, torch.randn(4, 41, 54)
+    exact = diffusion.training_losses(x0_oracle(x0, diffusion), x0, cond)
+    assert exact["mse"].max() < 1e-10 and torch.allclose(exact["x0"], x0, atol=1e-5)
+    off = diffusion.training_losses(x0_oracle(x0 + 0.1, diffusion), x0, cond)
+    assert torch.allclose(off["mse"], torch.full((4,), 0.01), rtol=1e-3)  # raw 6D: 0.1², whatever the deviations
+
+
+def test_unrolled_inputs_are_what_ddim_feeds_the_network():
+    diffusion = GaussianDiffusion(prediction="x0")
+    x0, noise = torch.rand(64, 41, 132) - 0.5, torch.randn(64, 41, 132)
+    schedule = set(ddim_timesteps(5).tolist())
+    # With the true x̂0 at the step before, DDIM (η = 0) lands exactly on x0 noised by the same ε.
+    x_t, t = diffusion.unrolled_x_t(x0_oracle(x0, diffusion), x0, torch.zeros(64, 41, 54), 5, noise)
+    assert set(t.tolist()) <= schedule and len(set(t.tolist())) > 1
+    assert torch.allclose(x_t, diffusion.q_sample(x0, t, noise), atol=1e-4)
+    # With a wrong x̂0 before, the input carries that error (apart from the top step, noised afresh).
+    x_t, t = diffusion.unrolled_x_t(x0_oracle(x0 + 0.5, diffusion), x0, torch.zeros(64, 41, 54), 5, noise)
+    top = t == 999
+    assert torch.allclose(x_t[top], diffusion.q_sample(x0, t, noise)[top], atol=1e-4)
+    assert not torch.allclose(x_t[~top], diffusion.q_sample(x0, t, noise)[~top], atol=1e-2)
+    with pytest.raises(ValueError, match="x̂0-models"):
+        DIFFUSION.training_losses(x0_oracle(x0, DIFFUSION), x0, torch.zeros(64, 41, 54), unroll_steps=5)

@@ -115,6 +115,15 @@ def test_metrics_of_a_perfect_and_an_offset_prediction():
     shifted = summarise([clip_sums(SKELETON, local, root + [0, 0.05, 0], local, root, 30.0)])
     assert shifted["mpjpe_cm"] == pytest.approx(5.0) and shifted["root_pe_cm"] == pytest.approx(5.0)
     assert shifted["mpjve_cm_s"] == pytest.approx(0.0, abs=1e-9)
+    # Foot skating: horizontal foot speed where the true feet are in contact (a body standing still).
+    still_rot, still_root = np.broadcast_to(np.eye(3), (30, 22, 3, 3)).copy(), np.tile([0.0, 0.9, 0.0], (30, 1))
+    frames = np.arange(30)[:, None]
+    still = summarise([clip_sums(SKELETON, still_rot, still_root, still_rot, still_root, 30.0)])
+    assert still["foot_skate_cm_s"] == still["foot_skate_gt_cm_s"] == 0
+    sliding = summarise([clip_sums(SKELETON, still_rot, still_root + frames * [0.03, 0, 0], still_rot, still_root, 30.0)])
+    assert sliding["foot_skate_cm_s"] == pytest.approx(90.0) and sliding["foot_skate_gt_cm_s"] == 0
+    lifted = summarise([clip_sums(SKELETON, still_rot, still_root + frames * [0, 0.03, 0], still_rot, still_root, 30.0)])
+    assert lifted["foot_skate_cm_s"] == pytest.approx(0.0, abs=1e-9)  # only horizontal speed counts
 
 
 @pytest.fixture(scope="module")
@@ -158,7 +167,8 @@ def test_evaluate_command_writes_every_metric(tmp_path):
                  "--json", str(out), "--save-positions", str(npz)]) == 0
     report = json.loads(out.read_text())
     assert set(report["overall"]) >= {"mpjre_deg", "mpjpe_cm", "mpjve_cm_s", "jitter", "jitter_gt", "hand_pe_cm",
-                                      "upper_pe_cm", "lower_pe_cm", "root_pe_cm", "fcacc"}
+                                      "upper_pe_cm", "lower_pe_cm", "root_pe_cm", "fcacc",
+                                      "foot_skate_cm_s", "foot_skate_gt_cm_s"}
     assert report["clips"] == 3 and report["mode"] == "online" and len(report["failed"]) == 1
     assert set(report["per_source"]) == {"cmu"}
     data = np.load(npz)

@@ -6,12 +6,16 @@ import subprocess
 import sys
 from pathlib import Path
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
+import torch
 
 from bodiffusion.cli import main
 from safetensors.torch import load_file
 
+from bodiffusion.diffusion import GaussianDiffusion, split_output
 from bodiffusion.train import TrainConfig, load_weights, optimizer_path, read_checkpoint, train
 
 from test_dataset_cli import folder
@@ -74,6 +78,34 @@ def test_a_mismatched_config_does_not_resume(cache, tmp_path):
     train(config(cache, tmp_path, max_steps=2))
     with pytest.raises(ValueError, match="not this config's model"):
         train(config(cache, tmp_path, kind="regression", max_steps=4))
+
+
+def test_an_x0_model_starts_as_the_regression_and_trains_with_pose_losses(cache, tmp_path):
+    reg = tmp_path / "reg"
+    train(config(cache, reg, kind="regression", max_steps=4))
+    regression, _ = load_weights(reg / "checkpoint.safetensors")
+    out = tmp_path / "x0"
+    x0_config = config(cache, out, prediction="x0", init=str(reg / "checkpoint.safetensors"), vlb_weight=0.0,
+                       position_weight=10.0, velocity_weight=0.1, unroll_steps=5, max_steps=0)
+    train(x0_config)  # step 0: the model as it starts
+    model, meta = load_weights(out / "checkpoint.safetensors")
+    assert meta["prediction"] == "x0"
+    diffusion = GaussianDiffusion.of(meta)
+    cond = torch.randn(3, 41, 54)
+    with torch.no_grad():
+        want = regression(cond)
+        for x_t in (torch.zeros(3, 41, 132), torch.randn(3, 41, 132)):  # whatever x_t is, at t = 0
+            got = diffusion.denormalize(split_output(model(x_t, torch.zeros(3), cond))[0])
+            assert torch.allclose(got, want, atol=1e-4)
+    train(replace(x0_config, max_steps=4))
+    rows = [json.loads(line) for line in (out / "log.jsonl").read_text().splitlines()]
+    assert all(r["pos"] > 0 and r["vel"] > 0 for r in rows if "loss" in r)
+    with pytest.raises(ValueError, match="predicting x0, not this config's model"):
+        train(config(cache, out, max_steps=6))  # an ε config does not resume an x̂0-model
+    with pytest.raises(ValueError, match="only an x̂0-model starts as a regression"):
+        train(config(cache, tmp_path / "eps", init=str(reg / "checkpoint.safetensors"), max_steps=1))
+    with pytest.raises(ValueError, match="are for x̂0-models"):
+        train(config(cache, tmp_path / "eps2", position_weight=1.0, max_steps=1))
 
 
 def test_torchrun_two_processes_on_gloo(cache, tmp_path):

@@ -5,7 +5,7 @@ import * as ort from 'onnxruntime-web';
 import { describe, expect, it } from 'vitest';
 import sampler from '../fixtures/sampler.json';
 import sidecar from '../fixtures/tiny-denoiser.json';
-import { ddimSample, ddimTimesteps } from '../../web/src/model/ddim';
+import { ddimSample, ddimTimesteps, type Prediction } from '../../web/src/model/ddim';
 import features from '../fixtures/features.json';
 import type { TrackingFrame } from '../../web/src/kinematics/features';
 import { fromRows } from '../../web/src/kinematics/rotations';
@@ -28,13 +28,14 @@ describe('DDIM sampler', () => {
     expect(() => ddimTimesteps(0, 1000)).toThrow(/DDIM steps/);
   });
 
-  it('matches the Python sampler through the same ONNX model, for the same noise', async () => {
+  it('matches the Python sampler through the same ONNX model, for the same noise, as an ε- and an x̂0-model', async () => {
     const bytes = readFileSync(join(__dirname, '../fixtures', sampler.model));
     const session = await ort.InferenceSession.create(bytes, { executionProviders: ['wasm'] });
     const denoise = onnxDenoiser(session, ort.Tensor, sidecar.window);
     const cond = Float32Array.from(sampler.condition.flat());
     for (const c of sampler.cases) {
-      const out = await ddimSample(denoise, sidecar.diffusion, cond, 1, {
+      const schedule = { ...sidecar.diffusion, prediction: c.prediction as Prediction };
+      const out = await ddimSample(denoise, schedule, cond, 1, {
         steps: c.steps, eta: c.eta, noise: Float32Array.from(sampler.noise.flat()),
         stepNoise: (k) => Float32Array.from(sampler.step_noise[k].flat()),
       });
@@ -52,6 +53,8 @@ describe('DDIM sampler', () => {
     expect(() => checkSidecar(zero)).toThrow(/positive deviations/);
     const noClip = { ...sidecar, diffusion: { ...sidecar.diffusion, clip_x0_deviations: undefined } };
     expect(() => checkSidecar(noClip)).toThrow(/x̂0 clip must be a positive number of deviations/);
+    const badPrediction = { ...sidecar, diffusion: { ...sidecar.diffusion, prediction: 'v' } };
+    expect(() => checkSidecar(badPrediction)).toThrow(/prediction must be epsilon or x0, got "v"/);
     const badSamples = { ...sidecar, diffusion: { ...sidecar.diffusion, default_samples: 0.5 } };
     expect(() => checkSidecar(badSamples)).toThrow(/default_samples must be a whole number ≥ 1, got 0.5/);
     expect(checkSidecar(sidecar).diffusion?.data_mean).toHaveLength(132);

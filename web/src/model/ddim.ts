@@ -1,8 +1,8 @@
 /**
  * DDIM sampling over the exported denoiser, the TypeScript twin of
  * GaussianDiffusion.ddim_sample (export/bodiffusion/diffusion.py): respaced timesteps, η, the
- * ᾱ schedule, the motion's standardisation and the x̂0 clip from the model's JSON sidecar. The
- * loop runs on standardised motion and returns raw 6D.
+ * ᾱ schedule, what the network predicts (ε or x̂0), the motion's standardisation and the x̂0 clip
+ * from the model's JSON sidecar. The loop runs on standardised motion and returns raw 6D.
  * tests/fixtures/sampler.json holds the Python sampler's output for the same noise.
  */
 export const POSE_DIM = 132;
@@ -16,7 +16,12 @@ export interface Schedule {
   data_std: number[];
   /** Each x̂0 is clipped to ± this many deviations. */
   clip_x0_deviations: number;
+  /** What the network's first 6 channels per joint are: the noise ε (the paper's) or x̂0 itself. Absent: ε. */
+  prediction?: Prediction;
 }
+
+export const PREDICTIONS = ['epsilon', 'x0'] as const;
+export type Prediction = (typeof PREDICTIONS)[number];
 
 /** The denoiser: x_t (B·W·132), timestep (B), cond (B·W·54) → output (B·W·22·12). */
 export type Denoiser = (xT: Float32Array, timestep: Float32Array, cond: Float32Array, batch: number) => Promise<Float32Array>;
@@ -47,6 +52,7 @@ export async function ddimSample(denoise: Denoiser, schedule: Schedule, cond: Fl
   const ac = schedule.alphas_cumprod;
   const ts = ddimTimesteps(opts.steps, schedule.num_timesteps).reverse();
   const { data_mean: mean, data_std: std, clip_x0_deviations: clip } = schedule;
+  const predictsX0 = (schedule.prediction ?? 'epsilon') === 'x0';
   let x = Float32Array.from(opts.noise);
   const frames = x.length / POSE_DIM;
   for (let k = 0; k < ts.length; k++) {
@@ -62,9 +68,9 @@ export async function ddimSample(denoise: Denoiser, schedule: Schedule, cond: Fl
     for (let f = 0; f < frames; f++) {
       for (let c = 0; c < POSE_DIM; c++) {
         const i = f * POSE_DIM + c;
-        // ε of joint j, channel c: the first 6 of that joint's 12 output channels.
-        const eps = out[f * 22 * CHANNELS_PER_JOINT + Math.floor(c / 6) * CHANNELS_PER_JOINT + (c % 6)];
-        const x0 = Math.min(clip, Math.max(-clip, (x[i] - Math.sqrt(1 - aT) * eps) / Math.sqrt(aT)));
+        // ε (or x̂0) of joint j, channel c: the first 6 of that joint's 12 output channels.
+        const pred = out[f * 22 * CHANNELS_PER_JOINT + Math.floor(c / 6) * CHANNELS_PER_JOINT + (c % 6)];
+        const x0 = Math.min(clip, Math.max(-clip, predictsX0 ? pred : (x[i] - Math.sqrt(1 - aT) * pred) / Math.sqrt(aT)));
         const epsClipped = (x[i] - Math.sqrt(aT) * x0) / Math.sqrt(1 - aT);
         next[i] = Math.sqrt(aPrev) * x0 + dirScale * epsClipped + (z ? sigma * z[i] : 0);
       }

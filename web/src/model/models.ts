@@ -3,7 +3,7 @@
  * regression baseline. Both read their window, rate and schedule from the JSON sidecar.
  */
 import type { InferenceSession, Tensor } from 'onnxruntime-web';
-import { ddimSample, POSE_DIM, type Schedule } from './ddim';
+import { ddimSample, POSE_DIM, PREDICTIONS, type Schedule } from './ddim';
 import { frameNoise } from './frameNoise';
 import { onnxDenoiser } from './onnxDenoiser';
 import type { MotionModel } from './synthesis';
@@ -34,6 +34,8 @@ export function checkSidecar(value: unknown): Sidecar {
     if (d.data_mean?.length !== POSE_DIM || d.data_std?.length !== POSE_DIM || !d.data_std.every((v) => v > 0))
       throw new Error(`model description: the motion standardisation needs ${POSE_DIM} means and ${POSE_DIM} positive deviations`);
     if (!(d.clip_x0_deviations > 0)) throw new Error('model description: the x̂0 clip must be a positive number of deviations');
+    if (d.prediction !== undefined && !PREDICTIONS.includes(d.prediction))
+      throw new Error(`model description: prediction must be ${PREDICTIONS.join(' or ')}, got ${JSON.stringify(d.prediction)}`);
     if (d.default_samples !== undefined && !(Number.isInteger(d.default_samples) && d.default_samples >= 1))
       throw new Error(`model description: default_samples must be a whole number ≥ 1, got ${JSON.stringify(d.default_samples)}`);
   }
