@@ -1,8 +1,10 @@
 /**
- * `npm run bench [-- --json out.json]`: the shipped diffusion model in Node, on onnxruntime-web
- * (WASM) and onnxruntime-node (CPU): ms per denoiser forward, ms per window at 5/10/20/50 DDIM
- * steps, and the real-time factor of streaming (causal) mode at the default steps: synthesised
- * frames per second of compute ÷ 30. Medians over repeats, both runtimes in one run.
+ * `npm run bench [-- --json out.json] [--threads N]`: the shipped diffusion model in Node, on
+ * onnxruntime-web (WASM) and onnxruntime-node (CPU): ms per denoiser forward, ms per window at
+ * 5/10/20/50 DDIM steps, and the real-time factor of streaming (causal) mode: synthesised frames
+ * per second of compute ÷ 30. Streaming runs what the built page runs on WASM on this machine
+ * (web/src/model/pageSampling.ts): its threads and its steps and samples. Medians over repeats,
+ * both runtimes in one run.
  */
 import { readFileSync, writeFileSync } from 'node:fs';
 import { cpus } from 'node:os';
@@ -10,15 +12,18 @@ import * as ortNode from 'onnxruntime-node';
 import * as ortWeb from 'onnxruntime-web';
 import { defaultSkeleton } from '../web/src/kinematics/skeleton';
 import { checkSidecar, DiffusionModel } from '../web/src/model/models';
+import { initialSampling, wasmThreads } from '../web/src/model/pageSampling';
 import { synthesizeLatest } from '../web/src/model/synthesis';
 import { parseRecording } from '../web/src/recording/recording';
 
 const STEPS = [5, 10, 20, 50];
 const args = process.argv.slice(2);
 const jsonOut = args.includes('--json') ? args[args.indexOf('--json') + 1] : null;
-const threads = args.includes('--threads') ? Number(args[args.indexOf('--threads') + 1]) : 1;
+const threads = args.includes('--threads') ? Number(args[args.indexOf('--threads') + 1]) : wasmThreads(cpus().length);
 const sidecar = checkSidecar(JSON.parse(readFileSync('public/models/bodiffusion.json', 'utf8')));
 const bytes = readFileSync('public/models/bodiffusion.onnx');
+const defaults = { steps: sidecar.diffusion!.default_steps, samples: sidecar.diffusion!.default_samples ?? 1 };
+const streamed = initialSampling(defaults, 'wasm', { steps: null, samples: null });
 const recording = parseRecording(readFileSync('public/recordings/walk.json', 'utf8'));
 
 async function medianMs(fn: () => Promise<unknown>, repeats: number): Promise<number> {
@@ -46,8 +51,8 @@ async function run(name: string, ort: typeof ortWeb, session: ortWeb.InferenceSe
     model.steps = steps;
     msPerWindow[steps] = await medianMs(() => model.predict(cond, 1, [0]), Math.max(3, Math.round(200 / steps)));
   }
-  model.steps = sidecar.diffusion!.default_steps;
-  model.samples = sidecar.diffusion!.default_samples ?? 1;  // streaming: the page's defaults
+  model.steps = streamed.steps;  // streaming: what the page runs on WASM
+  model.samples = streamed.samples;
   const frames = Math.min(recording.frames, 90);
   const start = performance.now();
   for (let f = 0; f < frames; f++) await synthesizeLatest(model, defaultSkeleton, recording.tracking.slice(Math.max(0, f - w), f + 1));
@@ -60,7 +65,9 @@ async function run(name: string, ort: typeof ortWeb, session: ortWeb.InferenceSe
 ortWeb.env.wasm.numThreads = threads;
 const web = await run('wasm', ortWeb, await ortWeb.InferenceSession.create(bytes, { executionProviders: ['wasm'] }));
 const node = await run('node', ortWeb, await ortNode.InferenceSession.create(bytes, { intraOpNumThreads: threads }) as unknown as ortWeb.InferenceSession);
-const out = { default_steps: sidecar.diffusion!.default_steps, default_samples: sidecar.diffusion!.default_samples ?? 1, machine: `${cpus()[0]?.model ?? 'unknown CPU'} × ${cpus().length}, ${threads} thread(s)`,
+const out = { default_steps: defaults.steps, default_samples: defaults.samples,
+  streamed: { steps: streamed.steps, samples: streamed.samples },
+  machine: `${cpus()[0]?.model ?? 'unknown CPU'} × ${cpus().length}, ${threads} thread(s)`,
   model: sidecar.model, wasm: web, node };
 if (jsonOut) writeFileSync(jsonOut, JSON.stringify(out, null, 1));
 console.log(`machine: ${out.machine}`);

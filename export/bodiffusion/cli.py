@@ -78,7 +78,7 @@ def cmd_fixtures(args) -> int:
 def cmd_train(args) -> int:
     from .train import TrainConfig, train
     config = TrainConfig.load(args.config)
-    for key in ("out", "cache", "max_hours", "max_steps", "threads"):
+    for key in ("out", "cache", "max_hours", "run_minutes", "max_steps", "threads", "batch_size", "lr"):
         if getattr(args, key) is not None:
             setattr(config, key, getattr(args, key))
     train(config)
@@ -172,7 +172,10 @@ def build_parser() -> argparse.ArgumentParser:
     tr.add_argument("--out", help="override the config's output folder")
     tr.add_argument("--cache", help="override the config's window cache")
     tr.add_argument("--max-hours", dest="max_hours", type=float)
+    tr.add_argument("--run-minutes", dest="run_minutes", type=float, help="stop after this much wall time of this run")
     tr.add_argument("--max-steps", dest="max_steps", type=int)
+    tr.add_argument("--batch-size", dest="batch_size", type=int)
+    tr.add_argument("--lr", type=float)
     tr.add_argument("--threads", type=int, help="torch CPU threads")
     tr.set_defaults(func=cmd_train)
 

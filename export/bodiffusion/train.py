@@ -44,6 +44,7 @@ class TrainConfig:
     vlb_weight: float = 1.0
     max_steps: int = 1_000_000
     max_hours: float | None = None  # stop after this much wall time (summed over resumes)
+    run_minutes: float | None = None  # and after this much wall time of this run
     log_every: int = 25
     val_every: int = 250
     checkpoint_every: int = 250
@@ -312,6 +313,7 @@ def train(config: TrainConfig) -> Path:
         meta["prediction"] = config.prediction
     start = time.time()
     stop_hours = config.max_hours if config.max_hours is not None else float("inf")
+    stop_hours = min(stop_hours, hours_done + config.run_minutes / 60) if config.run_minutes is not None else stop_hours
     bar = tqdm(total=config.max_steps, initial=step, disable=rank != 0, desc=f"train {config.kind}", unit="step")
     log = log_path.open("a") if rank == 0 else None
     while step < config.max_steps and hours_done + (time.time() - start) / 3600 < stop_hours:

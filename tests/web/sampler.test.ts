@@ -112,7 +112,7 @@ describe('DDIM sampler', () => {
     const denoise = onnxDenoiser(session, ort.Tensor, sidecar.window);
     const alone = await Promise.all([0, 1, 2].map((s) => {
       const z = frameNoise(3, [5], sidecar.window, 4, s);
-      return ddimSample(denoise, sidecar.diffusion, one, 1, { steps: 3, eta: 0.5, noise: z[0], stepNoise: (k) => z[k + 1] });
+      return ddimSample(denoise, checkSidecar(sidecar).diffusion!, one, 1, { steps: 3, eta: 0.5, noise: z[0], stepNoise: (k) => z[k + 1] });
     }));
     expect(worst(alone[0], a)).toBeLessThan(1e-5);
     expect(worst(alone[1], alone[0])).toBeGreaterThan(1e-3);

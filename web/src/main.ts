@@ -21,6 +21,7 @@ import { SessionRecorder } from './live/SessionRecorder';
 import type { LiveSample } from './live/TrackingResampler';
 import type { Vec3 } from './kinematics/rotations';
 import { defaultSkeleton as skeleton } from './kinematics/skeleton';
+import { initialSampling } from './model/pageSampling';
 import type { PoseFrame } from './model/synthesis';
 import { MAX_BYTES, parseRecording, type Recording } from './recording/recording';
 import type { Backend, ModelName, Sampling, Timing } from './worker/protocol';
@@ -119,12 +120,6 @@ const modelLabel = () => (state.model === 'diffusion'
 const startNotice: { text: string; kind: 'info' | 'error' } = { text: '', kind: 'info' };
 const asked = { steps: queryInt('steps', 1, 50), samples: queryInt('samples', 1, 8) };
 
-/** The model's defaults, where the query named none; on WASM one sample, so that live modes keep up. */
-function initialSampling(defaults: Sampling, backend: Backend): Sampling & { note: string } {
-  const fewer = asked.samples === null && backend === 'wasm' && defaults.samples > 1;
-  return { steps: asked.steps ?? defaults.steps, samples: fewer ? 1 : asked.samples ?? defaults.samples,
-    note: fewer ? `One sample per window on WASM (the model's default, ${defaults.samples}, costs ${defaults.samples}× as much).` : '' };
-}
 let computeToken = 0;
 const consoleErrors: string[] = [];
 const recentPositions: Vec3[][] = [];
@@ -228,7 +223,7 @@ async function startEngine(): Promise<void> {
     const ready = await engine.start(state.backend, MODELS);
     if (!samplingChosen) {  // the first start only: a backend switch keeps what the user has
       samplingChosen = true;
-      const { note, ...initial } = initialSampling(ready.defaultSampling, ready.backend);
+      const { note, ...initial } = initialSampling(ready.defaultSampling, ready.backend, asked);
       Object.assign(state, initial);
       Object.assign(startNotice, { text: [note, ...queryProblems].join(' ').trim(), kind: queryProblems.length ? 'error' : 'info' });
     }

@@ -6,6 +6,7 @@ import * as ort from 'onnxruntime-web/webgpu';
 import { defaultSkeleton } from '../kinematics/skeleton';
 import { checkSidecar, DiffusionModel, RegressionModel, type Sidecar } from '../model/models';
 import { OneEuroPoseFilter } from '../model/oneEuroFilter';
+import { wasmThreads } from '../model/pageSampling';
 import { synthesizeLatest, synthesizeOffline, type MotionModel } from '../model/synthesis';
 import { type Backend, type ModelFiles, type ModelName, type Reply, type Request, packPoses, unpackTracking } from './protocol';
 
@@ -57,7 +58,7 @@ async function init(requested: Backend | 'auto', files: Record<ModelName, ModelF
   // Under the dev server the runtime's thread workers go through vite's module pipeline and never
   // start (the session hangs), so `npm run dev` runs on one thread; built sites use up to four.
   const threaded = self.crossOriginIsolated && !import.meta.env.DEV;
-  ort.env.wasm.numThreads = threaded ? Math.min(4, navigator.hardwareConcurrency || 1) : 1;
+  ort.env.wasm.numThreads = threaded ? wasmThreads(navigator.hardwareConcurrency) : 1;
   ort.env.logLevel = 'error';
   let { backend, note } = await chooseBackend(requested);
   if (backend === 'wasm') {
