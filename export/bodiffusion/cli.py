@@ -85,6 +85,13 @@ def cmd_train(args) -> int:
     return 0
 
 
+def cmd_slim(args) -> int:
+    from .train import slim_checkpoint
+    out = slim_checkpoint(args.checkpoint, args.out or args.checkpoint)
+    print(f"wrote {out}: the EMA weights alone")
+    return 0
+
+
 def cmd_evaluate(args) -> int:
     import torch
 
@@ -203,6 +210,11 @@ def build_parser() -> argparse.ArgumentParser:
     ev.add_argument("--skeleton", default=str(SKELETON_JSON))
     ev.add_argument("--threads", type=int)
     ev.set_defaults(func=cmd_evaluate)
+
+    sl = sub.add_parser("slim", help="a checkpoint with its EMA weights alone (for committing; resumes from them)")
+    sl.add_argument("--checkpoint", required=True)
+    sl.add_argument("--out", help="where to write it (default: in place)")
+    sl.set_defaults(func=cmd_slim)
 
     ex = sub.add_parser("export", help="checkpoint → ONNX + JSON sidecar for the browser (verified against torch)")
     ex.add_argument("--checkpoint", required=True)

@@ -1,19 +1,24 @@
 """`bodiffusion card`: the model card's generated sections.
 
 Between `<!-- results:start -->` and `<!-- results:end -->`: the tables of every `*.json`
-evaluation report in the evaluation folder. Between `<!-- training:start -->` and
-`<!-- training:end -->`: size, steps and hours of each shipped model, read from its sidecar. No
-number in them is copied by hand.
+evaluation report in the evaluation folder, and the live-budget comparison with the regression.
+Between `<!-- recipes:start -->` and `<!-- recipes:end -->`: the training recipes screened on the
+validation subset (`recipes/*.json` there, written by scripts/screen_recipes.sh). Between
+`<!-- training:start -->` and `<!-- training:end -->`: size, steps and hours of each shipped model,
+read from its sidecar. No number in them is copied by hand.
 """
 from __future__ import annotations
 
 import json
 from pathlib import Path
 
+from .export_onnx import DEFAULT_STEPS
 from .inference import default_noise
 
 START, END = "<!-- results:start -->", "<!-- results:end -->"
+RECIPES = ("<!-- recipes:start -->", "<!-- recipes:end -->")
 TRAINING = ("<!-- training:start -->", "<!-- training:end -->")
+SOURCE_MARGIN = 0.10  # no source's MPJPE more than 10 % over the regression's
 COLUMNS = [("mpjre_deg", "MPJRE°"), ("mpjre_geodesic_deg", "geodesic°"), ("mpjpe_cm", "MPJPE"),
            ("mpjve_cm_s", "MPJVE"), ("jitter", "Jitter"), ("jitter_gt", "Jitter GT"), ("hand_pe_cm", "Hand PE"),
            ("upper_pe_cm", "Upper PE"), ("lower_pe_cm", "Lower PE"), ("root_pe_cm", "Root PE"), ("fcacc", "FCAcc %"),
@@ -77,6 +82,58 @@ def _checks(best: dict, regression: dict, standing: dict) -> list[str]:
     ]
 
 
+def _is_live(report: dict) -> bool:
+    """BoDiffusion as the page runs it on WASM: the default steps, one sample, as the model gives it."""
+    return (Path(report.get("model", "")).stem == "bodiffusion" and report.get("steps") == DEFAULT_STEPS
+            and (report.get("samples") or 1) == 1 and not report.get("smoothing") and not report.get("reach")
+            and report.get("noise") in (None, default_noise(report["mode"])))
+
+
+def _live_goal(group: list[dict]) -> list[str]:
+    """BoDiffusion at the live budget against the regression baseline: MPJPE, jitter and Lower PE at
+    or below, FCAcc at or above, and no source more than SOURCE_MARGIN worse on MPJPE."""
+    live = [r for r in group if _is_live(r)]
+    regression = [r for r in group if Path(r.get("model", "")).stem == "regression" and not r.get("smoothing")
+                  and not r.get("reach")]
+    if not live or not regression:
+        return []
+    d, g = live[0]["overall"], regression[0]["overall"]
+    verdict = lambda ok: "met" if ok else "NOT met"  # noqa: E731
+    cells = [(name, d[k], g[k], d[k] <= g[k] if lower else d[k] >= g[k])
+             for k, name, lower in (("mpjpe_cm", "MPJPE", True), ("jitter", "jitter", True),
+                                    ("lower_pe_cm", "Lower PE", True), ("fcacc", "FCAcc", False))]
+    lines = [f"Live budget ({DEFAULT_STEPS} DDIM steps, one sample, as the page runs on WASM), BoDiffusion against "
+             "the regression baseline:", ""]
+    lines += [f"- {name} {a:.2f} against {b:.2f}: {verdict(ok)} ({'at or below' if name != 'FCAcc' else 'at or above'})."
+              for name, a, b, ok in cells]
+    for source, mine in live[0]["per_source"].items():
+        ratio = mine["mpjpe_cm"] / regression[0]["per_source"][source]["mpjpe_cm"]
+        lines.append(f"- {source}: MPJPE {mine['mpjpe_cm']:.2f} against {regression[0]['per_source'][source]['mpjpe_cm']:.2f} "
+                     f"({100 * (ratio - 1):+.1f} %): {verdict(ratio <= 1 + SOURCE_MARGIN)} (at most +{100 * SOURCE_MARGIN:.0f} %).")
+    return lines
+
+
+def recipes_section(recipes_dir: Path) -> str:
+    """Screened recipes: each `NAME_{offline,online}.json` pair a row, offline | online."""
+    keys = (("mpjpe_cm", "MPJPE"), ("jitter", "Jitter"), ("lower_pe_cm", "Lower PE"), ("hand_pe_cm", "Hand PE"),
+            ("fcacc", "FCAcc %"))
+    reports = {p.stem: json.loads(p.read_text()) for p in sorted(recipes_dir.glob("*.json"))}
+    names = sorted({stem.rsplit("_", 1)[0] for stem in reports})
+    if not names:
+        return "\n".join([RECIPES[0], "", "(no screening reports)", "", RECIPES[1]])
+    head = " | ".join(f"{mode} {name}" for mode in ("offline", "online") for _, name in keys)
+    lines = [RECIPES[0], "", f"| recipe | {head} | offline MPJPE per source |", "|---|" + "---|" * (2 * len(keys) + 1)]
+    for name in names:
+        cells = []
+        for mode in ("offline", "online"):
+            r = reports.get(f"{name}_{mode}")
+            cells += [f"{r['overall'][k]:.2f}" if r else "–" for k, _ in keys]
+        off = reports.get(f"{name}_offline")
+        sources = ", ".join(f"{src} {v['mpjpe_cm']:.2f}" for src, v in off["per_source"].items()) if off else "–"
+        lines.append(f"| {name} | " + " | ".join(cells) + f" | {sources} |")
+    return "\n".join(lines + ["", RECIPES[1]])
+
+
 def _per_source(best: dict, regression: dict, standing: dict) -> list[str]:
     """MPJPE, Hand PE and Lower PE of the three per source: the pooled numbers weigh sources by frames."""
     metrics = (("mpjpe_cm", "MPJPE"), ("hand_pe_cm", "Hand PE"), ("lower_pe_cm", "Lower PE"))
@@ -111,6 +168,9 @@ def results_section(eval_dir: str | Path) -> str:
         compared = _compared(group) if mode == "offline" else None
         if compared:
             lines += _checks(*compared) + [""] + _per_source(*compared) + [""]
+        goal = _live_goal(group)
+        if goal:
+            lines += goal + [""]
     lines.append(END)
     return "\n".join(lines)
 
@@ -139,4 +199,5 @@ def _replace(text: str, markers: tuple[str, str], section: str, card: Path) -> s
 def update_card(card: str | Path, eval_dir: str | Path) -> None:
     card = Path(card)
     text = _replace(card.read_text(), (START, END), results_section(eval_dir), card)
+    text = _replace(text, RECIPES, recipes_section(Path(eval_dir) / "recipes"), card)
     card.write_text(_replace(text, TRAINING, training_section(card.parent), card))

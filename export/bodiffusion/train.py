@@ -155,6 +155,14 @@ def save_untrained(path: Path, kind: str, config: ModelConfig, fps: float = 30.0
     return model
 
 
+def slim_checkpoint(path: str | Path, out: str | Path) -> Path:
+    """The checkpoint with its EMA weights alone (half the size, for committing): what export and
+    evaluate read, and what a resume starts both the weights and their average from."""
+    tensors, meta = read_checkpoint(path)
+    _write(Path(out), {k: v for k, v in tensors.items() if k.startswith("ema.")}, {**meta, "slim": True})
+    return Path(out)
+
+
 def read_checkpoint(path: str | Path) -> tuple[dict[str, torch.Tensor], dict]:
     from safetensors import safe_open
     with safe_open(str(path), framework="pt") as f:
@@ -249,8 +257,9 @@ def train(config: TrainConfig) -> Path:
                 (config.kind == "diffusion" and meta.get("prediction", "epsilon") != config.prediction):
             raise ValueError(f"{ckpt_path} is a {meta['kind']} {meta['model']} predicting "
                              f"{meta.get('prediction', 'epsilon')}, not this config's model")
-        model.load_state_dict({k[6:]: v for k, v in tensors.items() if k.startswith("model.")})
         ema.load_state_dict({k[4:]: v for k, v in tensors.items() if k.startswith("ema.")})
+        # A slimmed checkpoint (`slim_checkpoint`) has no raw weights: they go on from the EMA.
+        model.load_state_dict({k[6:]: v for k, v in tensors.items() if k.startswith("model.")} or ema.state_dict())
         _restore_optimizer(opt, tensors)
         step, hours_done, resumed = meta["step"], meta["hours"], meta
         if rank == 0:

@@ -8,6 +8,10 @@ from bodiffusion.skeleton import Skeleton
 from test_dataset_cli import folder
 
 
+def mpjpe_of(report):
+    return f"{report['overall']['mpjpe_cm']:.2f}"
+
+
 def test_card_tables_come_from_the_reports_and_sidecars(tmp_path):
     mocap = folder(tmp_path)
     evals = tmp_path / "models/eval"
@@ -25,10 +29,18 @@ def test_card_tables_come_from_the_reports_and_sidecars(tmp_path):
          "trained_steps": 1234, "trained_hours": 1.5, "weights": "model"}))
     card = tmp_path / "models/MODEL_CARD.md"
     card.write_text("# card\n<!-- training:start -->\nold\n<!-- training:end -->\n"
-                    "<!-- results:start -->\nold\n<!-- results:end -->\ntail\n")
+                    "<!-- results:start -->\nold\n<!-- results:end -->\n<!-- recipes:start -->\nold\n<!-- recipes:end -->\ntail\n")
+    (evals / "recipes").mkdir()
+    for mode in ("offline", "online"):
+        (evals / f"recipes/x0-fk_{mode}.json").write_text(json.dumps({**report, "mode": mode}))
     update_card(card, evals)
     text = card.read_text()
     assert "\nold\n" not in text and text.endswith("tail\n")
+    # The live budget (5 steps, one sample) against the regression: equal numbers meet "at or below".
+    assert f"- MPJPE {mpjpe_of(report)} against {mpjpe_of(report)}: met (at or below)." in text
+    assert "- cmu: MPJPE" in text and "(+0.0 %): met (at most +10 %)." in text
+    o = report["overall"]
+    assert f"| x0-fk | {o['mpjpe_cm']:.2f} | {o['jitter']:.2f} |" in text  # the screened recipe, offline first
     assert "| bodiffusion.onnx | diffusion | 3 × 256 (4) | 4.20 M | 1234 | 1.50 | model |" in text
     mpjpe = f"{report['overall']['mpjpe_cm']:.2f}"
     assert f"| BoDiffusion (ours), 5 DDIM steps | " in text and mpjpe in text
@@ -40,3 +52,22 @@ def test_card_tables_come_from_the_reports_and_sidecars(tmp_path):
     assert cmu["clips"] == report["clips"] and cmu["frames"] == report["frames"]  # one source
     m = f"{cmu['mpjpe_cm']:.2f}"
     assert f"| cmu | {cmu['clips']} | {cmu['frames']} | {m} / {m} / {m} |" in text  # per source: diffusion / regression / standing
+
+
+def test_the_live_goal_says_where_it_is_not_met(tmp_path):
+    mocap = folder(tmp_path)
+    evals = tmp_path / "eval"
+    evals.mkdir()
+    report = evaluate(StandingPredictor(), mocap, Skeleton.load(), "online")
+    worse = {**report, "overall": {**report["overall"], "mpjpe_cm": report["overall"]["mpjpe_cm"] * 1.2},
+             "per_source": {"cmu": {**report["per_source"]["cmu"], "mpjpe_cm": report["per_source"]["cmu"]["mpjpe_cm"] * 1.2}}}
+    (evals / "regression.json").write_text(json.dumps({**report, "model": "models/regression.onnx"}))
+    (evals / "diffusion.json").write_text(json.dumps({**worse, "model": "models/bodiffusion.onnx", "steps": 5,
+                                                       "samples": 1, "noise": "per-frame"}))
+    card = tmp_path / "MODEL_CARD.md"
+    card.write_text("<!-- training:start --><!-- training:end --><!-- results:start --><!-- results:end -->"
+                    "<!-- recipes:start --><!-- recipes:end -->")
+    update_card(card, evals)
+    text = card.read_text()
+    assert f"- MPJPE {mpjpe_of(worse)} against {mpjpe_of(report)}: NOT met (at or below)." in text
+    assert "(+20.0 %): NOT met (at most +10 %)." in text and "(no screening reports)" in text

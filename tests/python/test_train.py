@@ -16,7 +16,7 @@ from bodiffusion.cli import main
 from safetensors.torch import load_file
 
 from bodiffusion.diffusion import GaussianDiffusion, split_output
-from bodiffusion.train import TrainConfig, load_weights, optimizer_path, read_checkpoint, train
+from bodiffusion.train import TrainConfig, load_weights, optimizer_path, read_checkpoint, slim_checkpoint, train
 
 from test_dataset_cli import folder
 
@@ -54,6 +54,18 @@ def test_trains_logs_checkpoints_and_resumes(cache, tmp_path, kind):
     optimizer_path(out / "checkpoint.safetensors").unlink()  # the weights alone still resume
     train(config(cache, out, kind=kind, max_steps=12))
     assert read_checkpoint(out / "checkpoint.safetensors")[1]["step"] == 12
+    # Slimmed to the EMA alone: half the tensors, the same exported model, and it still resumes.
+    slim = slim_checkpoint(out / "checkpoint.safetensors", out / "slim.safetensors")
+    full, _ = read_checkpoint(out / "checkpoint.safetensors")
+    tensors, meta = read_checkpoint(slim)
+    assert set(tensors) == {k for k in full if k.startswith("ema.")} and meta["slim"] and meta["step"] == 12
+    ema, _ = load_weights(out / "checkpoint.safetensors")
+    assert all(torch.equal(a, b) for a, b in zip(ema.state_dict().values(), load_weights(slim)[0].state_dict().values()))
+    resumed = tmp_path / f"{kind}-slim"
+    resumed.mkdir()
+    shutil.copy(slim, resumed / "checkpoint.safetensors")
+    train(config(cache, resumed, kind=kind, max_steps=14))
+    assert read_checkpoint(resumed / "checkpoint.safetensors")[1]["step"] == 14
 
 
 def test_resuming_on_changed_data_restandardises(cache, tmp_path, capsys):
