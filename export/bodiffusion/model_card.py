@@ -25,10 +25,13 @@ COLUMNS = [("mpjre_deg", "MPJRE°"), ("mpjre_geodesic_deg", "geodesic°"), ("mpj
            ("foot_skate_cm_s", "Skate"), ("foot_skate_gt_cm_s", "Skate GT")]
 
 
-def _label(report: dict) -> str:
+NAMES = {"bodiffusion": "BoDiffusion (ours)", "regression": "regression baseline", "standing": "trivial: standing body"}
+PAPER_RECIPE = "BoDiffusion, the paper's recipe (ε)"  # reports in eval/epsilon: the model shipped before the x̂0 one
+
+
+def _label(report: dict, names: dict = NAMES) -> str:
     model = Path(report.get("model", "?")).stem
-    name = {"bodiffusion": "BoDiffusion (ours)", "regression": "regression baseline", "standing": "trivial: standing body"}
-    label = name.get(model, model)
+    label = names.get(model, model)
     if report.get("steps"):
         label += f", {_setting(report)}"
     if report.get("noise") and report["noise"] != default_noise(report["mode"]):
@@ -45,16 +48,16 @@ def _setting(report: dict) -> str:
     return f"{report['steps']} DDIM steps" + (f", mean of {samples} samples" if samples > 1 else "")
 
 
-def _row(report: dict) -> str:
+def _row(report: dict, names: dict) -> str:
     cells = [f"{report['overall'][k]:.2f}" if k in report["overall"] else "–" for k, _ in COLUMNS]  # – : older report
-    return f"| {_label(report)} | " + " | ".join(cells) + " |"
+    return f"| {_label(report, names)} | " + " | ".join(cells) + " |"
 
 
-def _table(reports: list[dict]) -> list[str]:
+def _table(reports: list[dict], names: dict = NAMES) -> list[str]:
     lines = ["| model | " + " | ".join(c for _, c in COLUMNS) + " |", "|---|" + "---|" * len(COLUMNS)]
     order = lambda r: (Path(r.get("model", "")).stem != "bodiffusion", r.get("samples") or 1, r.get("steps") or 0,  # noqa: E731
-                       _label(r))
-    return lines + [_row(r) for r in sorted(reports, key=order)]
+                       _label(r, names))
+    return lines + [_row(r, names) for r in sorted(reports, key=order)]
 
 
 def _compared(offline: list[dict]) -> tuple[dict, dict, dict] | None:
@@ -150,9 +153,11 @@ def results_section(eval_dir: str | Path) -> str:
     reports = [json.loads(p.read_text()) for p in sorted(Path(eval_dir).glob("*.json"))]
     if not reports:
         raise ValueError(f"{eval_dir}: no evaluation reports")
+    paper = [json.loads(p.read_text()) for p in sorted((Path(eval_dir) / "epsilon").glob("*.json"))]
     lines = [START, ""]
     for mode in ("offline", "online"):
         group = [r for r in reports if r["mode"] == mode]
+        earlier = [r for r in paper if r["mode"] == mode]
         if not group:
             continue
         r0 = group[0]
@@ -171,6 +176,9 @@ def results_section(eval_dir: str | Path) -> str:
         goal = _live_goal(group)
         if goal:
             lines += goal + [""]
+        if earlier:
+            lines += [f"{PAPER_RECIPE}, {mode}, the same clips:", ""] + \
+                _table(earlier, {**NAMES, "bodiffusion": PAPER_RECIPE}) + [""]
     lines.append(END)
     return "\n".join(lines)
 

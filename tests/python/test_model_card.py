@@ -30,6 +30,9 @@ def test_card_tables_come_from_the_reports_and_sidecars(tmp_path):
     card = tmp_path / "models/MODEL_CARD.md"
     card.write_text("# card\n<!-- training:start -->\nold\n<!-- training:end -->\n"
                     "<!-- results:start -->\nold\n<!-- results:end -->\n<!-- recipes:start -->\nold\n<!-- recipes:end -->\ntail\n")
+    (evals / "epsilon").mkdir()  # the paper's recipe, an earlier model: a table of its own
+    (evals / "epsilon/diffusion.json").write_text(json.dumps({**report, "model": "models/bodiffusion.onnx", "steps": 50,
+                                                               "samples": 1, "noise": "per-window"}))
     (evals / "recipes").mkdir()
     for mode in ("offline", "online"):
         (evals / f"recipes/x0-fk_{mode}.json").write_text(json.dumps({**report, "mode": mode}))
@@ -40,6 +43,7 @@ def test_card_tables_come_from_the_reports_and_sidecars(tmp_path):
     assert f"- MPJPE {mpjpe_of(report)} against {mpjpe_of(report)}: met (at or below)." in text
     assert "- cmu: MPJPE" in text and "(+0.0 %): met (at most +10 %)." in text
     o = report["overall"]
+    assert "| BoDiffusion, the paper's recipe (ε), 50 DDIM steps |" in text
     assert f"| x0-fk | {o['mpjpe_cm']:.2f} | {o['jitter']:.2f} |" in text  # the screened recipe, offline first
     assert "| bodiffusion.onnx | diffusion | 3 × 256 (4) | 4.20 M | 1234 | 1.50 | model |" in text
     mpjpe = f"{report['overall']['mpjpe_cm']:.2f}"
