@@ -1,10 +1,15 @@
 // `npm test`: every suite (typecheck, vitest, pytest, then the built site in headless Chromium).
 import { spawnSync } from 'node:child_process';
+import { existsSync } from 'node:fs';
 import { dirname, join } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { ensurePython } from './python.mjs';
 
 const root = join(dirname(fileURLToPath(import.meta.url)), '..');
+if (!existsSync(join(root, 'node_modules', '.package-lock.json'))) {
+  console.error('The JavaScript dependencies are not installed: run `npm ci` first, then `npm test`.');
+  process.exit(1);
+}
 const suites = [
   ['typecheck', 'npx', ['tsc', '--noEmit', '-p', '.']],
   ['vitest', 'npx', ['vitest', 'run']],
