@@ -1,10 +1,12 @@
 // The built demo in headless Chromium: WASM and WebGPU, against the Node-side reference.
 import { existsSync, readFileSync } from 'node:fs';
+import { cpus } from 'node:os';
 import * as ort from 'onnxruntime-web';
 import type { Browser, Page } from 'playwright-core';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { defaultSkeleton } from '../../web/src/kinematics/skeleton';
 import { checkSidecar, DiffusionModel } from '../../web/src/model/models';
+import { wasmThreads } from '../../web/src/model/pageSampling';
 import { type PoseFrame, synthesizeOffline } from '../../web/src/model/synthesis';
 import { parseRecording, type Recording } from '../../web/src/recording/recording';
 import { launch, openPage, startPreview, waitFor } from './harness';
@@ -71,8 +73,11 @@ describe('demo page on WASM', () => {
   });
 
   it('runs on WASM and shows its timings', async () => {
-    // vite preview sends the cross-origin isolation headers: WASM runs multi-threaded.
-    expect(await page.evaluate(() => api().backend())).toMatch(/^wasm .*\(\d+ threads\)/);
+    // The README's demo command serves the built site with cross-origin isolation: WASM runs on as
+    // many threads as the page takes of this machine's cores (up to four).
+    const threads = Number((await page.evaluate(() => api().backend())).match(/^wasm .*\((\d+) threads\)/)?.[1]);
+    expect(threads).toBe(wasmThreads(cpus().length));
+    if (cpus().length > 1) expect(threads).toBeGreaterThan(1);
     const hud = await page.locator('#hud pre').textContent();
     expect(hud).toMatch(/denoiser\s+\d+\.\d+ ms \/ call/);
     expect(hud).toMatch(/window\s+\d+\.\d+ ms/);

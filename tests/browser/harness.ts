@@ -1,4 +1,4 @@
-/** Serves dist/ with `vite preview` and drives Debian's Chromium through playwright-core. */
+/** Serves dist/ as `npm start` does (`vite preview`) and drives Debian's Chromium through playwright-core. */
 import { type ChildProcess, spawn } from 'node:child_process';
 import { existsSync } from 'node:fs';
 import { createServer } from 'node:net';
@@ -20,7 +20,8 @@ export async function startPreview(): Promise<{ url: string; stop: () => void }>
   if (!existsSync('dist/index.html')) throw new Error('dist/ is missing: run `npm run build` first');
   const port = await freePort();
   // --bypass-lock: a preview the user (or a crashed run) left open must not stop the tests.
-  const proc: ChildProcess = spawn('node_modules/.bin/vite', ['preview', '--host', '127.0.0.1', '--port', String(port), '--strictPort', '--bypass-lock'],
+  // The README's demo command (`npm start`: scripts/start.mjs), on the site `npm test` has built.
+  const proc: ChildProcess = spawn('node', ['scripts/start.mjs', '--no-build', '--host', '127.0.0.1', '--port', String(port), '--strictPort', '--bypass-lock'],
     { stdio: 'ignore', detached: true });
   const stop = () => { try { process.kill(-proc.pid!); } catch { /* already gone */ } };
   const url = `http://127.0.0.1:${port}/`;
