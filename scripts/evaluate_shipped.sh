@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Every evaluation of the model card, on the validation split of ../shared/mocap, through the
-# shipped ONNX models, written to public/models/eval/; then the card's table is regenerated.
-# Two processes at a time, one thread each (about 45 min on the 2-core machine, other work beside).
+# shipped ONNX models, written to public/models/eval/; then the card's tables are regenerated
+# (with eval/epsilon, the paper recipe's model shipped before, and eval/recipes, the screening of
+# scripts/screen_recipes.sh). Two processes at a time, one thread each.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 MOCAP=${MOCAP:-../shared/mocap}
@@ -17,28 +18,26 @@ ev() { .venv/bin/bodiffusion evaluate --mocap "$MOCAP" --split val --threads 1 "
 
 off() { ev --mode offline ${OFFLINE_CLIPS:+--max-clips "$OFFLINE_CLIPS"} "$@"; }
 on() { ev --mode online --max-clips "$ONLINE_CLIPS" --clip-seconds "$ONLINE_SECONDS" "$@"; }
+D=public/models/bodiffusion.onnx R=public/models/regression.onnx
 (
   off --model standing --json "$OUT/standing_offline.json"
-  off --model public/models/regression.onnx --json "$OUT/regression_offline.json"
-  for s in 5 10 20 50; do off --model public/models/bodiffusion.onnx --steps "$s" --json "$OUT/diffusion_offline_$s.json"; done
-  for s in 5 10; do off --model public/models/bodiffusion.onnx --steps "$s" --samples 4 --json "$OUT/diffusion_offline_${s}_mean4.json"; done
+  off --model $R --json "$OUT/regression_offline.json"
+  for s in 5 10; do off --model $D --steps "$s" --json "$OUT/diffusion_offline_$s.json"; done
+  off --model $D --steps 5 --samples 4 --json "$OUT/diffusion_offline_5_mean4.json"
   # As the page shows it: the head and wrists put at their tracking (--reach).
-  off --model public/models/regression.onnx --reach --json "$OUT/regression_offline_reach.json"
-  off --model public/models/bodiffusion.onnx --steps 5 --samples 4 --reach --json "$OUT/diffusion_offline_5_mean4_reach.json"
+  off --model $R --reach --json "$OUT/regression_offline_reach.json"
+  off --model $D --steps 5 --reach --json "$OUT/diffusion_offline_5_reach.json"
 ) &
 (
   on --model standing --json "$OUT/standing_online.json"
-  on --model public/models/regression.onnx --json "$OUT/regression_online.json"
-  for s in 5 10 20 50; do on --model public/models/bodiffusion.onnx --steps "$s" --json "$OUT/diffusion_online_$s.json"; done
-  on --model public/models/bodiffusion.onnx --steps 5 --noise per-window --json "$OUT/diffusion_online_5_per_window.json"
-  on --model public/models/bodiffusion.onnx --steps 5 --samples 4 --json "$OUT/diffusion_online_5_mean4.json"
-  on --model public/models/regression.onnx --smoothing one-euro --json "$OUT/regression_online_one_euro.json"
-  on --model public/models/bodiffusion.onnx --steps 5 --smoothing one-euro --json "$OUT/diffusion_online_5_one_euro.json"
-  on --model public/models/bodiffusion.onnx --steps 5 --samples 4 --smoothing one-euro --json "$OUT/diffusion_online_5_mean4_one_euro.json"
-  on --model public/models/regression.onnx --smoothing one-euro --reach --json "$OUT/regression_online_one_euro_reach.json"
-  on --model public/models/bodiffusion.onnx --steps 5 --smoothing one-euro --reach --json "$OUT/diffusion_online_5_one_euro_reach.json"
-  on --model public/models/bodiffusion.onnx --steps 5 --samples 4 --smoothing one-euro --reach --json "$OUT/diffusion_online_5_mean4_one_euro_reach.json"
-  off --model public/models/bodiffusion.onnx --steps 10 --samples 8 --json "$OUT/diffusion_offline_10_mean8.json"
+  on --model $R --json "$OUT/regression_online.json"
+  for s in 5 10; do on --model $D --steps "$s" --json "$OUT/diffusion_online_$s.json"; done
+  on --model $D --steps 5 --samples 4 --json "$OUT/diffusion_online_5_mean4.json"
+  # As the live page runs: the 1€ filter, then IK to the tracking.
+  on --model $R --smoothing one-euro --json "$OUT/regression_online_one_euro.json"
+  on --model $D --steps 5 --smoothing one-euro --json "$OUT/diffusion_online_5_one_euro.json"
+  on --model $R --smoothing one-euro --reach --json "$OUT/regression_online_one_euro_reach.json"
+  on --model $D --steps 5 --smoothing one-euro --reach --json "$OUT/diffusion_online_5_one_euro_reach.json"
 ) &
 wait
 .venv/bin/bodiffusion card --evals "$OUT" --card public/models/MODEL_CARD.md

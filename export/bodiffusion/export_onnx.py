@@ -21,10 +21,13 @@ SIDECAR_FORMAT = 1
 OPSET = 18
 MAX_ABS_DIFF = 1e-4
 DEFAULT_STEPS = 5
-# The page's default: each window the mean of 4 DDIM samples. On training clips (3 per source, 30 s,
-# offline, 10 steps) 1 / 2 / 4 samples gave MPJPE 7.38 / 6.47 / 5.84 cm and jitter 4.40 / 3.14 / 2.28;
-# online (5 steps) 10.17 / 9.64 / 8.86 cm. The page starts at one sample on WASM, where 4 cost about 4× (npm run bench).
-DEFAULT_SAMPLES = 4
+# The page's default for an ε-model: each window the mean of 4 DDIM samples. On training clips (3 per
+# source, 30 s, offline, 10 steps) 1 / 2 / 4 samples gave MPJPE 7.38 / 6.47 / 5.84 cm and jitter
+# 4.40 / 3.14 / 2.28; online (5 steps) 10.17 / 9.64 / 8.86 cm. The page starts at one sample on WASM,
+# where 4 cost about 4× (npm run bench). An x̂0-model's samples coincide (validation subset, 5 steps,
+# offline: the mean of 4 gave the one sample's MPJPE 3.27 cm and jitter 0.93 to the second decimal),
+# so one is its default everywhere.
+DEFAULT_SAMPLES = {"epsilon": 4, "x0": 1}
 FEATURE_LAYOUT = {
     "per_joint": ["position", "position", "position", "rot6d", "rot6d", "rot6d", "rot6d", "rot6d", "rot6d",
                   "velocity", "velocity", "velocity", "angvel6d", "angvel6d", "angvel6d", "angvel6d",
@@ -111,6 +114,7 @@ def sidecar(meta: dict, name: str) -> dict:
                      "fingerprint": skeleton.fingerprint()},
     }
     if meta["kind"] == "diffusion":
-        out["diffusion"] = {**GaussianDiffusion.of(meta).schedule(), "sampler": "ddim",
-                            "default_steps": DEFAULT_STEPS, "default_samples": DEFAULT_SAMPLES, "eta": 0.0}
+        schedule = GaussianDiffusion.of(meta).schedule()
+        out["diffusion"] = {**schedule, "sampler": "ddim", "default_steps": DEFAULT_STEPS,
+                            "default_samples": DEFAULT_SAMPLES[schedule["prediction"]], "eta": 0.0}
     return out

@@ -85,7 +85,9 @@ describe('demo page on WASM', () => {
   });
 
   it('synthesises what the Node-side reference synthesises (one sample per window on WASM)', async () => {
-    expect(await page.evaluate(() => api().status())).toMatch(/One sample per window on WASM/);
+    // Where the model's default is several samples, the page says it takes one on WASM.
+    const several = (checkSidecar(JSON.parse(readFileSync('public/models/bodiffusion.json', 'utf8'))).diffusion!.default_samples ?? 1) > 1;
+    expect((await page.evaluate(() => api().status())).includes('One sample per window on WASM')).toBe(several);
     const poses = await page.evaluate(() => api().offlinePoses());
     expect(poses.length).toBe(referenceOneSample.length);
     expect(worstPoseDiff(poses, referenceOneSample)).toBeLessThan(1e-3);
