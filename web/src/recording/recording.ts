@@ -32,6 +32,11 @@ export interface Recording {
 
 export class RecordingError extends Error {}
 
+/** Rates a tracking or capture device can have: headsets run at 30–120 Hz, optical mocap up to ~500. */
+export const FPS_RANGE = [1, 1000] as const;
+/** Positions are metres in the room: anything farther than this from the origin is not a body in one. */
+export const ROOM_RADIUS_M = 100;
+
 function fail(message: string): never {
   throw new RecordingError(message);
 }
@@ -44,6 +49,13 @@ function vectors(value: unknown, frames: number, size: number, where: string): n
     for (const n of v) if (typeof n !== 'number' || !Number.isFinite(n)) fail(`${where}[${f}] holds a value that is not a finite number`);
   });
   return value as number[][];
+}
+
+function positions(value: unknown, frames: number, where: string): number[][] {
+  const p = vectors(value, frames, 3, where);
+  const far = p.findIndex((v) => Math.hypot(v[0], v[1], v[2]) > ROOM_RADIUS_M);
+  if (far >= 0) fail(`${where}[${far}] is ${Math.hypot(...p[far]).toPrecision(3)} m from the origin; positions are metres within ${ROOM_RADIUS_M} m of it`);
+  return p;
 }
 
 function rotation(q: number[], where: string): Mat3 {
@@ -65,13 +77,14 @@ export function parseRecording(text: string, byteLength = text.length): Recordin
   if (data.version !== FORMAT_VERSION) fail(`recording version ${JSON.stringify(data.version)} is not supported (this page reads version ${FORMAT_VERSION})`);
   const fps = data.fps;
   if (typeof fps !== 'number' || !(fps > 0) || !Number.isFinite(fps)) fail(`fps must be a positive number, got ${JSON.stringify(fps)}`);
+  if (fps < FPS_RANGE[0] || fps > FPS_RANGE[1]) fail(`fps ${fps} is outside the ${FPS_RANGE[0]}–${FPS_RANGE[1]} Hz a tracking or capture device can have`);
   const frames = data.frames;
   if (!Number.isInteger(frames) || (frames as number) < 2) fail(`frames must be a whole number ≥ 2, got ${JSON.stringify(frames)}`);
   const n = frames as number;
   if (n > MAX_FRAMES) fail(`${n} frames is over the limit of ${MAX_FRAMES}`);
   const tracking = data.tracking as Record<string, { pos?: unknown; quat?: unknown }> | undefined;
   if (typeof tracking !== 'object' || tracking === null) fail('tracking is missing');
-  const pos = TRACKED.map((name) => vectors(tracking[name]?.pos, n, 3, `tracking.${name}.pos`));
+  const pos = TRACKED.map((name) => positions(tracking[name]?.pos, n, `tracking.${name}.pos`));
   const quat = TRACKED.map((name) => vectors(tracking[name]?.quat, n, 4, `tracking.${name}.quat`));
   const frameList: TrackingFrame[] = [];
   for (let f = 0; f < n; f++) {
@@ -93,7 +106,7 @@ function bodyTrack(value: unknown, frames: number, key: string): BodyTrack {
   const body = value as { joints?: unknown; root_pos?: unknown; local_quat?: unknown };
   if (typeof body !== 'object' || body === null) fail(`${key} must be an object`);
   if (JSON.stringify(body.joints) !== JSON.stringify(defaultSkeleton.names)) fail(`${key}.joints is not the 22-joint layout of skeleton.json`);
-  const rootPos = vectors(body.root_pos, frames, 3, `${key}.root_pos`).map((p) => [p[0], p[1], p[2]] as Vec3);
+  const rootPos = positions(body.root_pos, frames, `${key}.root_pos`).map((p) => [p[0], p[1], p[2]] as Vec3);
   if (!Array.isArray(body.local_quat) || body.local_quat.length !== frames) fail(`${key}.local_quat must have ${frames} entries`);
   const localRot = body.local_quat.map((joints: unknown, f: number) =>
     vectors(joints, NUM_JOINTS, 4, `${key}.local_quat[${f}]`).map((q, j) => rotation(q, `${key}.local_quat[${f}][${j}]`)));
