@@ -22,6 +22,7 @@ import type { LiveSample } from './live/TrackingResampler';
 import type { Vec3 } from './kinematics/rotations';
 import { defaultSkeleton as skeleton } from './kinematics/skeleton';
 import { initialSampling } from './model/pageSampling';
+import { PoseGuard } from './model/poseGuard';
 import type { PoseFrame } from './model/synthesis';
 import { MAX_BYTES, parseRecording, type Recording } from './recording/recording';
 import type { Backend, ModelName, Sampling, Timing } from './worker/protocol';
@@ -128,6 +129,7 @@ let lastColouring: { pose: PoseFrame | null; on: boolean } = { pose: null, on: t
 let lastNow = performance.now();
 let renderFps = 0;
 const frameIntervals = new RollingStats(16384);
+const guard = new PoseGuard();  // a non-finite pose is never drawn: the last good one is held
 const recorder = new SessionRecorder(30);
 // ?xr=emulate: an emulated headset (iwer) stands in for a real one; it must be installed before
 // the VR button looks for WebXR.
@@ -345,7 +347,7 @@ function liveFrame(now: number, frame: XRFrame | undefined): void {
   const tracking = live.newestTracking();
   if (tracking) markers.setTracking(tracking, live.resampler.confidence);
   ghost.visible = false;
-  const pose = live.pose(now);
+  const pose = guard.pass(live.pose(now));
   avatar.visible = !!pose && !glb;
   if (pose) {
     avatar.setPose(pose.localRot, pose.rootPos);
@@ -357,7 +359,7 @@ function liveFrame(now: number, frame: XRFrame | undefined): void {
   const lost = live.resampler.state.map((s, k) => (s === 'tracked' ? '' : `${['head', 'left hand', 'right hand'][k]} ${s}`)).filter(Boolean);
   hud.update({ renderFps, msPerForward: live.timing?.msPerForward ?? NaN, msPerWindow: live.timing?.msPerWindow ?? NaN,
     backend: backendLabel, model: modelLabel(), mpjpeCm: NaN, lowerPeCm: NaN, jitter: NaN, tracking: lost.length ? `LOST: ${lost.join(', ')}` : 'all tracked',
-    latencyMs: [live.latency.percentile(50), live.latency.percentile(95)] }, false);
+    latencyMs: [live.latency.percentile(50), live.latency.percentile(95)], poseNote: guard.note() }, false);
   if (xr.active) xrPanel.show(recorder.recording ? [...hud.lines, `REC ${(recorder.frames / 30).toFixed(1)} s (A / X: stop)`] : hud.lines, now);
 }
 
@@ -383,7 +385,7 @@ stage.setFrameCallback((now, xrFrame) => {
   const offset = state.ghost === 'beside' ? GHOST_OFFSET : new THREE.Vector3();
   ghost.position.copy(offset);
   if (shownBeside) ghost.setPose(shownBeside.localRot[frame], shownBeside.rootPos[frame]);
-  const pose = shownPose(frame);
+  const pose = guard.pass(shownPose(frame));
   avatar.visible = !!pose && !glb;
   let values = { mpjpeCm: NaN, lowerPeCm: NaN, jitter: NaN };
   if (pose) {
@@ -405,7 +407,7 @@ stage.setFrameCallback((now, xrFrame) => {
     stage.follow(new THREE.Vector3(pose.rootPos[0] + (ghost.visible ? offset.x / 2 : 0), 0, pose.rootPos[2]));
   }
   hud.update({ renderFps, msPerForward: timing?.msPerForward ?? NaN, msPerWindow: timing?.msPerWindow ?? NaN, backend: backendLabel,
-    model: modelLabel(), ...values },
+    model: modelLabel(), ...values, poseNote: guard.note() },
     frame !== lastShownFrame);
   lastShownFrame = frame;
 });

@@ -12,6 +12,8 @@ export interface HudValues {
   tracking?: string;
   /** Live: tracking-to-pose latency, median and 95th percentile (ms). */
   latencyMs?: [number, number];
+  /** Said when non-finite poses were held back (PoseGuard). */
+  poseNote?: string;
 }
 
 export class Hud {
@@ -46,6 +48,7 @@ export class Hud {
       `jitter     ${f(v.jitter / 100, 2)} (m/s³ ÷ 100)`,
       ...(v.tracking ? [`tracking   ${v.tracking}`] : []),
       ...(v.latencyMs ? [`latency    ${f(v.latencyMs[0], 0)} ms median, ${f(v.latencyMs[1], 0)} ms p95`] : []),
+      ...(v.poseNote ? [`pose       ${v.poseNote}`] : []),
     ];
     this.text.textContent = this.lines.join('\n');
     if (pushSample && Number.isFinite(v.mpjpeCm)) {
