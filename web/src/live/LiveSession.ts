@@ -2,11 +2,16 @@
  * The live path: readings at any rate → 30 Hz frames (TrackingResampler) → the causal model in the
  * worker, one request at a time for the newest frame → the latest poses, interpolated at the
  * display rate. Every live source (WebXR, the desktop puppet, a replayed stream) goes through it.
+ * With `reach`, the drawn pose's head and wrists are put at the newest tracking frame at every
+ * display frame (reach.ts, on this thread), so the hands stay on the controllers however long
+ * the model takes; the spine, legs and pelvis stay the model's.
  * Latency is measured from the reading that completed a pose's newest tracking frame to the
  * display frame that first draws that pose (both on the page's frame clock).
  */
 import type { Engine } from '../app/Engine';
 import type { TrackingFrame } from '../kinematics/features';
+import { reachTracking } from '../kinematics/reach';
+import { defaultSkeleton } from '../kinematics/skeleton';
 import { type Mat3, matrixToQuat, quatSlerp, quatToMatrix } from '../kinematics/rotations';
 import type { PoseFrame } from '../model/synthesis';
 import type { ModelName, Sampling, Timing } from '../worker/protocol';
@@ -72,14 +77,18 @@ export class LiveSession {
     return this.latest?.pose ?? null;
   }
 
-  /** The pose to draw at display time `now` (ms): the newest result, eased in from the one before over their interval. */
+  /** The pose to draw at display time `now` (ms): the newest result, eased in from the one before over
+   * their interval; with `reach`, its head and wrists at the newest tracking. */
   pose(now: number): PoseFrame | null {
     if (!this.latest) return null;
     if (!this.latest.shown) {
       this.latest.shown = true;
       this.latency.add(now - this.latest.readAt);
     }
-    return this.blendAt(now);
+    const pose = this.blendAt(now);
+    const newest = this.newestTracking();
+    if (!pose || !newest || !this.settings().reach) return pose;
+    return { localRot: reachTracking(defaultSkeleton, pose.localRot, pose.rootPos, newest), rootPos: pose.rootPos };
   }
 
   private blendAt(now: number): PoseFrame | null {
