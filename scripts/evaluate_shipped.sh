@@ -8,8 +8,8 @@ cd "$(dirname "$0")/.."
 MOCAP=${MOCAP:-../shared/mocap}
 OUT=public/models/eval
 # Offline: every validation clip (OFFLINE_CLIPS=N keeps N per source, for a quicker look). Online
-# mode has a window per frame, too slow on this CPU for the whole split: clips evenly spread over
-# each source, only their start.
+# mode has a window per frame: the live budget (5 steps, one sample) and the regression on every
+# validation frame; the other settings on clips evenly spread over each source, only their start.
 OFFLINE_CLIPS=${OFFLINE_CLIPS:-}
 ONLINE_CLIPS=${ONLINE_CLIPS:-4}
 ONLINE_SECONDS=${ONLINE_SECONDS:-6}
@@ -18,6 +18,7 @@ ev() { .venv/bin/bodiffusion evaluate --mocap "$MOCAP" --split val --threads 1 "
 
 off() { ev --mode offline ${OFFLINE_CLIPS:+--max-clips "$OFFLINE_CLIPS"} "$@"; }
 on() { ev --mode online --max-clips "$ONLINE_CLIPS" --clip-seconds "$ONLINE_SECONDS" "$@"; }
+onall() { ev --mode online "$@"; }  # the live path on every validation frame: the live-budget comparison
 D=public/models/bodiffusion.onnx R=public/models/regression.onnx
 (
   off --model standing --json "$OUT/standing_offline.json"
@@ -29,6 +30,8 @@ D=public/models/bodiffusion.onnx R=public/models/regression.onnx
   off --model $D --steps 5 --reach --json "$OUT/diffusion_offline_5_reach.json"
 ) &
 (
+  onall --model $R --json "$OUT/regression_online_all.json"
+  onall --model $D --steps 5 --json "$OUT/diffusion_online_all_5.json"
   on --model standing --json "$OUT/standing_online.json"
   on --model $R --json "$OUT/regression_online.json"
   for s in 5 10; do on --model $D --steps "$s" --json "$OUT/diffusion_online_$s.json"; done

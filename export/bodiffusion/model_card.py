@@ -149,26 +149,32 @@ def _per_source(best: dict, regression: dict, standing: dict) -> list[str]:
     return lines
 
 
+def _scope(report: dict) -> tuple:
+    """Which frames a report measured: its mode and its subset (reports of one scope share a table)."""
+    return report["mode"], report.get("max_clips_per_source"), report.get("clip_seconds")
+
+
 def results_section(eval_dir: str | Path) -> str:
     reports = [json.loads(p.read_text()) for p in sorted(Path(eval_dir).glob("*.json"))]
     if not reports:
         raise ValueError(f"{eval_dir}: no evaluation reports")
     paper = [json.loads(p.read_text()) for p in sorted((Path(eval_dir) / "epsilon").glob("*.json"))]
     lines = [START, ""]
-    for mode in ("offline", "online"):
-        group = [r for r in reports if r["mode"] == mode]
-        earlier = [r for r in paper if r["mode"] == mode]
-        if not group:
-            continue
+    for key in sorted({_scope(r) for r in reports}, key=lambda k: (k[0] != "offline", k[1] is not None, k[2] or 0)):
+        group = [r for r in reports if _scope(r) == key]
+        mode = key[0]
+        earlier = [r for r in paper if _scope(r) == key]
         r0 = group[0]
         scope = f"{r0['clips']} validation clips, {r0['frames']} frames at 30 Hz"
         if r0.get("max_clips_per_source"):
             scope += f"; at most {r0['max_clips_per_source']} clips per source, evenly spread"
+        else:
+            scope += ": the whole split"
         if r0.get("clip_seconds"):
             scope += f"; the first {r0['clip_seconds']:g} s of each"
         lines += [f"**{mode.capitalize()}** ({'stride-20 windows, blended' if mode == 'offline' else 'causal: each window ends at the current frame'}; {scope}). "
                   "Positions in cm, MPJVE in cm/s, jitter in m/s³ ÷ 100; FCAcc threshold "
-                  f"{r0['fcacc_threshold_m_s']} m/s.", ""]
+                  f"{r0['fcacc_threshold_m_s']} m/s; Skate: horizontal foot speed (cm/s) where the true foot is in contact.", ""]
         lines += _table(group) + [""]
         compared = _compared(group) if mode == "offline" else None
         if compared:

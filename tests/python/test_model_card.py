@@ -68,6 +68,8 @@ def test_the_live_goal_says_where_it_is_not_met(tmp_path):
     (evals / "regression.json").write_text(json.dumps({**report, "model": "models/regression.onnx"}))
     (evals / "diffusion.json").write_text(json.dumps({**worse, "model": "models/bodiffusion.onnx", "steps": 5,
                                                        "samples": 1, "noise": "per-frame"}))
+    subset = {**report, "model": "models/regression.onnx", "max_clips_per_source": 1, "clip_seconds": 2.0}
+    (evals / "regression_subset.json").write_text(json.dumps(subset))  # another scope: a table of its own
     card = tmp_path / "MODEL_CARD.md"
     card.write_text("<!-- training:start --><!-- training:end --><!-- results:start --><!-- results:end -->"
                     "<!-- recipes:start --><!-- recipes:end -->")
@@ -75,3 +77,5 @@ def test_the_live_goal_says_where_it_is_not_met(tmp_path):
     text = card.read_text()
     assert f"- MPJPE {mpjpe_of(worse)} against {mpjpe_of(report)}: NOT met (at or below)." in text
     assert "(+20.0 %): NOT met (at most +10 %)." in text and "(no screening reports)" in text
+    assert text.count("**Online**") == 2 and ": the whole split)." in text and "the first 2 s of each" in text
+    assert text.index(": the whole split") < text.index("the first 2 s of each")  # the whole split first
