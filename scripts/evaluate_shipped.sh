@@ -20,27 +20,30 @@ off() { ev --mode offline ${OFFLINE_CLIPS:+--max-clips "$OFFLINE_CLIPS"} "$@"; }
 on() { ev --mode online --max-clips "$ONLINE_CLIPS" --clip-seconds "$ONLINE_SECONDS" "$@"; }
 onall() { ev --mode online "$@"; }  # the live path on every validation frame: the live-budget comparison
 D=public/models/bodiffusion.onnx R=public/models/regression.onnx
-(
-  off --model standing --json "$OUT/standing_offline.json"
-  off --model $R --json "$OUT/regression_offline.json"
+# REGRESSION=0 skips the regression's and the standing body's rows (their models unchanged).
+REGRESSION=${REGRESSION:-1}
+base() { [ "$REGRESSION" = 1 ] || return 0; "$@"; }
+(  # the offline rows, then the online subset's (the page's variants)
+  base off --model standing --json "$OUT/standing_offline.json"
+  base off --model $R --json "$OUT/regression_offline.json"
   for s in 5 10; do off --model $D --steps "$s" --json "$OUT/diffusion_offline_$s.json"; done
   off --model $D --steps 5 --samples 4 --json "$OUT/diffusion_offline_5_mean4.json"
   # As the page shows it: the head and wrists put at their tracking (--reach).
-  off --model $R --reach --json "$OUT/regression_offline_reach.json"
+  base off --model $R --reach --json "$OUT/regression_offline_reach.json"
   off --model $D --steps 5 --reach --json "$OUT/diffusion_offline_5_reach.json"
-) &
-(
-  onall --model $R --json "$OUT/regression_online_all.json"
-  onall --model $D --steps 5 --json "$OUT/diffusion_online_all_5.json"
-  on --model standing --json "$OUT/standing_online.json"
-  on --model $R --json "$OUT/regression_online.json"
+  base on --model standing --json "$OUT/standing_online.json"
+  base on --model $R --json "$OUT/regression_online.json"
   for s in 5 10; do on --model $D --steps "$s" --json "$OUT/diffusion_online_$s.json"; done
-  on --model $D --steps 5 --samples 4 --json "$OUT/diffusion_online_5_mean4.json"
   # As the live page runs: the 1€ filter, then IK to the tracking.
-  on --model $R --smoothing one-euro --json "$OUT/regression_online_one_euro.json"
+  base on --model $R --smoothing one-euro --json "$OUT/regression_online_one_euro.json"
   on --model $D --steps 5 --smoothing one-euro --json "$OUT/diffusion_online_5_one_euro.json"
-  on --model $R --smoothing one-euro --reach --json "$OUT/regression_online_one_euro_reach.json"
+  base on --model $R --smoothing one-euro --reach --json "$OUT/regression_online_one_euro_reach.json"
   on --model $D --steps 5 --smoothing one-euro --reach --json "$OUT/diffusion_online_5_one_euro_reach.json"
+) &
+(  # the live path on every validation frame
+  base onall --model standing --json "$OUT/standing_online_all.json"
+  base onall --model $R --json "$OUT/regression_online_all.json"
+  onall --model $D --steps 5 --json "$OUT/diffusion_online_all_5.json"
 ) &
 wait
 .venv/bin/bodiffusion card --evals "$OUT" --card public/models/MODEL_CARD.md

@@ -19,7 +19,10 @@ from .train import load_weights
 
 SIDECAR_FORMAT = 1
 OPSET = 18
-MAX_ABS_DIFF = 1e-4
+# Float32 rounding grows with the values: an x̂0-model's outputs are standardised motion, up to ~60
+# deviations on random inputs, where an ε-model's stay near 1. So the limit scales with the largest
+# output (and is 1e-4 absolute below 1).
+MAX_DIFF = 1e-4
 DEFAULT_STEPS = 5
 # The page's default for an ε-model: each window the mean of 4 DDIM samples. On training clips (3 per
 # source, 30 s, offline, 10 steps) 1 / 2 / 4 samples gave MPJPE 7.38 / 6.47 / 5.84 cm and jitter
@@ -73,17 +76,19 @@ def export_model(checkpoint: str | Path, out_dir: str | Path, name: str | None =
 
 
 def verify(model: torch.nn.Module, onnx_path: Path, kind: str, window: int) -> float:
-    """Largest |onnxruntime − torch| over random inputs at batch 1 and 5; raises if over 1e-4."""
+    """Largest |onnxruntime − torch| over random inputs at batch 1 and 5; raises if over
+    MAX_DIFF × max(1, the largest |output|)."""
     session = ort.InferenceSession(str(onnx_path), providers=["CPUExecutionProvider"])
-    worst = 0.0
+    worst, scale = 0.0, 1.0
     for batch, seed in ((1, 1), (5, 2)):
         feed = random_inputs(kind, batch, window, seed)
         with torch.no_grad():
             ref = model(*(torch.from_numpy(v) for v in feed.values())).numpy()
         got = session.run(None, feed)[0]
         worst = max(worst, float(np.max(np.abs(got - ref))))
-    if not worst < MAX_ABS_DIFF:
-        raise RuntimeError(f"exported model differs from torch by {worst:.2e} (limit {MAX_ABS_DIFF:g})")
+        scale = max(scale, float(np.max(np.abs(ref))))
+    if not worst < MAX_DIFF * scale:
+        raise RuntimeError(f"exported model differs from torch by {worst:.2e} (limit {MAX_DIFF:g} × {scale:.3g})")
     return worst
 
 
