@@ -18,8 +18,9 @@ declare const api: () => any;
 
 let browser: Browser;
 let preview: { url: string; stop: () => void };
-let reference: PoseFrame[];  // the model's default sampling (several samples per window)
+let reference: PoseFrame[];  // the model's default sampling
 let referenceOneSample: PoseFrame[];  // what the page runs on WASM unless asked for more
+let referenceFourSamples: PoseFrame[];  // what `?samples=4` asks for
 let walk: Recording;
 
 beforeAll(async () => {
@@ -32,6 +33,8 @@ beforeAll(async () => {
   reference = await synthesizeOffline(model, defaultSkeleton, walk.tracking, { reach: true });  // the page's default
   model.samples = 1;
   referenceOneSample = await synthesizeOffline(model, defaultSkeleton, walk.tracking, { reach: true });
+  model.samples = 4;
+  referenceFourSamples = await synthesizeOffline(model, defaultSkeleton, walk.tracking, { reach: true });
 });
 
 afterAll(async () => {
@@ -91,11 +94,16 @@ describe('demo page on WASM', () => {
     const poses = await page.evaluate(() => api().offlinePoses());
     expect(poses.length).toBe(referenceOneSample.length);
     expect(worstPoseDiff(poses, referenceOneSample)).toBeLessThan(1e-3);
-    // The hands are on the tracking (IK on by default): each wrist where the recording has it.
+    // The hands are on the tracking (IK on by default): each wrist where the recording has it, or,
+    // where the tracked wrist is beyond the arm's length from the predicted shoulder, the arm
+    // straight and pointing at it (reach.ts), short of it by no more than that excess.
+    const arm = (elbow: number, wrist: number) => Math.hypot(...defaultSkeleton.offsets[elbow]) + Math.hypot(...defaultSkeleton.offsets[wrist]);
     poses.forEach((p: { localRot: number[][]; rootPos: number[] }, f: number) => {
       const { globalPos } = defaultSkeleton.forwardKinematics(p.localRot.map((m) => Float64Array.from(m)), p.rootPos);
-      for (const [joint, k] of [[20, 1], [21, 2]]) {
-        expect(Math.hypot(...globalPos[joint].map((v, i) => v - walk.tracking[f].pos[k][i]))).toBeLessThan(0.01);
+      for (const [shoulder, elbow, joint, k] of [[16, 18, 20, 1], [17, 19, 21, 2]]) {
+        const target = walk.tracking[f].pos[k];
+        const beyond = Math.max(0, Math.hypot(...globalPos[shoulder].map((v, i) => v - target[i])) - arm(elbow, joint));
+        expect(Math.hypot(...globalPos[joint].map((v, i) => v - target[i]))).toBeLessThan(0.01 + beyond);
       }
     });
   });
@@ -175,7 +183,7 @@ describe('demo page sampling from the query', () => {
     expect(status).toMatch(/Ignored steps=lots: it must be a whole number from 1 to 50/);
     expect(status).toMatch(/Ignored model=bodiffusion: it must be one of diffusion, regression/);
     expect(status).toMatch(/Ignored smoothing=maybe: it must be one of on, off/);
-    expect(worstPoseDiff(await asked.evaluate(() => api().offlinePoses()), reference)).toBeLessThan(1e-3);
+    expect(worstPoseDiff(await asked.evaluate(() => api().offlinePoses()), referenceFourSamples)).toBeLessThan(1e-3);
     expect(askedLog.errors).toEqual([]);
     await asked.close();
   });
