@@ -95,6 +95,14 @@ class GaussianDiffusion:
         return cls(data_mean=meta.get("data_mean"), data_std=meta.get("data_std"),
                    prediction=meta.get("prediction", "epsilon"), **kwargs)
 
+    @property
+    def data_mean(self) -> torch.Tensor:
+        return self._mean
+
+    @property
+    def data_std(self) -> torch.Tensor:
+        return self._std
+
     def normalize(self, motion: torch.Tensor) -> torch.Tensor:
         return (motion - self._mean.to(motion.device)) / self._std.to(motion.device)
 
@@ -156,8 +164,9 @@ class GaussianDiffusion:
         out, v = split_output(model(x_t, t.float(), cond))
         dims = tuple(range(1, x0.dim()))
         x0_hat = self.predicted_x0(x_t, t, out)
+        raw_x0_hat = self.denormalize(x0_hat)
         if self.prediction == "x0":
-            mse = ((self.denormalize(x0_hat) - raw_x0) ** 2).mean(dim=dims)
+            mse = ((raw_x0_hat - raw_x0) ** 2).mean(dim=dims)
         else:
             mse = ((out - noise) ** 2).mean(dim=dims)
         frac = (v + 1) / 2
@@ -168,7 +177,7 @@ class GaussianDiffusion:
         kl = _normal_kl(true_mean, self._at(self._log_post_var, t, x_t), model_mean, logvar).mean(dim=dims)
         nll = (0.5 * (math.log(2 * math.pi) + logvar + (x0 - model_mean) ** 2 * torch.exp(-logvar))).mean(dim=dims)
         vb = torch.where(t == 0, nll, kl)
-        return {"mse": mse, "vb": vb, "loss": mse + self.vlb_weight * vb, "x0": self.denormalize(x0_hat)}
+        return {"mse": mse, "vb": vb, "loss": mse + self.vlb_weight * vb, "x0": raw_x0_hat}
 
     @torch.no_grad()
     def ddim_sample(self, model: Denoiser, cond: torch.Tensor, steps: int, eta: float = 0.0,

@@ -29,8 +29,13 @@ NAMES = {"bodiffusion": "BoDiffusion (ours)", "regression": "regression baseline
 PAPER_RECIPE = "BoDiffusion, the paper's recipe (ε)"  # reports in eval/epsilon: the model shipped before the x̂0 one
 
 
+def _model_of(report: dict) -> str:
+    """Which model a report is of: its file's stem (bodiffusion, regression) or standing."""
+    return Path(report.get("model", "?")).stem
+
+
 def _label(report: dict, names: dict = NAMES) -> str:
-    model = Path(report.get("model", "?")).stem
+    model = _model_of(report)
     label = names.get(model, model)
     if report.get("steps"):
         label += f", {_setting(report)}"
@@ -55,7 +60,7 @@ def _row(report: dict, names: dict) -> str:
 
 def _table(reports: list[dict], names: dict = NAMES) -> list[str]:
     lines = ["| model | " + " | ".join(c for _, c in COLUMNS) + " |", "|---|" + "---|" * len(COLUMNS)]
-    order = lambda r: (Path(r.get("model", "")).stem != "bodiffusion", r.get("samples") or 1, r.get("steps") or 0,  # noqa: E731
+    order = lambda r: (_model_of(r) != "bodiffusion", r.get("samples") or 1, r.get("steps") or 0,  # noqa: E731
                        _label(r, names))
     return lines + [_row(r, names) for r in sorted(reports, key=order)]
 
@@ -64,8 +69,8 @@ def _compared(offline: list[dict]) -> tuple[dict, dict, dict] | None:
     """The best offline diffusion report (by MPJPE), the regression's and the standing body's, all
     as the models give them (no IK after them)."""
     offline = [r for r in offline if not r.get("reach")]
-    by = {Path(r.get("model", "")).stem: r for r in offline if not r.get("steps")}
-    diffusion = [r for r in offline if Path(r.get("model", "")).stem == "bodiffusion"]
+    by = {_model_of(r): r for r in offline if not r.get("steps")}
+    diffusion = [r for r in offline if _model_of(r) == "bodiffusion"]
     if not diffusion or "standing" not in by or "regression" not in by:
         return None
     return min(diffusion, key=lambda r: r["overall"]["mpjpe_cm"]), by["regression"], by["standing"]
@@ -87,7 +92,7 @@ def _checks(best: dict, regression: dict, standing: dict) -> list[str]:
 
 def _is_live(report: dict) -> bool:
     """BoDiffusion as the page runs it on WASM: the default steps, one sample, as the model gives it."""
-    return (Path(report.get("model", "")).stem == "bodiffusion" and report.get("steps") == DEFAULT_STEPS
+    return (_model_of(report) == "bodiffusion" and report.get("steps") == DEFAULT_STEPS
             and (report.get("samples") or 1) == 1 and not report.get("smoothing") and not report.get("reach")
             and report.get("noise") in (None, default_noise(report["mode"])))
 
@@ -96,7 +101,7 @@ def _live_goal(group: list[dict]) -> list[str]:
     """BoDiffusion at the live budget against the regression baseline: MPJPE, jitter and Lower PE at
     or below, FCAcc at or above, and no source more than SOURCE_MARGIN worse on MPJPE."""
     live = [r for r in group if _is_live(r)]
-    regression = [r for r in group if Path(r.get("model", "")).stem == "regression" and not r.get("smoothing")
+    regression = [r for r in group if _model_of(r) == "regression" and not r.get("smoothing")
                   and not r.get("reach")]
     if not live or not regression:
         return []

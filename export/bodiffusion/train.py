@@ -194,8 +194,7 @@ def start_from_regression(model: BoDiffusionDiT, path: str | Path, diffusion: Ga
         rows = torch.arange(POSE_DIM)
         rows = rows // 6 * OUT_CHANNELS + rows % 6  # each pose channel's row in the 12-per-joint output
         linear = model.final_layer.linear
-        mean = diffusion.denormalize(torch.zeros(POSE_DIM))
-        std = diffusion.denormalize(torch.ones(POSE_DIM)) - mean
+        mean, std = diffusion.data_mean, diffusion.data_std
         linear.weight[rows] /= std[:, None]
         linear.bias[rows] = (linear.bias[rows] - mean) / std
 

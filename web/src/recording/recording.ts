@@ -53,8 +53,9 @@ function vectors(value: unknown, frames: number, size: number, where: string): n
 
 function positions(value: unknown, frames: number, where: string): number[][] {
   const p = vectors(value, frames, 3, where);
-  const far = p.findIndex((v) => Math.hypot(v[0], v[1], v[2]) > ROOM_RADIUS_M);
-  if (far >= 0) fail(`${where}[${far}] is ${Math.hypot(...p[far]).toPrecision(3)} m from the origin; positions are metres within ${ROOM_RADIUS_M} m of it`);
+  const distances = p.map((v) => Math.hypot(v[0], v[1], v[2]));
+  const far = distances.findIndex((d) => d > ROOM_RADIUS_M);
+  if (far >= 0) fail(`${where}[${far}] is ${distances[far].toPrecision(3)} m from the origin; positions are metres within ${ROOM_RADIUS_M} m of it`);
   return p;
 }
 
