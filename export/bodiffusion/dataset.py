@@ -19,7 +19,7 @@ from tqdm import tqdm
 from .catalog import ClipEntry, list_clips
 from .resample import resample
 from .retarget import retarget
-from .rotations import matrix_to_quat, quat_to_matrix
+from .rotations import matrix_to_quat, quat_slerp, quat_to_matrix
 from .skeleton import Skeleton
 from .source import MocapFormatError
 
@@ -133,7 +133,23 @@ class WindowCache:
     def __len__(self) -> int:
         return len(self.starts)
 
-    def poses(self, index: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Local rotations (N, W + 1, 22, 3, 3) and root (N, W + 1, 3) of the windows at `index`."""
-        frames = self.starts[index][:, None] + np.arange(self.window + 1)
-        return quat_to_matrix(self.quat[frames].astype(np.float64)), self.root[frames].astype(np.float64)
+    def poses(self, index: np.ndarray, speed: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """Local rotations (N, W + 1, 22, 3, 3) and root (N, W + 1, 3) of the windows at `index`.
+        With `speed` (N,), window n is its motion played `speed[n]` times as fast (slerp between
+        the cached frames), moved back within its clip where the faster window would run past the
+        end, and slowed down only as far as a clip too short for it requires."""
+        starts = self.starts[index]
+        steps = np.arange(self.window + 1)
+        if speed is None:
+            frames = starts[:, None] + steps
+            return quat_to_matrix(self.quat[frames].astype(np.float64)), self.root[frames].astype(np.float64)
+        clip = np.searchsorted(self.clip_start, starts, side="right") - 1
+        first, last = self.clip_start[clip], self.clip_start[clip + 1] - 1
+        speed = np.minimum(speed, (last - first) / self.window)
+        starts = np.maximum(first, np.minimum(starts, last - speed * self.window))
+        t = starts[:, None] + speed[:, None] * steps
+        i0 = np.minimum(np.floor(t).astype(int), last[:, None] - 1)
+        frac = (t - i0)[..., None]
+        q0, q1 = self.quat[i0].astype(np.float64), self.quat[i0 + 1].astype(np.float64)
+        root = self.root[i0] * (1 - frac) + self.root[i0 + 1] * frac
+        return quat_to_matrix(quat_slerp(q0, q1, frac)), root

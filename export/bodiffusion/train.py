@@ -51,6 +51,7 @@ class TrainConfig:
     threads: int | None = None
     seed: int = 0
     mirror: bool = False  # train on each window or, half the time, its mirror image (left ↔ right)
+    time_warp: float | None = None  # play each random window at a speed drawn log-uniformly in [1/x, x]
     prediction: str = "epsilon"  # what the diffusion network predicts: "epsilon" (the paper) or "x0"
     init: str | None = None  # a regression checkpoint to start a fresh x̂0-model from (`start_from_regression`)
     position_weight: float = 0.0  # losses on x̂0 (x̂0-models): joint positions, m² (pose_losses.py)
@@ -84,17 +85,22 @@ def build_model(kind: str, config: ModelConfig) -> torch.nn.Module:
 
 class Batches:
     """Random training pairs (condition, target) cut from the window cache; with `mirror`, each
-    random window is mirrored (left ↔ right) with probability ½, which doubles the motions seen."""
+    random window is mirrored (left ↔ right) with probability ½, which doubles the motions seen;
+    with `time_warp` x, each is played at a speed in [1/x, x] (people move at their own tempo)."""
 
-    def __init__(self, cache: WindowCache, skeleton: Skeleton, seed: int, mirror: bool = False):
-        self.cache, self.skeleton, self.mirror = cache, skeleton, mirror
+    def __init__(self, cache: WindowCache, skeleton: Skeleton, seed: int, mirror: bool = False,
+                 time_warp: float | None = None):
+        self.cache, self.skeleton, self.mirror, self.time_warp = cache, skeleton, mirror, time_warp
         self.rng = np.random.default_rng(seed)
 
     def sample(self, size: int, index: np.ndarray | None = None) -> tuple[torch.Tensor, torch.Tensor]:
         random = index is None
+        speed = None
         if random:
             index = self.rng.integers(0, len(self.cache), size)
-        rot, root = self.cache.poses(index)
+            if self.time_warp:
+                speed = np.exp(self.rng.uniform(-1, 1, size) * np.log(self.time_warp))
+        rot, root = self.cache.poses(index, speed)
         if random and self.mirror:
             flip = self.rng.random(len(index)) < 0.5
             rot[flip], root[flip] = self.skeleton.mirror(rot[flip], root[flip])
@@ -267,7 +273,7 @@ def train(config: TrainConfig) -> Path:
 
     skeleton = Skeleton.load()
     batches = Batches(WindowCache(Path(config.cache) / "train.npz", skeleton), skeleton, config.seed + 1000 * rank + step,
-                      config.mirror)
+                      config.mirror, config.time_warp)
     val_cache = WindowCache(Path(config.cache) / "val.npz", skeleton)
     val_index = np.random.default_rng(12345).integers(0, len(val_cache), 512)
     val_batch = Batches(val_cache, skeleton, 0).sample(0, val_index)

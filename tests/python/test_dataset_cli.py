@@ -57,3 +57,24 @@ def test_a_local_rotation_that_jumps_is_counted():
     assert not jump_frames(local, 30.0).any()
     local[30, 9] = local[30, 9] @ axis_rotation("Y", np.pi)  # spine3 twisted half a turn for one frame
     assert jump_frames(local, 30.0).nonzero()[0].tolist() == [29, 30]
+
+
+def test_time_warped_windows_stay_in_their_clip(tmp_path):
+    mocap = folder(tmp_path)
+    assert main(["data", "build", "--mocap", str(mocap), "--out", str(tmp_path / "cache"), "--stride", "5", "--workers", "1"]) == 0
+    cache = WindowCache(tmp_path / "cache/train.npz", SKELETON)
+    index = np.arange(len(cache))
+    rot, root = cache.poses(index)
+    same_rot, same_root = cache.poses(index, np.ones(len(index)))
+    assert np.allclose(same_rot, rot, atol=1e-9) and np.allclose(same_root, root)
+    # Twice as fast: frame k is the clip's frame 2k from a start moved back to fit in the clip.
+    fast_rot, fast_root = cache.poses(index, np.full(len(index), 2.0))
+    last = cache.clip_start[1:][np.searchsorted(cache.clip_start, cache.starts, side="right") - 1] - 1
+    start = np.minimum(cache.starts, last - 2 * cache.window)
+    assert np.allclose(fast_root, cache.root[start[:, None] + 2 * np.arange(cache.window + 1)])
+    assert np.isfinite(fast_rot).all()
+    # Half speed: midway frames are interpolated between neighbours.
+    slow_rot, slow_root = cache.poses(index[:1], np.full(1, 0.5))
+    s = cache.starts[0]
+    assert np.allclose(slow_root[0, 1], (cache.root[s] + cache.root[s + 1]) / 2)
+    assert np.allclose(slow_root[0, 2], cache.root[s + 1])
