@@ -8,6 +8,7 @@ import { checkSidecar, DiffusionModel, RegressionModel, type Sidecar } from '../
 import { OneEuroPoseFilter } from '../model/oneEuroFilter';
 import { wasmThreads } from '../model/pageSampling';
 import { synthesizeLatest, synthesizeOffline, type MotionModel } from '../model/synthesis';
+import { chooseBackend, type GpuLike } from './chooseBackend';
 import { type Backend, type ModelFiles, type ModelName, type Reply, type Request, packPoses, unpackTracking } from './protocol';
 
 const scope = self as unknown as { postMessage(m: Reply, transfer?: Transferable[]): void; onmessage: ((e: MessageEvent<Request>) => void) | null };
@@ -34,15 +35,6 @@ async function fetchWithProgress(url: string): Promise<Uint8Array> {
   return out;
 }
 
-async function chooseBackend(requested: Backend | 'auto'): Promise<{ backend: Backend; note: string }> {
-  if (requested === 'wasm') return { backend: 'wasm', note: 'WASM chosen' };
-  const gpu = (navigator as Navigator & { gpu?: { requestAdapter(): Promise<unknown> } }).gpu;
-  if (!gpu) return { backend: 'wasm', note: 'WebGPU unavailable (no navigator.gpu): using WASM' };
-  const adapter = await gpu.requestAdapter().catch(() => null);
-  if (!adapter) return { backend: 'wasm', note: 'WebGPU has no adapter here: using WASM' };
-  return { backend: 'webgpu', note: requested === 'auto' ? 'WebGPU available: using it' : 'WebGPU chosen' };
-}
-
 async function createSession(bytes: Uint8Array, backend: Backend, file: string) {
   try {
     // Severity 3: errors only; onnxruntime's notes on CPU-placed shape ops are not errors.
@@ -60,7 +52,7 @@ async function init(requested: Backend | 'auto', files: Record<ModelName, ModelF
   const threaded = self.crossOriginIsolated && !import.meta.env.DEV;
   ort.env.wasm.numThreads = threaded ? wasmThreads(navigator.hardwareConcurrency) : 1;
   ort.env.logLevel = 'error';
-  let { backend, note } = await chooseBackend(requested);
+  let { backend, note } = await chooseBackend(requested, (navigator as Navigator & { gpu?: GpuLike }).gpu);
   if (backend === 'wasm') {
     note += threaded ? ` (${ort.env.wasm.numThreads} threads)`
       : ` (one thread: ${import.meta.env.DEV ? 'dev server; `npm run build && npm run preview` for threads' : 'the page is not cross-origin isolated'})`;
