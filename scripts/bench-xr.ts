@@ -3,8 +3,9 @@
  * end, in the built site in headless Chromium with an emulated Quest 3 (iwer, `?xr=emulate`)
  * walking the walk recording: tracking-to-pose latency (the reading that completed a pose's newest
  * tracking frame → the display frame that first draws it), median and 95th percentile, the same
- * up to the pose's arrival from the worker (before it waits for a display frame), and the median
- * render rate, with the shipped diffusion model at the default DDIM steps.
+ * up to the pose's arrival from the worker (before it waits for a display frame), the distance
+ * from each drawn wrist to the controller's wrist read in the same display frame (median, p95), and
+ * the median render rate, with the shipped diffusion model at the default DDIM steps.
  */
 import { spawnSync } from 'node:child_process';
 import { writeFileSync } from 'node:fs';
@@ -41,6 +42,8 @@ try {
     latency_ms_p95: Math.round(measured.latency.p95 * 10) / 10,
     ready_ms_median: Math.round(measured.latency.readyMedian * 10) / 10,
     ready_ms_p95: Math.round(measured.latency.readyP95 * 10) / 10,
+    hand_offset_cm_median: Math.round(measured.latency.handOffsetCmMedian * 100) / 100,
+    hand_offset_cm_p95: Math.round(measured.latency.handOffsetCmP95 * 100) / 100,
     render_fps_median: Math.round(measured.fps * 10) / 10,
     backend: measured.backend,
     quality,

@@ -16,29 +16,44 @@ const RAISED: Vec3 = [0, 0.05, 0];  // the controllers since: both 5 cm higher
 /** A worker that answers every request with the same pose. */
 const engine = { online: async () => ({ poses: [modelPose], timing: { msPerForward: 1, msPerWindow: 5, windows: 1 } }) } as unknown as Engine;
 
-async function drawnWrists(reach: boolean): Promise<{ drawn: Vec3[]; tracked: Vec3[] }> {
+/** Readings at 90 Hz with the controllers raised by RAISED, moving at `speed` (m/s) forwards up to there;
+ * the last one at 31/90 s, between two 30 Hz frames. */
+async function drawnWrists(reach: boolean, speed = 0) {
   const live = new LiveSession(engine, () => ({ model: 'diffusion', sampling: { steps: 5, samples: 1 }, window: 41, smooth: false, reach }));
   const frame = walk.tracking[0];
-  for (let i = 0; i <= 30; i++) {
-    const joints = frame.rot.map((rot, k) => ({ rot, pos: (k === 0 ? frame.pos[k] : frame.pos[k].map((v, c) => v + RAISED[c])) as Vec3 }));
+  let reading: Vec3[] = [];
+  for (let i = 0; i <= 31; i++) {
+    reading = frame.pos.slice(1).map((p) => p.map((v, c) => v + RAISED[c] + (c === 2 ? speed * (i - 31) / 90 : 0)) as Vec3);
+    const joints = frame.rot.map((rot, k) => ({ rot, pos: k === 0 ? frame.pos[0] : reading[k - 1] }));
     live.push({ time: i / 90, joints: joints as LiveSample['joints'] });
     await new Promise((r) => setTimeout(r, 0));  // the worker's answers arrive
   }
   const pose = live.pose(performance.now())!;
   const { globalPos } = defaultSkeleton.forwardKinematics(pose.localRot, pose.rootPos);
-  return { drawn: [globalPos[20], globalPos[21]] as Vec3[], tracked: live.newestTracking()!.pos.slice(1) as Vec3[] };
+  return { drawn: [globalPos[20], globalPos[21]] as Vec3[], reading, frame30: live.newestTracking()!.pos.slice(1) as Vec3[], live };
 }
 
 const distance = (a: Vec3, b: Vec3) => Math.hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]);
 
 describe('live session', () => {
   it('puts the drawn wrists at the newest tracking at display time (reach on)', async () => {
-    const { drawn, tracked } = await drawnWrists(true);
-    drawn.forEach((w, k) => expect(distance(w, tracked[k])).toBeLessThan(0.005));
+    const { drawn, reading, live } = await drawnWrists(true);
+    drawn.forEach((w, k) => expect(distance(w, reading[k])).toBeLessThan(0.005));
+    expect(live.handOffsetCm.count).toBe(2);
+    expect(live.handOffsetCm.percentile(100)).toBeLessThan(0.5);
+  });
+
+  it('puts them at the newest reading, not the 30 Hz frame before it, when the hands move', async () => {
+    const { drawn, reading, frame30 } = await drawnWrists(true, 1.5);
+    drawn.forEach((w, k) => {
+      expect(distance(frame30[k], reading[k])).toBeGreaterThan(0.015);  // 1/90 s at 1.5 m/s: 1.7 cm
+      expect(distance(w, reading[k])).toBeLessThan(0.005);
+    });
   });
 
   it('draws the model\'s own arms with reach off: 5 cm from the raised controllers', async () => {
-    const { drawn, tracked } = await drawnWrists(false);
-    drawn.forEach((w, k) => expect(distance(w, tracked[k])).toBeGreaterThan(0.04));
+    const { drawn, reading, live } = await drawnWrists(false);
+    drawn.forEach((w, k) => expect(distance(w, reading[k])).toBeGreaterThan(0.04));
+    expect(live.handOffsetCm.count).toBe(0);  // measured only where the hands are put on the controllers
   });
 });

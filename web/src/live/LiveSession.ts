@@ -2,16 +2,17 @@
  * The live path: readings at any rate → 30 Hz frames (TrackingResampler) → the causal model in the
  * worker, one request at a time for the newest frame → the latest poses, interpolated at the
  * display rate. Every live source (WebXR, the desktop puppet, a replayed stream) goes through it.
- * With `reach`, the drawn pose's head and wrists are put at the newest tracking frame at every
- * display frame (reach.ts, on this thread), so the hands stay on the controllers however long
- * the model takes; the spine, legs and pelvis stay the model's.
+ * With `reach`, the drawn pose's head and wrists are put at the newest reading at every display
+ * frame (reach.ts, on this thread), so the hands stay on the controllers however long the model
+ * takes; the spine, legs and pelvis stay the model's. `handOffsetCm` measures what is left: each
+ * drawn wrist's distance from its newest reading.
  * Latency is measured from the reading that completed a pose's newest tracking frame to the
  * display frame that first draws that pose (both on the page's frame clock).
  */
 import type { Engine } from '../app/Engine';
 import type { TrackingFrame } from '../kinematics/features';
 import { reachTracking } from '../kinematics/reach';
-import { defaultSkeleton } from '../kinematics/skeleton';
+import { defaultSkeleton, TRACKED } from '../kinematics/skeleton';
 import { type Mat3, matrixToQuat, quatSlerp, quatToMatrix } from '../kinematics/rotations';
 import type { PoseFrame } from '../model/synthesis';
 import type { ModelName, Sampling, Timing } from '../worker/protocol';
@@ -27,6 +28,8 @@ export interface LiveSettings {
   /** The head and wrists put at their tracking. */
   reach: boolean;
 }
+
+const distance = (a: ArrayLike<number>, b: ArrayLike<number>) => Math.hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]);
 
 function blend(a: PoseFrame, b: PoseFrame, u: number): PoseFrame {
   const localRot: Mat3[] = a.localRot.map((m, j) => quatToMatrix(quatSlerp(matrixToQuat(m), matrixToQuat(b.localRot[j]), u)));
@@ -46,6 +49,8 @@ export class LiveSession {
   readonly latency = new RollingStats();
   /** Milliseconds from the tracking reading to the pose's arrival from the worker (before any display wait). */
   readonly readyLatency = new RollingStats();
+  /** Centimetres from each drawn wrist to the wrist of the newest reading (tracked wrists, reach on). */
+  readonly handOffsetCm = new RollingStats(16384);
   /** Every 30 Hz tracking frame as it is made (the session recorder listens here). */
   onTrackingFrame: (frame: TrackingFrame) => void = () => {};
   /** The tracking frame the newest pose was synthesised for. */
@@ -88,7 +93,13 @@ export class LiveSession {
     const pose = this.blendAt(now);
     const newest = this.newestTracking();
     if (!pose || !newest || !this.settings().reach) return pose;
-    return { localRot: reachTracking(defaultSkeleton, pose.localRot, pose.rootPos, newest), rootPos: pose.rootPos };
+    const reading = this.resampler.newestReading(newest);
+    const drawn = { localRot: reachTracking(defaultSkeleton, pose.localRot, pose.rootPos, reading), rootPos: pose.rootPos };
+    const { globalPos } = defaultSkeleton.forwardKinematics(drawn.localRot, drawn.rootPos);
+    TRACKED.slice(1).forEach((joint, i) => {
+      if (this.resampler.state[i + 1] === 'tracked') this.handOffsetCm.add(100 * distance(globalPos[joint], reading.pos[i + 1]));
+    });
+    return drawn;
   }
 
   private blendAt(now: number): PoseFrame | null {

@@ -87,6 +87,19 @@ export class TrackingResampler {
     return out;
   }
 
+  /** The newest 30 Hz frame with each joint that is tracked at the newest reading put where that
+   * reading has it (up to a frame of 30 Hz fresher); a lost or recovering joint keeps its stand-in. */
+  newestReading(frame: TrackingFrame): TrackingFrame {
+    const rot = [...frame.rot] as TrackingFrame['rot'];
+    const pos = [...frame.pos] as TrackingFrame['pos'];
+    this.prev?.poses.forEach((pose, k) => {
+      if (!pose || this.state[k] !== 'tracked') return;
+      rot[k] = quatToMatrix(pose.q);
+      pos[k] = pose.p;
+    });
+    return { rot, pos };
+  }
+
   private frameAt(time: number, a: (Pose | null)[], b: (Pose | null)[], u: number): TrackingFrame {
     const live = [0, 1, 2].map((k) => (a[k] && b[k] ? mix(a[k]!, b[k]!, u) : (u < 0.5 ? a[k] : b[k]) ?? null));
     const head = live[0] ?? this.last[0]!;
