@@ -1,11 +1,12 @@
 /**
- * `npm run bench:xr [-- --seconds 60 --json out.json --backend wasm --quality high]`: the live WebXR path end to
+ * `npm run bench:xr [-- --seconds 60 --json out.json --backend wasm --quality high --render-scales 100,10]`: the live WebXR path end to
  * end, in the built site in headless Chromium with an emulated Quest 3 (iwer, `?xr=emulate`)
  * walking the walk recording: tracking-to-pose latency (the reading that completed a pose's newest
  * tracking frame → the display frame that first draws it), median and 95th percentile, the same
  * up to the pose's arrival from the worker (before it waits for a display frame), the distance
  * from each drawn wrist to the controller's wrist read in the same display frame (median, p95), and
- * the median render rate, with the shipped diffusion model at the default DDIM steps.
+ * the median render rate, with the shipped diffusion model at the default DDIM steps; one session
+ * per render scale (canvas and XR framebuffer, percent): full size, then small, by default.
  */
 import { spawnSync } from 'node:child_process';
 import { writeFileSync } from 'node:fs';
@@ -18,14 +19,19 @@ const seconds = Number(option('--seconds', '60'));
 const backend = option('--backend', 'wasm');
 const jsonOut = option('--json', '');
 const quality = option('--quality', 'high');
+// Full size, then a small render: this machine rasterises in software on the cores the model uses.
+const renderScales = option('--render-scales', '100,10').split(',').map(Number);
+if (!renderScales.every((x) => Number.isInteger(x) && x >= 5 && x <= 100)) throw new Error('--render-scales: percentages from 5 to 100, e.g. 100,10');
 declare const api: () => any;
 
 const build = spawnSync('npx', ['vite', 'build', '--logLevel', 'error'], { stdio: 'inherit' });
 if (build.status !== 0) process.exit(1);
 const preview = await startPreview();
 const browser = await launch();
-try {
-  const { page, log } = await openPage(browser, `${preview.url}?xr=emulate&backend=${backend}&quality=${quality}&recording=walk.json`);
+
+/** One 60 s session with the canvas and XR framebuffer at `renderScale` percent. */
+async function session(renderScale: number) {
+  const { page, log } = await openPage(browser, `${preview.url}?xr=emulate&backend=${backend}&quality=${quality}&render-scale=${renderScale}&recording=walk.json`);
   await waitFor(page, () => api()?.ready(), 'the model', 120_000);
   await page.evaluate(() => api().followRecording());
   await page.click('#VRButton');
@@ -36,15 +42,18 @@ try {
   await page.evaluate(() => api().resetStats());
   await page.waitForTimeout(seconds * 1000);
   const measured = await page.evaluate(() => ({ latency: api().latency(), fps: api().renderFps(), backend: api().backend(), steps: api().state.steps, model: api().state.model }));
+  await page.close();
   if (log.errors.length) throw new Error(`the page logged errors: ${log.errors.join('; ')}`);
-  const result = {
-    latency_ms_median: Math.round(measured.latency.median * 10) / 10,
-    latency_ms_p95: Math.round(measured.latency.p95 * 10) / 10,
-    ready_ms_median: Math.round(measured.latency.readyMedian * 10) / 10,
-    ready_ms_p95: Math.round(measured.latency.readyP95 * 10) / 10,
-    hand_offset_cm_median: Math.round(measured.latency.handOffsetCmMedian * 100) / 100,
-    hand_offset_cm_p95: Math.round(measured.latency.handOffsetCmP95 * 100) / 100,
-    render_fps_median: Math.round(measured.fps * 10) / 10,
+  const round = (x: number, digits = 1) => Math.round(x * 10 ** digits) / 10 ** digits;
+  return {
+    render_scale_pct: renderScale,
+    latency_ms_median: round(measured.latency.median),
+    latency_ms_p95: round(measured.latency.p95),
+    ready_ms_median: round(measured.latency.readyMedian),
+    ready_ms_p95: round(measured.latency.readyP95),
+    hand_offset_cm_median: round(measured.latency.handOffsetCmMedian, 2),
+    hand_offset_cm_p95: round(measured.latency.handOffsetCmP95, 2),
+    render_fps_median: round(measured.fps),
     backend: measured.backend,
     quality,
     poses: measured.latency.count,
@@ -53,8 +62,15 @@ try {
     steps: measured.steps,
     machine: `${cpus().length} × ${cpus()[0]?.model ?? 'unknown CPU'}, headless Chromium (software WebGL)`,
   };
-  console.log(JSON.stringify(result, null, 2));
-  if (jsonOut) writeFileSync(jsonOut, `${JSON.stringify(result, null, 2)}\n`);
+}
+
+try {
+  const runs = [];
+  for (const scale of renderScales) {
+    runs.push(await session(scale));
+    console.log(JSON.stringify(runs[runs.length - 1], null, 2));
+  }
+  if (jsonOut) writeFileSync(jsonOut, `${JSON.stringify(runs, null, 2)}\n`);
 } finally {
   await browser.close();
   preview.stop();

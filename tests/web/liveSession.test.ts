@@ -57,3 +57,21 @@ describe('live session', () => {
     expect(live.handOffsetCm.count).toBe(0);  // measured only where the hands are put on the controllers
   });
 });
+
+describe('live easing', () => {
+  it('shows a slow worker\'s newest pose in full one 30 Hz frame after it arrives, not a result interval later', async () => {
+    const poses = [modelPose, { localRot: gt.localRot[40], rootPos: gt.rootPos[40] }];
+    let answered = 0;
+    const slow = { online: () => new Promise((r) => setTimeout(() => r({ poses: [poses[Math.min(answered++, 1)]], timing: { msPerForward: 1, msPerWindow: 5, windows: 1 } }), 150)) } as unknown as Engine;
+    const live = new LiveSession(slow, () => ({ model: 'diffusion', sampling: { steps: 5, samples: 1 }, window: 41, smooth: false, reach: false }));
+    const frame = walk.tracking[0];
+    const joints = frame.rot.map((rot, k) => ({ rot, pos: frame.pos[k] })) as LiveSample['joints'];
+    for (let i = 0; i < 60 && answered < 2; i++) {
+      live.push({ time: i / 30, joints });
+      await new Promise((r) => setTimeout(r, 20));
+    }
+    while (live.latestPose() !== poses[1]) await new Promise((r) => setTimeout(r, 5));
+    const shown = live.pose(performance.now() + 34)!;  // results came 150 ms apart
+    shown.localRot.forEach((m, j) => m.forEach((v, i) => expect(v).toBeCloseTo(poses[1].localRot[j][i], 9)));
+  });
+});

@@ -96,7 +96,9 @@ const state = {
   view: 'mirror' as ViewMode,
   quality,
 };
-stage.setQuality(state.quality);
+// ?render-scale=10: the canvas and XR framebuffer at 10 % (npm run bench:xr measures the pipeline so).
+const renderScale = (queryInt('render-scale', 5, 100) ?? 100) / 100;
+stage.setQuality(state.quality, renderScale);
 
 let recording: Recording | null = null;
 let live: LiveSession | null = null;
@@ -461,7 +463,7 @@ async function buildGui(): Promise<void> {
   gui.add(state, 'backend', { automatic: 'auto', WebGPU: 'webgpu', WASM: 'wasm' }).name('backend').onChange(() => void startEngine());
   gui.add(state, 'ghost', { beside: 'beside', overlaid: 'overlaid', hidden: 'hidden' }).name('ground truth');
   gui.add(state, 'errorColours').name('error colours');
-  gui.add(state, 'quality', { high: 'high', 'low (weak GPU)': 'low' }).name('render quality').onChange((q: 'high' | 'low') => stage.setQuality(q));
+  gui.add(state, 'quality', { high: 'high', 'low (weak GPU)': 'low' }).name('render quality').onChange((q: 'high' | 'low') => stage.setQuality(q, renderScale));
   gui.add({ bvh: downloadBvh }, 'bvh').name('export BVH');
   gui.add({ record: toggleSessionRecording }, 'record').name('record live session (again: save)');
   gui.add(state, 'view', { mirror: 'mirror', 'first person': 'first-person' }).name('XR view').listen();

@@ -54,13 +54,14 @@ export class Stage {
 
   /**
    * 'low' for weak GPUs (and software rendering): no shadows, one pixel per CSS pixel, half the XR
-   * framebuffer (takes effect at the next XR session).
+   * framebuffer (takes effect at the next XR session). `scale` shrinks both further (benchmarks
+   * measure the pipeline with the rasteriser's cost nearly taken out).
    */
-  setQuality(quality: 'high' | 'low'): void {
+  setQuality(quality: 'high' | 'low', scale = 1): void {
     const high = quality === 'high';
     this.renderer.shadowMap.enabled = high;
-    this.renderer.setPixelRatio(high ? Math.min(window.devicePixelRatio, 2) : 1);
-    if (!this.renderer.xr.isPresenting) this.renderer.xr.setFramebufferScaleFactor(high ? 1 : 0.5);
+    this.renderer.setPixelRatio((high ? Math.min(window.devicePixelRatio, 2) : 1) * scale);
+    if (!this.renderer.xr.isPresenting) this.renderer.xr.setFramebufferScaleFactor((high ? 1 : 0.5) * scale);
     this.scene.traverse((o) => {
       const material = (o as THREE.Mesh).material as THREE.Material | undefined;
       if (material) material.needsUpdate = true;  // shaders are rebuilt with or without shadows

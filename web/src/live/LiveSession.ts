@@ -29,6 +29,7 @@ export interface LiveSettings {
   reach: boolean;
 }
 
+const MAX_EASE_MS = 1000 / 30;
 const distance = (a: ArrayLike<number>, b: ArrayLike<number>) => Math.hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]);
 
 function blend(a: PoseFrame, b: PoseFrame, u: number): PoseFrame {
@@ -83,7 +84,7 @@ export class LiveSession {
   }
 
   /** The pose to draw at display time `now` (ms): the newest result, eased in from the one before over
-   * their interval; with `reach`, its head and wrists at the newest tracking. */
+   * their interval (at most 33 ms); with `reach`, its head and wrists at the newest reading. */
   pose(now: number): PoseFrame | null {
     if (!this.latest) return null;
     if (!this.latest.shown) {
@@ -105,7 +106,9 @@ export class LiveSession {
   private blendAt(now: number): PoseFrame | null {
     if (!this.latest) return null;
     if (!this.previous) return this.latest.pose;
-    const span = Math.max(1, this.latest.at - this.previous.at);
+    // Eased in over the results' interval, but never longer than one 30 Hz frame: a slow machine
+    // must not show each pose a whole (long) interval late.
+    const span = Math.min(MAX_EASE_MS, Math.max(1, this.latest.at - this.previous.at));
     return blend(this.previous.pose, this.latest.pose, Math.min(1, (now - this.latest.at) / span));
   }
 
