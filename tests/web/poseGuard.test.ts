@@ -38,6 +38,7 @@ describe('pose guard', () => {
     expect(shown.every((p) => p !== null && isFinitePose(p))).toBe(true);
     expect(shown[4]).toBe(shown[1]);  // the last good pose, held
     expect(guard.held).toBe(3);
+    expect(guard.passed).toBe(shown.length - 3);
     expect(guard.note()).toBe('held the last good pose for 3 frames (non-finite output)');
   });
 

@@ -216,6 +216,14 @@ async function loadAvatar(file: File): Promise<void> {
   }
 }
 
+// A worker that dies is replaced; the page says so until the new one is ready, and then beside it.
+let workerLost: string | null = null;
+engine.onLost = (reason) => {
+  workerLost = `The inference worker stopped (${reason}) and was started again.`;
+  showStatus(`The inference worker stopped (${reason}): starting a new one…`, 'error');
+  void startEngine();
+};
+
 async function startEngine(): Promise<void> {
   modelReady = false;
   backendLabel = 'loading…';
@@ -233,7 +241,8 @@ async function startEngine(): Promise<void> {
     }
     backendLabel = `${ready.backend} — ${ready.note}`;
     modelReady = true;
-    showStatus(`Model ready on ${ready.backend}. ${ready.note}. ${startNotice.text}`.trim(), startNotice.kind);
+    showStatus(`Model ready on ${ready.backend}. ${ready.note}. ${workerLost ?? startNotice.text}`.trim(), workerLost ? 'error' : startNotice.kind);
+    workerLost = null;
     await recompute();
   } catch (err) {
     backendLabel = 'none';
@@ -505,6 +514,8 @@ Object.assign(window, {
       readyMedian: live.readyLatency.percentile(50), readyP95: live.readyLatency.percentile(95),
       handOffsetCmMedian: live.handOffsetCm.percentile(50), handOffsetCmP95: live.handOffsetCm.percentile(95) } : null),
     renderFps: () => 1000 / frameIntervals.percentile(50),
+    crashWorker: () => engine.crashWorker(),
+    drawnPoses: () => ({ finite: guard.passed, held: guard.held }),
     resetStats: () => { frameIntervals.clear(); live?.latency.clear(); live?.readyLatency.clear(); live?.handOffsetCm.clear(); },
     emulator: () => emulator,
     followRecording: () => { if (recording) emulator?.follow(recording); },

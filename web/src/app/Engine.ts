@@ -1,30 +1,47 @@
-/** The page's side of the inference worker: requests as promises, and the worker's progress. */
+/**
+ * The page's side of the inference worker: requests as promises, and the worker's progress. A
+ * worker that falls silent (it posts 'alive' every second, however busy) or fails is taken for
+ * dead: its requests are rejected and `onLost` says why, so that the page can start a new one.
+ */
 import type { TrackingFrame } from '../kinematics/features';
 import type { PoseFrame } from '../model/synthesis';
-import { type Backend, type ModelFiles, type ModelName, type Reply, type Request, type Sampling, type Timing, packTracking, unpackPoses } from '../worker/protocol';
+import { ALIVE_EVERY_MS, type Backend, type ModelFiles, type ModelName, type Reply, type Request, type Sampling, type Timing, packTracking, unpackPoses } from '../worker/protocol';
 
 export type Ready = Extract<Reply, { type: 'ready' }>;
+
+const SILENT_MS = 10 * ALIVE_EVERY_MS;
 
 export class Engine {
   private worker: Worker | null = null;
   private nextId = 1;
   private readonly pending = new Map<number, { resolve: (r: { poses: PoseFrame[]; timing: Timing }) => void; reject: (e: Error) => void }>();
+  private lastHeard = 0;
+  private watchdog: ReturnType<typeof setInterval> | undefined;
+  private failStart: ((e: Error) => void) | null = null;
   onProgress: (file: string, loaded: number, total: number) => void = () => {};
+  /** The worker died after it was started (not on `start` or `terminate`). */
+  onLost: (reason: string) => void = () => {};
 
   /** (Re)starts the worker and loads the models on the backend asked for. */
   start(backend: Backend | 'auto', models: Record<ModelName, ModelFiles>): Promise<Ready> {
-    this.worker?.terminate();
-    for (const p of this.pending.values()) p.reject(new Error('the worker was restarted'));
-    this.pending.clear();
+    this.stop(new Error('the worker was restarted'));
     const worker = new Worker(new URL('../worker/inference.worker.ts', import.meta.url), { type: 'module' });
     this.worker = worker;
+    this.lastHeard = performance.now();
+    this.watchdog = setInterval(() => {
+      if (performance.now() - this.lastHeard > SILENT_MS) this.lose(`it has not answered for ${SILENT_MS / 1000} s`);
+    }, ALIVE_EVERY_MS);
     return new Promise((resolve, reject) => {
-      worker.onerror = (e) => reject(new Error(`the inference worker failed to start: ${e.message}`));
+      this.failStart = reject;
+      worker.onerror = (e) => this.lose(`it failed: ${e.message}`);
       worker.onmessage = (event: MessageEvent<Reply>) => {
+        this.lastHeard = performance.now();
         const msg = event.data;
         if (msg.type === 'progress') this.onProgress(msg.file, msg.loaded, msg.total);
-        else if (msg.type === 'ready') resolve(msg);
-        else if (msg.type === 'result') {
+        else if (msg.type === 'ready') {
+          this.failStart = null;
+          resolve(msg);
+        } else if (msg.type === 'result') {
           this.pending.get(msg.id)?.resolve({ poses: unpackPoses(msg.poses, msg.frames), timing: msg.timing });
           this.pending.delete(msg.id);
         } else if (msg.type === 'error') {
@@ -49,6 +66,11 @@ export class Engine {
     return this.request({ type: 'online', id: 0, model, sampling, tracking: packTracking(recent), frames: recent.length, newest, smooth, reach });
   }
 
+  /** Kills the worker without a word, as a crash would (the soak and the tests check what follows). */
+  crashWorker(): void {
+    this.worker?.terminate();
+  }
+
   private request(req: Extract<Request, { id: number }>): Promise<{ poses: PoseFrame[]; timing: Timing }> {
     if (!this.worker) return Promise.reject(new Error('no model is loaded'));
     const id = this.nextId++;
@@ -56,5 +78,21 @@ export class Engine {
       this.pending.set(id, { resolve, reject });
       this.worker!.postMessage({ ...req, id } satisfies Request, [req.tracking.buffer]);
     });
+  }
+
+  private lose(reason: string): void {
+    const starting = this.failStart;
+    this.stop(new Error(`the inference worker stopped: ${reason}`));
+    if (starting) starting(new Error(`the inference worker stopped while loading: ${reason}`));
+    else this.onLost(reason);
+  }
+
+  private stop(error: Error): void {
+    clearInterval(this.watchdog);
+    this.worker?.terminate();
+    this.worker = null;
+    this.failStart = null;
+    for (const p of this.pending.values()) p.reject(error);
+    this.pending.clear();
   }
 }

@@ -13,11 +13,14 @@ export class PoseGuard {
   private lastGood: PoseFrame | null = null;
   /** Frames whose pose was not finite (the last good one was shown, or none before there was one). */
   held = 0;
+  /** Frames whose pose was finite and drawn. */
+  passed = 0;
 
   pass(pose: PoseFrame | null): PoseFrame | null {
     if (!pose) return null;
     if (isFinitePose(pose)) {
       this.lastGood = pose;
+      this.passed++;
       return pose;
     }
     this.held++;

@@ -9,7 +9,7 @@ import { OneEuroPoseFilter } from '../model/oneEuroFilter';
 import { wasmThreads } from '../model/pageSampling';
 import { synthesizeLatest, synthesizeOffline, type MotionModel } from '../model/synthesis';
 import { chooseBackend, type GpuLike } from './chooseBackend';
-import { type Backend, type ModelFiles, type ModelName, type Reply, type Request, packPoses, unpackTracking } from './protocol';
+import { ALIVE_EVERY_MS, type Backend, type ModelFiles, type ModelName, type Reply, type Request, packPoses, unpackTracking } from './protocol';
 
 const scope = self as unknown as { postMessage(m: Reply, transfer?: Transferable[]): void; onmessage: ((e: MessageEvent<Request>) => void) | null };
 const models = new Map<ModelName, { model: MotionModel; sidecar: Sidecar }>();
@@ -135,6 +135,8 @@ async function handle(req: Request): Promise<void> {
   const packed = packPoses(poses);
   scope.postMessage({ type: 'result', id: req.id, poses: packed, frames: poses.length, timing: timing() }, [packed.buffer]);
 }
+
+setInterval(() => scope.postMessage({ type: 'alive' }), ALIVE_EVERY_MS);
 
 scope.onmessage = (event) => {
   handle(event.data).catch((err: Error) => {

@@ -5,6 +5,8 @@ import { NUM_JOINTS } from '../kinematics/skeleton';
 import type { PoseFrame } from '../model/synthesis';
 
 export type Backend = 'webgpu' | 'wasm';
+
+export const ALIVE_EVERY_MS = 1000;
 export type ModelName = 'diffusion' | 'regression';
 
 export interface ModelFiles { onnx: string; json: string }
@@ -28,7 +30,9 @@ export type Reply =
   | { type: 'progress'; file: string; loaded: number; total: number }
   | { type: 'ready'; backend: Backend; note: string; window: number; fps: number; defaultSampling: Sampling; models: ModelName[] }
   | { type: 'result'; id: number; poses: Float32Array; frames: number; timing: Timing }
-  | { type: 'error'; id?: number; message: string };
+  | { type: 'error'; id?: number; message: string }
+  /** Every second, so that the page can tell a busy worker from a dead one. */
+  | { type: 'alive' };
 
 const TRACK_FLOATS = 36;
 export const POSE_FLOATS = NUM_JOINTS * 9 + 3;

@@ -1,0 +1,45 @@
+// The page on its own: the backend it picks where WebGPU would run in software, and a worker that dies.
+import type { Browser } from 'playwright-core';
+import { afterAll, beforeAll, describe, expect, it } from 'vitest';
+import { launch, openPage, startPreview, waitFor } from './harness';
+
+declare const api: () => any;
+let browser: Browser;
+let preview: { url: string; stop: () => void };
+
+beforeAll(async () => {
+  preview = await startPreview();
+  browser = await launch();
+});
+
+afterAll(async () => {
+  await browser?.close();
+  preview?.stop();
+});
+
+describe('the page on its own', () => {
+  it('takes WASM by default where WebGPU runs in software (headless Chromium: SwiftShader) and says so', async () => {
+    const { page, log } = await openPage(browser, preview.url);
+    await waitFor(page, () => api()?.ready(), 'the offline synthesis', 120_000);
+    const backend = await page.evaluate(() => api().backend());
+    expect(backend).toMatch(/^wasm — WebGPU runs in software here \(swiftshader\): using WASM/);
+    expect(await page.locator('#hud pre').textContent()).toContain('WebGPU runs in software here');
+    expect(log.errors).toEqual([]);
+    await page.close();
+  });
+
+  it('says so when the inference worker dies, starts a new one, and the live body goes on', async () => {
+    const { page, log } = await openPage(browser, `${preview.url}?backend=wasm&source=stream&recording=salsa.json`);
+    await waitFor(page, () => api()?.live()?.pose, 'the first live pose', 120_000);
+    await page.evaluate(() => api().crashWorker());
+    const said = await waitFor(page, () => /inference worker stopped/.test(api().status()) && api().status(), 'the page to notice', 30_000);
+    expect(said).toMatch(/The inference worker stopped \(it has not answered for 10 s\)/);
+    await page.evaluate(() => { (window as any).before = JSON.stringify(api().live().pose); });
+    const ready = await waitFor(page, () => /^Model ready/.test(api().status()) && api().status(), 'the new worker', 120_000);
+    expect(ready).toMatch(/was started again/);
+    await waitFor(page, () => JSON.stringify(api().live().pose) !== (window as any).before, 'live poses again', 30_000);
+    // The rejected requests were said, as the page says a failed request; nothing else went wrong.
+    expect(log.errors).toEqual([]);
+    await page.close();
+  });
+});
