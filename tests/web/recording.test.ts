@@ -32,11 +32,19 @@ describe('recordings', () => {
       pos: d.tracking.head.pos.map((p: number[]) => p.map((v) => v * 1e6)) } } }), /tracking.head.pos\[0\] is .* m from the origin; positions are metres within 100 m of it/],
     ['a ground truth off in space', (d) => ({ ...d, ground_truth: { ...d.ground_truth,
       root_pos: d.ground_truth.root_pos.map((p: number[]) => p.map((v) => v * 1e30)) } }), /ground_truth.root_pos\[0\] is .* m from the origin/],
-    ['frame count mismatch', (d) => ({ ...d, frames: d.frames + 1 }), /tracking.head.pos has 86 entries but the recording says 87 frames/],
-    ['missing joint', (d) => ({ ...d, tracking: { head: d.tracking.head, left_wrist: d.tracking.left_wrist } }), /tracking.right_wrist.pos is missing/],
-    ['non-numeric', (d) => { d.tracking.head.pos[5] = [0, 'x', 1]; return d; }, /tracking.head.pos\[5\] holds a value that is not a finite number/],
+    ['frame count mismatch', (d) => ({ ...d, frames: d.frames + 1 }), /tracking.head.pos has 86 entries but there are 87 frames/],
+    ['missing joint', (d) => ({ ...d, tracking: { head: d.tracking.head, left_wrist: d.tracking.left_wrist } }), /tracking.right_wrist is missing/],
+    ['non-numeric', (d) => { d.tracking.head.pos[5] = [0, 'x', 1]; return d; }, /tracking.head.pos\[5\] holds "x", not a finite number/],
     ['zero quaternion', (d) => { d.tracking.left_wrist.quat[3] = [0, 0, 0, 0]; return d; }, /tracking.left_wrist.quat\[3\] is a zero quaternion/],
     ['bad ground truth joints', (d) => { d.ground_truth.joints = ['hips']; return d; }, /ground_truth.joints is not the 22-joint layout/],
+    ['a pose of 21 joints', (d) => { d.ground_truth.local_quat[4].pop(); return d; }, /ground_truth.local_quat\[4\] has 21 entries but there are 22 joints/],
+    ['a quaternion too large to normalise', (d) => { d.tracking.head.quat[2] = [1e308, 1e308, 1e308, 1e308]; return d; }, /tracking.head.quat\[2\] is too large to normalise/],
+    ['a misspelt key (its ground truth would be dropped unsaid)', (d) => { d.ground_truht = d.ground_truth; delete d.ground_truth; return d; },
+      /unknown key ground_truht \(a recording has format, version, fps, frames, tracking, source, licence, ground_truth, synthesis\)/],
+    ['an unknown key in a joint', (d) => { d.tracking.head.vel = []; return d; }, /unknown key tracking.head.vel \(tracking.head has pos, quat\)/],
+    ['a source that is not text', (d) => ({ ...d, source: 7 }), /source must be text, got 7/],
+    ['a missing rate', (d) => { delete d.fps; return d; }, /^fps is missing$/],
+    ['over an hour at a low rate', (d) => ({ ...d, fps: 1, frames: 3601 }), /3601 frames at 1 Hz last 1.0 h, over the limit of 1 h/],
   ];
   for (const [name, edit, message] of broken) {
     it(`rejects ${name} with a specific message`, () => {

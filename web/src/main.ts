@@ -25,6 +25,7 @@ import { initialSampling } from './model/pageSampling';
 import { PoseGuard } from './model/poseGuard';
 import type { PoseFrame } from './model/synthesis';
 import { MAX_BYTES, parseRecording, type Recording } from './recording/recording';
+import { MODEL_FPS, resampleRecording } from './recording/resample';
 import type { Backend, ModelName, Sampling, Timing } from './worker/protocol';
 import { BodyView, MIRROR_DISTANCE_M, type ViewMode } from './xr/BodyView';
 import { calibrationScale } from './xr/calibration';
@@ -169,12 +170,15 @@ function showStatus(message: string, kind: 'info' | 'error' = 'info'): void {
 
 async function loadRecordingText(text: string, size: number, name: string): Promise<void> {
   try {
-    const rec = parseRecording(text, size);
+    const read = parseRecording(text, size);
+    // Synthesis, ghost, metrics and BVH at the model's rate; the clock stays in the recording's seconds.
+    const rec = resampleRecording(read, MODEL_FPS);
     recording = rec;
     state.time = 0;
     timeSlider?.max(rec.frames / rec.fps);
     streamCollected = [];
-    showStatus(`${name}: ${rec.frames} frames at ${rec.fps} Hz${rec.source ? ` — ${rec.source}` : ''}`);
+    const resampled = rec === read ? '' : ` (resampled to ${rec.frames} at ${rec.fps} Hz for the model)`;
+    showStatus(`${name}: ${read.frames} frames at ${read.fps} Hz${resampled}${rec.source ? ` — ${rec.source}` : ''}`);
     await recompute();
   } catch (err) {
     showStatus(`Could not load ${name}: ${(err as Error).message}. Still playing the previous recording.`, 'error');

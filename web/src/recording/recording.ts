@@ -34,6 +34,8 @@ export class RecordingError extends Error {}
 
 /** Rates a tracking or capture device can have: headsets run at 30–120 Hz, optical mocap up to ~500. */
 export const FPS_RANGE = [1, 1000] as const;
+/** An hour (MAX_FRAMES at 30 Hz): at a low rate, fewer frames than MAX_FRAMES would still resample to more. */
+export const MAX_SECONDS = 3600;
 /** Positions are metres in the room: anything farther than this from the origin is not a body in one. */
 export const ROOM_RADIUS_M = 100;
 
@@ -41,18 +43,45 @@ function fail(message: string): never {
   throw new RecordingError(message);
 }
 
-function vectors(value: unknown, frames: number, size: number, where: string): number[][] {
-  if (!Array.isArray(value)) fail(`${where} is missing or not a list`);
-  if (value.length !== frames) fail(`${where} has ${value.length} entries but the recording says ${frames} frames`);
-  value.forEach((v, f) => {
+/** A value as a message quotes it: short, whatever it is. */
+function quote(value: unknown): string {
+  if (Array.isArray(value)) return 'a list';
+  if (typeof value === 'object' && value !== null) return 'an object';
+  const text = typeof value === 'number' ? String(value) : JSON.stringify(value);
+  return text.length > 40 ? `${text.slice(0, 40)}…` : text;
+}
+
+/** `value` (at `where`, '' for the whole file) as an object with every key of `required`, and no keys but those and `optional`. */
+function object(value: unknown, where: string, required: readonly string[], optional: readonly string[] = []): Record<string, unknown> {
+  if (typeof value !== 'object' || value === null || Array.isArray(value)) fail(`${where} must be an object, got ${quote(value)}`);
+  const known = [...required, ...optional];
+  const at = (key: string) => (where ? `${where}.${key}` : key);
+  const unknown = Object.keys(value).find((key) => !known.includes(key));
+  // A misspelt key would otherwise drop what it holds without a word.
+  if (unknown !== undefined) fail(`unknown key ${at(unknown)} (${where || 'a recording'} has ${known.join(', ')})`);
+  const missing = required.find((key) => !(key in value));
+  if (missing !== undefined) fail(`${at(missing)} is missing`);
+  return value as Record<string, unknown>;
+}
+
+/** A list of one entry per frame or per joint, as `unit` says. */
+function list(value: unknown, count: number, unit: 'frames' | 'joints', where: string): unknown[] {
+  if (!Array.isArray(value)) fail(`${where} must be a list, got ${quote(value)}`);
+  if (value.length !== count) fail(`${where} has ${value.length} entries but there are ${count} ${unit}`);
+  return value;
+}
+
+/** `count` vectors of `size` finite numbers. */
+function vectors(value: unknown, count: number, unit: 'frames' | 'joints', size: number, where: string): number[][] {
+  list(value, count, unit, where).forEach((v, f) => {
     if (!Array.isArray(v) || v.length !== size) fail(`${where}[${f}] must be ${size} numbers`);
-    for (const n of v) if (typeof n !== 'number' || !Number.isFinite(n)) fail(`${where}[${f}] holds a value that is not a finite number`);
+    for (const n of v) if (typeof n !== 'number' || !Number.isFinite(n)) fail(`${where}[${f}] holds ${quote(n)}, not a finite number`);
   });
   return value as number[][];
 }
 
 function positions(value: unknown, frames: number, where: string): number[][] {
-  const p = vectors(value, frames, 3, where);
+  const p = vectors(value, frames, 'frames', 3, where);
   const distances = p.map((v) => Math.hypot(v[0], v[1], v[2]));
   const far = distances.findIndex((d) => d > ROOM_RADIUS_M);
   if (far >= 0) fail(`${where}[${far}] is ${distances[far].toPrecision(3)} m from the origin; positions are metres within ${ROOM_RADIUS_M} m of it`);
@@ -60,33 +89,43 @@ function positions(value: unknown, frames: number, where: string): number[][] {
 }
 
 function rotation(q: number[], where: string): Mat3 {
-  if (Math.hypot(q[0], q[1], q[2], q[3]) < 1e-8) fail(`${where} is a zero quaternion`);
+  const norm = Math.hypot(q[0], q[1], q[2], q[3]);
+  if (norm < 1e-8) fail(`${where} is a zero quaternion`);
+  if (!Number.isFinite(norm)) fail(`${where} is too large to normalise`);
   return quatToMatrix(q);
+}
+
+function optionalText(value: unknown, where: string): string {
+  if (value !== undefined && typeof value !== 'string') fail(`${where} must be text, got ${quote(value)}`);
+  return value ?? '';
 }
 
 /** Parses and checks a recording; `byteLength` is the file's size (checked before parsing). */
 export function parseRecording(text: string, byteLength = text.length): Recording {
   if (byteLength > MAX_BYTES) fail(`file is ${(byteLength / 2 ** 20).toFixed(1)} MiB; recordings are limited to ${MAX_BYTES / 2 ** 20} MiB`);
-  let data: Record<string, unknown>;
+  let json: unknown;
   try {
-    data = JSON.parse(text);
+    json = JSON.parse(text);
   } catch (err) {
     fail(`not valid JSON (the file may be truncated): ${(err as Error).message}`);
   }
-  if (typeof data !== 'object' || data === null || Array.isArray(data)) fail('not a recording: expected a JSON object');
-  if (data.format !== FORMAT_NAME) fail(`not a recording: format is ${JSON.stringify(data.format)}, expected "${FORMAT_NAME}"`);
-  if (data.version !== FORMAT_VERSION) fail(`recording version ${JSON.stringify(data.version)} is not supported (this page reads version ${FORMAT_VERSION})`);
+  if (typeof json !== 'object' || json === null || Array.isArray(json)) fail('not a recording: expected a JSON object');
+  if (!('format' in json)) fail(`not a recording: it has no format (expected "${FORMAT_NAME}")`);
+  if (json.format !== FORMAT_NAME) fail(`not a recording: format is ${quote(json.format)}, expected "${FORMAT_NAME}"`);
+  const data = object(json, '', ['format', 'version', 'fps', 'frames', 'tracking'], ['source', 'licence', 'ground_truth', 'synthesis']);
+  if (data.version !== FORMAT_VERSION) fail(`recording version ${quote(data.version)} is not supported (this page reads version ${FORMAT_VERSION})`);
   const fps = data.fps;
-  if (typeof fps !== 'number' || !(fps > 0) || !Number.isFinite(fps)) fail(`fps must be a positive number, got ${JSON.stringify(fps)}`);
+  if (typeof fps !== 'number' || !(fps > 0)) fail(`fps must be a positive number, got ${quote(fps)}`);
   if (fps < FPS_RANGE[0] || fps > FPS_RANGE[1]) fail(`fps ${fps} is outside the ${FPS_RANGE[0]}–${FPS_RANGE[1]} Hz a tracking or capture device can have`);
   const frames = data.frames;
-  if (!Number.isInteger(frames) || (frames as number) < 2) fail(`frames must be a whole number ≥ 2, got ${JSON.stringify(frames)}`);
+  if (!Number.isInteger(frames) || (frames as number) < 2) fail(`frames must be a whole number ≥ 2, got ${quote(frames)}`);
   const n = frames as number;
   if (n > MAX_FRAMES) fail(`${n} frames is over the limit of ${MAX_FRAMES}`);
-  const tracking = data.tracking as Record<string, { pos?: unknown; quat?: unknown }> | undefined;
-  if (typeof tracking !== 'object' || tracking === null) fail('tracking is missing');
-  const pos = TRACKED.map((name) => positions(tracking[name]?.pos, n, `tracking.${name}.pos`));
-  const quat = TRACKED.map((name) => vectors(tracking[name]?.quat, n, 4, `tracking.${name}.quat`));
+  if (n / fps > MAX_SECONDS) fail(`${n} frames at ${fps} Hz last ${(n / fps / 3600).toFixed(1)} h, over the limit of ${MAX_SECONDS / 3600} h`);
+  const tracking = object(data.tracking, 'tracking', TRACKED);
+  const joints = TRACKED.map((name) => object(tracking[name], `tracking.${name}`, ['pos', 'quat']));
+  const pos = joints.map((joint, k) => positions(joint.pos, n, `tracking.${TRACKED[k]}.pos`));
+  const quat = joints.map((joint, k) => vectors(joint.quat, n, 'frames', 4, `tracking.${TRACKED[k]}.quat`));
   const frameList: TrackingFrame[] = [];
   for (let f = 0; f < n; f++) {
     frameList.push({
@@ -96,21 +135,19 @@ export function parseRecording(text: string, byteLength = text.length): Recordin
   }
   return {
     fps, frames: n, tracking: frameList,
-    source: typeof data.source === 'string' ? data.source : '',
-    licence: typeof data.licence === 'string' ? data.licence : '',
+    source: optionalText(data.source, 'source'),
+    licence: optionalText(data.licence, 'licence'),
     groundTruth: data.ground_truth === undefined ? undefined : bodyTrack(data.ground_truth, n, 'ground_truth'),
     synthesis: data.synthesis === undefined ? undefined : bodyTrack(data.synthesis, n, 'synthesis'),
   };
 }
 
 function bodyTrack(value: unknown, frames: number, key: string): BodyTrack {
-  const body = value as { joints?: unknown; root_pos?: unknown; local_quat?: unknown };
-  if (typeof body !== 'object' || body === null) fail(`${key} must be an object`);
+  const body = object(value, key, ['joints', 'root_pos', 'local_quat']);
   if (JSON.stringify(body.joints) !== JSON.stringify(defaultSkeleton.names)) fail(`${key}.joints is not the 22-joint layout of skeleton.json`);
   const rootPos = positions(body.root_pos, frames, `${key}.root_pos`).map((p) => [p[0], p[1], p[2]] as Vec3);
-  if (!Array.isArray(body.local_quat) || body.local_quat.length !== frames) fail(`${key}.local_quat must have ${frames} entries`);
-  const localRot = body.local_quat.map((joints: unknown, f: number) =>
-    vectors(joints, NUM_JOINTS, 4, `${key}.local_quat[${f}]`).map((q, j) => rotation(q, `${key}.local_quat[${f}][${j}]`)));
+  const localRot = list(body.local_quat, frames, 'frames', `${key}.local_quat`).map((joints, f) =>
+    vectors(joints, NUM_JOINTS, 'joints', 4, `${key}.local_quat[${f}]`).map((q, j) => rotation(q, `${key}.local_quat[${f}][${j}]`)));
   return { rootPos, localRot };
 }
 
