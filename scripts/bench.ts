@@ -3,8 +3,9 @@
  * onnxruntime-web (WASM) and onnxruntime-node (CPU): ms per denoiser forward, ms per window at
  * 5/10/20/50 DDIM steps, and the real-time factor of streaming (causal) mode: synthesised frames
  * per second of compute ÷ 30. Streaming runs what the built page runs on WASM on this machine
- * (web/src/model/pageSampling.ts): its threads and its steps and samples. Medians over repeats,
- * both runtimes in one run.
+ * (web/src/model/pageSampling.ts): its threads and its steps and samples. Where the sidecar names a
+ * WASM variant (int8 weights), it is measured beside the float32 model, alternating, two rounds.
+ * Medians over repeats, both runtimes in one run.
  */
 import { readFileSync, writeFileSync } from 'node:fs';
 import { cpus } from 'node:os';
@@ -63,11 +64,23 @@ async function run(name: string, ort: typeof ortWeb, session: ortWeb.InferenceSe
 }
 
 ortWeb.env.wasm.numThreads = threads;
-const web = await run('wasm', ortWeb, await ortWeb.InferenceSession.create(bytes, { executionProviders: ['wasm'] }));
+// The page's WASM file (the int8 variant where the sidecar names one) beside the float32 model, interleaved.
+const wasmFile = sidecar.wasm_variant ? `public/models/${sidecar.wasm_variant}` : null;
+const wasmBytes = wasmFile ? readFileSync(wasmFile) : null;
+const rounds: { float32: Awaited<ReturnType<typeof run>>; page?: Awaited<ReturnType<typeof run>> }[] = [];
+for (let round = 0; round < 2; round++) {
+  rounds.push({ float32: await run('wasm', ortWeb, await ortWeb.InferenceSession.create(bytes, { executionProviders: ['wasm'] })) });
+  if (wasmBytes) rounds[round].page = await run('int8', ortWeb, await ortWeb.InferenceSession.create(wasmBytes, { executionProviders: ['wasm'] }));
+}
+const web = rounds[1].float32;
 const node = await run('node', ortWeb, await ortNode.InferenceSession.create(bytes, { intraOpNumThreads: threads }) as unknown as ortWeb.InferenceSession);
+const ratio = (key: 'ms_per_forward') => rounds.map((r) => r.float32[key] / r.page![key]);
 const out = { default_steps: defaults.steps, default_samples: defaults.samples,
   streamed: { steps: streamed.steps, samples: streamed.samples },
   machine: `${cpus()[0]?.model ?? 'unknown CPU'} × ${cpus().length}, ${threads} thread(s)`,
-  model: sidecar.model, wasm: web, node };
+  model: sidecar.model, wasm: web, node,
+  ...(wasmBytes && { wasm_variant: { file: sidecar.wasm_variant, bytes: wasmBytes.length, float32_bytes: bytes.length, ...rounds[1].page!,
+    forward_speedup_per_round: ratio('ms_per_forward') } }) };
+if (wasmBytes) console.log(`int8 forward speed-up over float32 on WASM, per round: ${out.wasm_variant!.forward_speedup_per_round.map((x) => `${x.toFixed(2)}×`).join(', ')}`);
 if (jsonOut) writeFileSync(jsonOut, JSON.stringify(out, null, 1));
 console.log(`machine: ${out.machine}`);

@@ -114,6 +114,15 @@ def cmd_export(args) -> int:
     from .export_onnx import export_model
     onnx_path, json_path, diff = export_model(args.checkpoint, args.out, args.name, args.weights == "ema")
     print(f"wrote {onnx_path} and {json_path}; onnxruntime vs torch max |diff| = {diff:.2e}")
+    if json.loads(json_path.read_text())["kind"] == "diffusion":
+        return cmd_quantize(argparse.Namespace(model=str(onnx_path)))
+    return 0
+
+
+def cmd_quantize(args) -> int:
+    from .quantize import quantize_for_wasm
+    out, diff = quantize_for_wasm(args.model)
+    print(f"wrote {out} (int8, for WASM; named in the sidecar); max |int8 − float32| = {diff:.1%} of the output")
     return 0
 
 
@@ -216,13 +225,17 @@ def build_parser() -> argparse.ArgumentParser:
     sl.add_argument("--out", help="where to write it (default: in place)")
     sl.set_defaults(func=cmd_slim)
 
-    ex = sub.add_parser("export", help="checkpoint → ONNX + JSON sidecar for the browser (verified against torch)")
+    ex = sub.add_parser("export", help="checkpoint → ONNX + JSON sidecar for the browser (verified against torch); a diffusion model also gets its int8 variant for WASM")
     ex.add_argument("--checkpoint", required=True)
     ex.add_argument("--out", default="public/models")
     ex.add_argument("--name", help="file name without extension (default: bodiffusion or regression)")
     ex.add_argument("--weights", choices=["ema", "model"], default="ema",
                     help="the EMA of the weights (default) or the weights as last trained")
     ex.set_defaults(func=cmd_export)
+
+    qu = sub.add_parser("quantize", help="an exported diffusion model → its int8 variant for WASM (written beside it)")
+    qu.add_argument("--model", required=True, help="the exported .onnx (its .json sidecar beside it)")
+    qu.set_defaults(func=cmd_quantize)
 
     be = sub.add_parser("bench", help="onnxruntime CPU speed of the shipped and the paper-size model")
     be.add_argument("--model", default="public/models/bodiffusion.onnx")

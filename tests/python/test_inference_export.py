@@ -152,6 +152,23 @@ def test_export_matches_torch_and_describes_itself(exported):
     assert model.graph.input[0].type.tensor_type.shape.dim[0].dim_param  # dynamic batch
 
 
+def test_wasm_variant_quantises_the_blocks_and_keeps_the_ends_float(exported, tmp_path):
+    import shutil
+
+    import onnx
+    from bodiffusion.quantize import KEPT_FLOAT, quantize_for_wasm, weight_products
+    _, onnx_path, json_path, _ = exported
+    for p in (onnx_path, json_path):
+        shutil.copy(p, tmp_path / p.name)
+    quantised, kept = weight_products(onnx.load(str(onnx_path)))
+    out, diff = quantize_for_wasm(tmp_path / onnx_path.name)
+    assert 0 < diff < 0.1
+    assert json.loads((tmp_path / json_path.name).read_text())["wasm_variant"] == out.name == "bodiffusion.int8.onnx"
+    graph = onnx.load(str(out)).graph
+    assert sum(n.op_type == "MatMulInteger" for n in graph.node) == len(quantised) > len(kept) == len(KEPT_FLOAT)
+    assert {n.name for n in graph.node if n.op_type == "MatMul"} >= set(kept)  # embeddings and final layer in float
+
+
 def test_evaluate_through_onnx_equals_torch(exported, tmp_path):
     tmp, onnx_path, _, _ = exported
     mocap = folder(tmp_path)

@@ -58,6 +58,9 @@ describe('DDIM sampler', () => {
     const badSamples = { ...sidecar, diffusion: { ...sidecar.diffusion, default_samples: 0.5 } };
     expect(() => checkSidecar(badSamples)).toThrow(/default_samples must be a whole number ≥ 1, got 0.5/);
     expect(checkSidecar(sidecar).diffusion?.data_mean).toHaveLength(132);
+    for (const elsewhere of ['../secret.onnx', 'https://example.com/m.onnx', 'model.bin', 3])
+      expect(() => checkSidecar({ ...sidecar, wasm_variant: elsewhere })).toThrow(/wasm_variant must name an .onnx file beside it/);
+    expect(checkSidecar({ ...sidecar, wasm_variant: 'bodiffusion.int8.onnx' }).wasm_variant).toBe('bodiffusion.int8.onnx');
   });
 
   it('gives every numbered frame its own noise, the same in every window that holds it', () => {

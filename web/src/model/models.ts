@@ -19,6 +19,8 @@ export interface Sidecar {
   model: Record<string, number>;
   diffusion?: Schedule & { default_steps: number; default_samples?: number; eta: number };
   skeleton: { fingerprint: string; offsets: number[][] };
+  /** The file (beside this one) to load on WASM instead: int8 weights (export/bodiffusion/quantize.py). */
+  wasm_variant?: string;
 }
 
 export const SIDECAR_FORMAT = 1;
@@ -39,6 +41,8 @@ export function checkSidecar(value: unknown): Sidecar {
     if (d.default_samples !== undefined && !(Number.isInteger(d.default_samples) && d.default_samples >= 1))
       throw new Error(`model description: default_samples must be a whole number ≥ 1, got ${JSON.stringify(d.default_samples)}`);
   }
+  if (s.wasm_variant !== undefined && !(typeof s.wasm_variant === 'string' && /^[\w.-]+\.onnx$/.test(s.wasm_variant)))
+    throw new Error(`model description: wasm_variant must name an .onnx file beside it, got ${JSON.stringify(s.wasm_variant)}`);
   return s;
 }
 

@@ -44,7 +44,7 @@ async function createSession(bytes: Uint8Array, backend: Backend, file: string) 
   }
 }
 
-async function init(requested: Backend | 'auto', files: Record<ModelName, ModelFiles>, baseUrl: string): Promise<Reply> {
+async function init(requested: Backend | 'auto', files: Partial<Record<ModelName, ModelFiles>>, baseUrl: string): Promise<Reply> {
   // The runtime as served under /ort/ (see vite.config.ts): its thread pool needs its own .mjs.
   ort.env.wasm.wasmPaths = new URL('ort/', baseUrl).href;
   // Under the dev server the runtime's thread workers go through vite's module pipeline and never
@@ -59,8 +59,9 @@ async function init(requested: Backend | 'auto', files: Record<ModelName, ModelF
   }
   models.clear();
   smoothers.clear();
+  const variants: string[] = [];
   for (const name of Object.keys(files) as ModelName[]) {
-    const { onnx, json } = files[name];
+    const { onnx, json } = files[name]!;
     const response = await fetch(json);
     if (!response.ok) throw new Error(`${json}: ${response.status} ${response.statusText || 'not found'}`);
     let sidecar: Sidecar;
@@ -70,19 +71,21 @@ async function init(requested: Backend | 'auto', files: Record<ModelName, ModelF
       throw new Error(`${json} is not a valid model description: ${(err as Error).message}`);
     }
     if (sidecar.skeleton.fingerprint === undefined) throw new Error(`${json} does not name its skeleton`);
-    const bytes = await fetchWithProgress(onnx);
+    const file = (on: Backend) => (on === 'wasm' && sidecar.wasm_variant ? new URL(sidecar.wasm_variant, new URL(json, baseUrl)).href : onnx);
     let session;
     try {
-      session = await createSession(bytes, backend, onnx);
+      session = await createSession(await fetchWithProgress(file(backend)), backend, file(backend));
     } catch (err) {
       if (backend !== 'webgpu') throw err;
       backend = 'wasm';
       note = `WebGPU failed (${(err as Error).message.slice(0, 80)}): using WASM`;
-      session = await createSession(bytes, backend, onnx);
+      session = await createSession(await fetchWithProgress(file(backend)), backend, file(backend));
     }
+    if (backend === 'wasm' && sidecar.wasm_variant) variants.push(`${name}: int8 weights`);
     const model = sidecar.kind === 'diffusion' ? new DiffusionModel(session, ort.Tensor, sidecar) : new RegressionModel(session, ort.Tensor, sidecar);
     models.set(name, { model, sidecar });
   }
+  if (variants.length) note += `; ${variants.join(', ')}`;
   const diffusion = models.get('diffusion')?.sidecar;
   const any = [...models.values()][0].sidecar;
   return { type: 'ready', backend, note, window: any.window, fps: any.fps,
