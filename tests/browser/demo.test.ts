@@ -153,14 +153,17 @@ describe('demo page on WASM', () => {
     await page.waitForTimeout(300);
     const b = await page.evaluate(() => api().glbJoints());
     expect(a[20]).not.toEqual(b[20]);
-    // Its arm points where ours does: elbow→wrist directions agree.
-    const ours = await page.evaluate(() => api().avatarJoints());
-    for (const [e, w] of [[18, 20], [19, 21], [4, 7]]) {
-      const d1 = b[w].map((v: number, i: number) => v - b[e][i]);
-      const d2 = ours[w].map((v: number, i: number) => v - ours[e][i]);
-      const cos = d1.reduce((s: number, v: number, i: number) => s + v * d2[i], 0) / (Math.hypot(...d1) * Math.hypot(...d2));
-      expect(cos, `bone ${e}→${w}`).toBeGreaterThan(Math.cos((25 * Math.PI) / 180));
+    // It stands where the body is: in one frame, its hip, hand and foot bones in the room on the
+    // 22-joint body's joints (the hidden mannequin's). They are put there, so 2 mm (as the
+    // mannequin's own bones are held to above) is rounding's room; before the fix they were 95 cm off.
+    const { glb, body } = await page.evaluate(() => ({ glb: api().glbJoints(), body: api().avatarJoints() }));
+    for (const j of [0, 1, 2, 7, 8, 10, 11, 20, 21]) {
+      expect(Math.hypot(...glb[j].map((v: number, i: number) => v - body[j][i])), `joint ${j}`).toBeLessThan(2e-3);
     }
+    // A broken file is refused, saying why, and the avatar loaded before stays.
+    await page.evaluate(async (b) => api().loadAvatarBytes(new Uint8Array(b).buffer, 'broken.glb'), bytes.slice(0, 40_000));
+    expect(await page.evaluate(() => api().status())).toMatch(/^Could not use broken\.glb as an avatar: it is truncated: its header says \d+ bytes, the file has 40000$/);
+    expect(await page.evaluate(() => api().glbJoints())).toEqual(glb);
     await page.evaluate(() => { api().state.playing = true; });
   });
 

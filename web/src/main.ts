@@ -196,12 +196,12 @@ async function loadShippedRecording(file: string): Promise<void> {
 }
 
 async function loadUserFile(file: File): Promise<void> {
-  if (file.size > MAX_BYTES) {
-    showStatus(`Could not load ${file.name}: file is ${(file.size / 2 ** 20).toFixed(1)} MiB; recordings are limited to ${MAX_BYTES / 2 ** 20} MiB. Still playing the previous recording.`, 'error');
+  if (/\.(glb|gltf)$/i.test(file.name)) {
+    await loadAvatar(file);  // with its own size limit
     return;
   }
-  if (/\.(glb|gltf)$/i.test(file.name)) {
-    await loadAvatar(file);
+  if (file.size > MAX_BYTES) {
+    showStatus(`Could not load ${file.name}: file is ${(file.size / 2 ** 20).toFixed(1)} MiB; recordings are limited to ${MAX_BYTES / 2 ** 20} MiB. Still playing the previous recording.`, 'error');
     return;
   }
   await loadRecordingText(await file.text(), file.size, file.name);
@@ -209,7 +209,7 @@ async function loadUserFile(file: File): Promise<void> {
 
 async function loadAvatar(file: File): Promise<void> {
   try {
-    const loaded = await GlbAvatar.load(await file.arrayBuffer(), skeleton);
+    const loaded = await GlbAvatar.load(file, skeleton);
     if (glb) body.remove(glb.root);
     glb = loaded;
     body.add(glb.root);

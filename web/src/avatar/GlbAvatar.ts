@@ -2,12 +2,16 @@
  * A user's own GLB avatar driven by the 22-joint poses. Its bones are found by name for common
  * rigs (Mixamo, Unreal mannequin / Quaternius, VRM humanoid) and retargeted by rest-relative
  * rotations: each mapped bone's world rotation is ours times its bind rotation, after the bind
- * pose is swung bone by bone onto our T-pose (so A-posed rigs work too).
+ * pose is swung bone by bone onto our T-pose (so A-posed rigs work too). Each mapped bone is also
+ * put at our joint, so the avatar takes the body's proportions (its hands where the tracked hands
+ * are, its feet on the floor); one uniform scale brings the rest of it (girth, hands, head) to the
+ * body's size, whatever units and node transforms the file has.
  */
 import * as THREE from 'three';
-import { GLTFLoader } from 'three/examples/jsm/loaders/GLTFLoader.js';
-import type { Mat3, Vec3 } from '../kinematics/rotations';
+import { type GLTF, GLTFLoader } from 'three/examples/jsm/loaders/GLTFLoader.js';
+import { identity, type Mat3, type Vec3 } from '../kinematics/rotations';
 import { HEAD, NUM_JOINTS, type Skeleton } from '../kinematics/skeleton';
+import { readGltfFile } from './gltfFile';
 
 /** Our joint → bone names used by common rigs, compared lower-case without separators or prefixes. */
 const ALIASES: Record<string, string[]> = {
@@ -34,7 +38,9 @@ const ALIASES: Record<string, string[]> = {
   left_wrist: ['lefthand', 'handl'],
   right_wrist: ['righthand', 'handr'],
 };
-const REQUIRED = ['pelvis', 'spine1', 'head', 'left_hip', 'right_hip', 'left_knee', 'right_knee', 'left_ankle',
+/** How far a T-posed avatar's mesh may reach from its pelvis (a body, with hair or props, reaches about 1.3 m). */
+const MAX_REACH_M = 3;
+export const REQUIRED_JOINTS = ['pelvis', 'spine1', 'head', 'left_hip', 'right_hip', 'left_knee', 'right_knee', 'left_ankle',
   'right_ankle', 'left_shoulder', 'right_shoulder', 'left_elbow', 'right_elbow', 'left_wrist', 'right_wrist'];
 
 /** "mixamorig:LeftUpLeg" → "leftupleg", VRoid's "J_Bip_L_UpperLeg" → "leftupperleg", "thigh_l" → "thighl". */
@@ -53,16 +59,18 @@ export class GlbAvatar {
   readonly rigName: string;
   private readonly bones: (THREE.Bone | null)[];
   private readonly bindWorld: THREE.Quaternion[];
-  private readonly hipsBind: THREE.Vector3;
-  private readonly scale: number;
-  private readonly restRoot: THREE.Vector3;
 
   private constructor(readonly root: THREE.Object3D, private readonly skeleton: Skeleton, bones: (THREE.Bone | null)[], rigName: string) {
     this.bones = bones;
     this.rigName = rigName;
     this.mappedCount = bones.filter(Boolean).length;
-    root.updateMatrixWorld(true);
     const world = (b: THREE.Object3D) => b.getWorldPosition(new THREE.Vector3());
+    // glTF faces +Z, but some files (VRM 0.x) face −Z: turn the avatar about the vertical so that its
+    // left hip is on our left (+X) before its bones are swung onto ours.
+    root.updateMatrixWorld(true);
+    const left = world(bones[1]!).sub(world(bones[2]!));
+    root.rotateY(Math.atan2(left.z, left.x));
+    root.updateMatrixWorld(true);
     const rest = skeleton.restPositions().map((p) => new THREE.Vector3(...p));
     // Swing each mapped bone so that it points along our T-pose bone to its first mapped child.
     const swing: THREE.Quaternion[] = [];
@@ -78,39 +86,74 @@ export class GlbAvatar {
       }
     }
     this.bindWorld = bones.map((b, j) => (b ? swing[j].clone().multiply(b.getWorldQuaternion(new THREE.Quaternion())) : new THREE.Quaternion()));
-    const hips = bones[0]!;
-    this.hipsBind = world(hips);
-    const theirLeg = world(bones[4]!).distanceTo(world(bones[1]!)) + world(bones[7]!).distanceTo(world(bones[4]!));
-    const ourLeg = rest[4].distanceTo(rest[1]) + rest[7].distanceTo(rest[4]);
-    this.scale = theirLeg / ourLeg;
-    this.restRoot = rest[0];
+    // The file's units and node transforms all end in the bones' world positions: one uniform scale
+    // brings its height (ankle to head along the mapped bones) to the body's.
+    const chain = heightChain(skeleton, bones);
+    const height = (at: (j: number) => THREE.Vector3) => chain.slice(1).reduce((sum, j, i) => sum + at(j).distanceTo(at(chain[i])), 0);
+    const scale = height((j) => rest[j]) / height((j) => world(bones[j]!));
+    if (!(scale > 0 && Number.isFinite(scale))) throw new Error('its skeleton has no height: the bones from ankle to head are at one point');
+    root.scale.multiplyScalar(scale);
   }
 
-  static async load(data: ArrayBuffer, skeleton: Skeleton): Promise<GlbAvatar> {
-    const gltf = await new GLTFLoader().parseAsync(data, '');
+  /** Reads a user's avatar file; throws what is wrong with it, in words for the page's status line. */
+  static async load(file: Blob, skeleton: Skeleton): Promise<GlbAvatar> {
+    const data = await readGltfFile(file);
+    let gltf: GLTF;
+    try {
+      gltf = await new GLTFLoader().parseAsync(data, '');
+    } catch (err) {
+      throw new Error(`three.js's glTF loader stopped on it: ${(err as Error).message}`);
+    }
+    checkLoaded(gltf.scene);
     let mesh: THREE.SkinnedMesh | null = null;
     gltf.scene.traverse((o) => { if (!mesh && (o as THREE.SkinnedMesh).isSkinnedMesh) mesh = o as THREE.SkinnedMesh; });
     if (!mesh) throw new Error('the file has no skinned mesh');
     const all = (mesh as THREE.SkinnedMesh).skeleton.bones;
+    const outside = all.find((b) => { let o: THREE.Object3D | null = b; while (o && o !== gltf.scene) o = o.parent; return !o; });
+    if (outside) throw new Error(`its bone ${outside.name} is not in its scene (no node has it as a child)`);
     const byName = new Map(all.map((b) => [normaliseBoneName(b.name), b]));
     const bones = skeleton.names.map((name) => ALIASES[name].map((a) => byName.get(a)).find(Boolean) ?? null);
-    const missing = REQUIRED.filter((name) => !bones[skeleton.names.indexOf(name)]);
+    const missing = REQUIRED_JOINTS.filter((name) => !bones[skeleton.names.indexOf(name)]);
     if (missing.length) throw new Error(`no bone found for ${missing.join(', ')} (bones: ${all.slice(0, 12).map((b) => b.name).join(', ')}…)`);
     const rig = all.some((b) => /^mixamorig/i.test(b.name)) ? 'Mixamo' : byName.has('thighl') ? 'Unreal mannequin' : 'humanoid';
     gltf.scene.traverse((o) => { if ((o as THREE.Mesh).isMesh) { o.castShadow = true; o.frustumCulled = false; } });
-    return new GlbAvatar(gltf.scene, skeleton, bones, rig);
+    const avatar = new GlbAvatar(gltf.scene, skeleton, bones, rig);
+    avatar.checkDrivable();
+    return avatar;
+  }
+
+  /**
+   * Throws unless, in our T-pose, every mapped bone is on its joint (a node transform that collapses
+   * space would keep it off) and the skinned mesh stays near the body (vertices or inverse bind
+   * matrices that do not fit the skeleton would scatter it).
+   */
+  private checkDrivable(): void {
+    const rest = this.skeleton.restPositions();
+    this.setPose(rest.map(() => identity()), rest[0]);
+    this.root.updateMatrixWorld(true);
+    const j = this.jointPositions().findIndex((p, j) => p && !(Math.hypot(...p.map((v, i) => v - rest[j][i])) < 1e-3));
+    if (j >= 0) throw new Error(`its bone ${this.bones[j]!.name} cannot be put on the body's ${this.skeleton.names[j]}: a node transform above it collapses it`);
+    const pelvis = new THREE.Vector3(...rest[0]);
+    this.root.traverse((o) => {
+      const mesh = o as THREE.SkinnedMesh;
+      if (!mesh.isSkinnedMesh) return;
+      mesh.computeBoundingBox();
+      const box = mesh.boundingBox!.clone().applyMatrix4(mesh.matrixWorld);
+      const reach = Math.max(box.min.distanceTo(pelvis), box.max.distanceTo(pelvis));
+      if (!(reach < MAX_REACH_M)) throw new Error(`its skinned mesh ${mesh.name} reaches ${reach.toPrecision(3)} m from the pelvis: its vertices or inverse bind matrices do not fit its skeleton`);
+    });
   }
 
   /** The pose in the space of the avatar's parent (the body's place in the room may mirror it). */
   setPose(localRot: Mat3[], rootPos: Vec3): void {
-    const globalRot = this.skeleton.forwardKinematics(localRot, rootPos).globalRot;
+    const { globalRot, globalPos } = this.skeleton.forwardKinematics(localRot, rootPos);
     this.root.parent?.updateWorldMatrix(true, false);
     const space = this.root.parent?.matrixWorld ?? new THREE.Matrix4();
     const fromSpace = space.clone().invert();
     const q = new THREE.Quaternion();
     const parentRot = new THREE.Quaternion();
     const relative = new THREE.Matrix4();
-    const [p, s] = [new THREE.Vector3(), new THREE.Vector3()];
+    const [p, s, at] = [new THREE.Vector3(), new THREE.Vector3(), new THREE.Vector3()];
     for (let j = 0; j < NUM_JOINTS; j++) {
       const bone = this.bones[j];
       if (!bone) continue;
@@ -118,10 +161,7 @@ export class GlbAvatar {
       relative.multiplyMatrices(fromSpace, bone.parent!.matrixWorld).decompose(p, parentRot, s);
       mat3ToQuat(globalRot[j], q).multiply(this.bindWorld[j]);
       bone.quaternion.copy(parentRot.invert().multiply(q));
-      if (j === 0) {
-        const target = new THREE.Vector3(...rootPos).sub(this.restRoot).multiplyScalar(this.scale).add(this.hipsBind).applyMatrix4(space);
-        bone.position.copy(bone.parent!.worldToLocal(target));
-      }
+      bone.position.copy(bone.parent!.worldToLocal(at.set(...globalPos[j]).applyMatrix4(space)));
       bone.updateMatrixWorld(true);
     }
   }
@@ -144,4 +184,32 @@ function firstMappedChild(skeleton: Skeleton, bones: (THREE.Bone | null)[], j: n
   const kids = skeleton.parents.map((p, c) => (p === j ? c : -1)).filter((c) => c >= 0);
   const preferred = kids.find((c) => skeleton.names[c].startsWith('spine') || skeleton.names[c] === 'neck') ?? kids[0];
   return preferred !== undefined && bones[preferred] ? preferred : -1;
+}
+
+/**
+ * What the loader takes as it comes but would leave parts of the avatar missing or scattered: a NaN
+ * or infinity in a transform, vertex or bind matrix, or a vertex weighted to a joint its skin lacks.
+ */
+function checkLoaded(scene: THREE.Object3D): void {
+  scene.updateMatrixWorld(true);
+  scene.traverse((o) => {
+    const { geometry, skeleton } = o as THREE.SkinnedMesh;
+    const finite = o.matrixWorld.elements.every(Number.isFinite) && Object.values(geometry?.attributes ?? {}).every((a) => everyComponent(a, Number.isFinite))
+      && (skeleton?.boneInverses ?? []).every((m) => m.elements.every(Number.isFinite));
+    if (!finite) throw new Error(`${o.name || 'a node'} has numbers that are not finite (NaN or infinite)`);
+    const joints = skeleton && geometry.getAttribute('skinIndex');
+    if (joints && !everyComponent(joints, (j) => j < skeleton.bones.length)) throw new Error(`${o.name || 'a mesh'} has vertices weighted to joints its skin (${skeleton.bones.length} joints) does not have`);
+  });
+}
+
+/** Read through the attribute, not its array: an interleaved attribute shares its array with others. */
+function everyComponent(a: THREE.BufferAttribute | THREE.InterleavedBufferAttribute, ok: (v: number) => boolean): boolean {
+  for (let i = 0; i < a.count; i++) for (let c = 0; c < a.itemSize; c++) if (!ok(a.getComponent(i, c))) return false;
+  return true;
+}
+
+/** The mapped joints from the left ankle up to the pelvis and on to the head. */
+function heightChain(skeleton: Skeleton, bones: (THREE.Bone | null)[]): number[] {
+  const up = (j: number) => { const path = []; for (; j >= 0; j = skeleton.parents[j]) if (bones[j]) path.push(j); return path; };
+  return [...up(skeleton.names.indexOf('left_ankle')), ...up(HEAD).reverse().slice(1)];
 }
