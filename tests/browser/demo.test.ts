@@ -30,11 +30,15 @@ beforeAll(async () => {
   const session = await ort.InferenceSession.create(readFileSync('public/models/bodiffusion.onnx'), { executionProviders: ['wasm'] });
   const model = new DiffusionModel(session, ort.Tensor, sidecar);
   walk = parseRecording(readFileSync('public/recordings/walk.json', 'utf8'));
-  reference = await synthesizeOffline(model, defaultSkeleton, walk.tracking, { reach: true });  // the page's default
-  model.samples = 1;
-  referenceOneSample = await synthesizeOffline(model, defaultSkeleton, walk.tracking, { reach: true });
-  model.samples = 4;
-  referenceFourSamples = await synthesizeOffline(model, defaultSkeleton, walk.tracking, { reach: true });
+  reference = await synthesizeOffline(model, defaultSkeleton, walk.tracking, { reach: true });  // the page's default on WebGPU
+  // On WASM the page loads the sidecar's int8 variant, where it names one.
+  const wasmSession = sidecar.wasm_variant
+    ? await ort.InferenceSession.create(readFileSync(`public/models/${sidecar.wasm_variant}`), { executionProviders: ['wasm'] }) : session;
+  const wasmModel = new DiffusionModel(wasmSession, ort.Tensor, sidecar);
+  wasmModel.samples = 1;
+  referenceOneSample = await synthesizeOffline(wasmModel, defaultSkeleton, walk.tracking, { reach: true });
+  wasmModel.samples = 4;
+  referenceFourSamples = await synthesizeOffline(wasmModel, defaultSkeleton, walk.tracking, { reach: true });
 });
 
 afterAll(async () => {
