@@ -7,7 +7,7 @@ import os
 import sys
 import time
 
-from .skeleton import SKELETON_JSON, Skeleton
+from .core.skeleton import SKELETON_JSON, Skeleton
 
 
 def _workers(value: str | None) -> int:

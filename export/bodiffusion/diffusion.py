@@ -24,7 +24,7 @@ import numpy as np
 import torch
 
 from .model import OUT_CHANNELS, POSE_DIM
-from .skeleton import NUM_JOINTS
+from .core.skeleton import NUM_JOINTS
 
 Denoiser = Callable[[torch.Tensor, torch.Tensor, torch.Tensor], torch.Tensor]
 

@@ -10,10 +10,10 @@ from tqdm import tqdm
 
 from .catalog import list_clips
 from .dataset import prepare_clip
-from .features import tracked_from_pose
+from .core.features import tracked_from_pose
 from .inference import DiffusionPredictor, Predictor, default_noise, synthesize
 from .metrics import CONTACT_SPEED_M_S, METRIC_KEYS, clip_sums, summarise
-from .skeleton import Skeleton
+from .core.skeleton import Skeleton
 from .smoothing import OneEuro
 from .source import MocapFormatError
 

@@ -11,10 +11,10 @@ import onnxruntime as ort
 import torch
 
 from .diffusion import GaussianDiffusion
-from .features import CONDITION_DIM, FEATURES_PER_JOINT
+from .core.features import CONDITION_DIM, FEATURES_PER_JOINT
 from .inference import OFFLINE_STRIDE
 from .model import OUT_CHANNELS, POSE_DIM
-from .skeleton import JOINT_NAMES, PARENTS, TRACKED, Skeleton
+from .core.skeleton import JOINT_NAMES, PARENTS, TRACKED, Skeleton
 from .train import load_weights
 
 SIDECAR_FORMAT = 1

@@ -19,10 +19,10 @@ import numpy as np
 
 from .catalog import list_clips
 from .dataset import prepare_clip
-from .features import condition, tracked_from_pose, window_sample
-from .rotations import (axis_angle_to_matrix, euler_to_matrix, matrix_to_6d, matrix_to_axis_angle,
+from .core.features import condition, tracked_from_pose, window_sample
+from .core.rotations import (axis_angle_to_matrix, euler_to_matrix, matrix_to_6d, matrix_to_axis_angle,
                         matrix_to_quat, quat_slerp, quat_to_matrix, rotation_between, sixd_to_matrix)
-from .skeleton import NUM_JOINTS, Skeleton
+from .core.skeleton import NUM_JOINTS, Skeleton
 from .smoothing import OneEuro, OneEuroPoseFilter
 
 FIXTURE_CLIP = "02_01"

@@ -27,12 +27,12 @@ import numpy as np
 import torch
 
 from .diffusion import GaussianDiffusion
-from .features import condition, heading
+from .core.features import condition, heading
 from .model import POSE_DIM
 from .noise import frame_noise
 from .reach import reach_tracking
-from .rotations import axis_rotation, matrix_to_6d, sixd_to_matrix, yaw_rotation
-from .skeleton import NUM_JOINTS, Skeleton
+from .core.rotations import axis_rotation, matrix_to_6d, sixd_to_matrix, yaw_rotation
+from .core.skeleton import NUM_JOINTS, Skeleton
 from .smoothing import OneEuro, smooth_sequence
 
 OFFLINE_STRIDE = 20

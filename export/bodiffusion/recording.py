@@ -13,9 +13,9 @@ import numpy as np
 
 from .catalog import ClipEntry, list_clips
 from .dataset import prepare_clip
-from .features import tracked_from_pose
-from .rotations import matrix_to_quat
-from .skeleton import JOINT_NAMES, Skeleton
+from .core.features import tracked_from_pose
+from .core.rotations import matrix_to_quat
+from .core.skeleton import JOINT_NAMES, Skeleton
 
 FORMAT_NAME = "bodiffusion-recording"
 FORMAT_VERSION = 1

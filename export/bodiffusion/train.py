@@ -21,11 +21,11 @@ from tqdm import tqdm
 
 from .dataset import WindowCache
 from .diffusion import GaussianDiffusion
-from .features import window_sample
+from .core.features import window_sample
 from .model import MODEL_CONFIGS, OUT_CHANNELS, POSE_DIM, BoDiffusionDiT, ModelConfig, parameter_count
 from .pose_losses import PoseLosses
 from .regression import RegressionModel, regression_loss
-from .skeleton import Skeleton
+from .core.skeleton import Skeleton
 
 
 MIN_STD = 1e-3  # a channel that hardly moves is not blown up into pure noise

@@ -11,8 +11,8 @@ from pathlib import Path
 
 import numpy as np
 
-from bodiffusion.rotations import axis_rotation, euler_to_matrix
-from bodiffusion.skeleton import JOINT_NAMES, PARENTS, Skeleton
+from bodiffusion.core.rotations import axis_rotation, euler_to_matrix
+from bodiffusion.core.skeleton import JOINT_NAMES, PARENTS, Skeleton
 
 CGSPEED_NAMES = {
     "pelvis": "Hips", "left_hip": "LeftUpLeg", "right_hip": "RightUpLeg", "spine1": "LowerBack",

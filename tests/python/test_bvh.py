@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from bodiffusion.bvh import read_bvh
-from bodiffusion.rotations import euler_to_matrix
+from bodiffusion.core.rotations import euler_to_matrix
 from bodiffusion.source import MocapFormatError
 
 GOOD = """HIERARCHY

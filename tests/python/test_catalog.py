@@ -3,7 +3,7 @@ from pathlib import Path
 from bodiffusion.catalog import list_clips
 
 from synthetic import bvh_text, random_motion, write_bvh
-from bodiffusion.skeleton import Skeleton
+from bodiffusion.core.skeleton import Skeleton
 
 
 def make_folder(root: Path, with_manifest: bool) -> Path:

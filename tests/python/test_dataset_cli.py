@@ -6,9 +6,9 @@ import numpy as np
 from bodiffusion.cli import main
 from bodiffusion.retarget import jump_frames
 from bodiffusion.dataset import WindowCache
-from bodiffusion.rotations import axis_rotation
-from bodiffusion.features import window_sample
-from bodiffusion.skeleton import Skeleton
+from bodiffusion.core.rotations import axis_rotation
+from bodiffusion.core.features import window_sample
+from bodiffusion.core.skeleton import Skeleton
 
 from synthetic import bvh_text, random_motion, write_bvh
 

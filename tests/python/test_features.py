@@ -4,11 +4,11 @@ import numpy as np
 import pytest
 
 from bodiffusion.bvh import read_bvh
-from bodiffusion.features import CONDITION_DIM, canonical_frame, condition, heading, pose_from_prediction, window_sample
+from bodiffusion.core.features import CONDITION_DIM, canonical_frame, condition, heading, pose_from_prediction, window_sample
 from bodiffusion.resample import resample
 from bodiffusion.retarget import retarget
-from bodiffusion.rotations import euler_to_matrix, yaw_rotation
-from bodiffusion.skeleton import NUM_JOINTS, TRACKED, Skeleton
+from bodiffusion.core.rotations import euler_to_matrix, yaw_rotation
+from bodiffusion.core.skeleton import NUM_JOINTS, TRACKED, Skeleton
 
 from conftest import FIXTURES
 from synthetic import bvh_text, random_motion, write_bvh

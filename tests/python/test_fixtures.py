@@ -3,10 +3,10 @@ import json
 
 import numpy as np
 
-from bodiffusion.features import condition, window_sample
+from bodiffusion.core.features import condition, window_sample
 from bodiffusion.fixtures import feature_vectors
 from bodiffusion.noise import frame_noise
-from bodiffusion.skeleton import Skeleton
+from bodiffusion.core.skeleton import Skeleton
 from bodiffusion.smoothing import OneEuroPoseFilter
 
 from conftest import FIXTURES, MOCAP, needs_mocap

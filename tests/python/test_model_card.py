@@ -3,7 +3,7 @@ import json
 from bodiffusion.evaluate import evaluate
 from bodiffusion.inference import StandingPredictor
 from bodiffusion.model_card import update_card
-from bodiffusion.skeleton import Skeleton
+from bodiffusion.core.skeleton import Skeleton
 
 from test_dataset_cli import folder
 

@@ -3,8 +3,8 @@ import numpy as np
 import torch
 
 from bodiffusion.pose_losses import PoseLosses, sixd_to_matrix_torch
-from bodiffusion.rotations import matrix_to_6d, sixd_to_matrix
-from bodiffusion.skeleton import Skeleton
+from bodiffusion.core.rotations import matrix_to_6d, sixd_to_matrix
+from bodiffusion.core.skeleton import Skeleton
 
 
 def random_motion(rng, shape):

@@ -2,11 +2,11 @@ import json
 
 import numpy as np
 
-from bodiffusion.features import tracked_from_pose
+from bodiffusion.core.features import tracked_from_pose
 from bodiffusion.inference import StandingPredictor, synthesize
 from bodiffusion.reach import reach_tracking
-from bodiffusion.rotations import axis_angle_to_matrix, axis_rotation
-from bodiffusion.skeleton import Skeleton
+from bodiffusion.core.rotations import axis_angle_to_matrix, axis_rotation
+from bodiffusion.core.skeleton import Skeleton
 
 from conftest import FIXTURES
 from test_inference_export import standing_walk

@@ -3,9 +3,9 @@ import json
 import numpy as np
 
 from bodiffusion.cli import main
-from bodiffusion.features import tracked_from_pose
-from bodiffusion.rotations import quat_to_matrix
-from bodiffusion.skeleton import JOINT_NAMES, Skeleton
+from bodiffusion.core.features import tracked_from_pose
+from bodiffusion.core.rotations import quat_to_matrix
+from bodiffusion.core.skeleton import JOINT_NAMES, Skeleton
 
 from synthetic import bvh_text, random_motion, write_bvh
 

@@ -5,8 +5,8 @@ from bodiffusion.bone_check import clip_mean_angle_deg
 from bodiffusion.bvh import read_bvh
 from bodiffusion.kinds import detect_kind
 from bodiffusion.retarget import FOOT_JOINT_CLEARANCE_M, _fit_children, retarget
-from bodiffusion.rotations import geodesic_angle, rotation_between
-from bodiffusion.skeleton import FOOT_JOINTS, JOINT_NAMES, Skeleton, children
+from bodiffusion.core.rotations import geodesic_angle, rotation_between
+from bodiffusion.core.skeleton import FOOT_JOINTS, JOINT_NAMES, Skeleton, children
 from bodiffusion.source import MocapFormatError
 
 from conftest import MOCAP, needs_mocap

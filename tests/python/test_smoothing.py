@@ -1,10 +1,10 @@
 import numpy as np
 import pytest
 
-from bodiffusion.features import tracked_from_pose
+from bodiffusion.core.features import tracked_from_pose
 from bodiffusion.inference import StandingPredictor, synthesize
-from bodiffusion.rotations import matrix_to_6d, sixd_to_matrix
-from bodiffusion.skeleton import Skeleton
+from bodiffusion.core.rotations import matrix_to_6d, sixd_to_matrix
+from bodiffusion.core.skeleton import Skeleton
 from bodiffusion.smoothing import OneEuro, OneEuroPoseFilter, smooth_sequence
 
 from test_inference_export import standing_walk

@@ -1,7 +1,8 @@
 """The project's one 22-joint skeleton (SMPL joint layout, bone offsets derived from the data).
 
 Rest pose = T-pose facing +Z, left side at +X, +Y up; all local rotations identity. The offsets
-live in skeleton.json beside this file, which the browser reads too (web/src/kinematics).
+live in skeleton.json at the package's root (export/bodiffusion/skeleton.json, one folder up),
+where the browser reads it too (web/src/kinematics).
 """
 from __future__ import annotations
 
@@ -26,7 +27,7 @@ UPPER_BODY = [3, 6, 9, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21]
 LOWER_BODY = [0, 1, 2, 4, 5, 7, 8, 10, 11]
 FOOT_JOINTS = [7, 8, 10, 11]
 
-SKELETON_JSON = Path(__file__).with_name("skeleton.json")
+SKELETON_JSON = Path(__file__).parents[1] / "skeleton.json"  # the package root: web/ imports it from there
 SKELETON_FORMAT = 1
 FLIP_X = np.array([-1.0, 1.0, 1.0])  # the reflection that swaps the body's left (+X) and right
 
