@@ -15,7 +15,7 @@ def _workers(value: str | None) -> int:
 
 
 def cmd_data_check(args) -> int:
-    from .data_check import check_folder, print_report, write_json
+    from .data.data_check import check_folder, print_report, write_json
     report = check_folder(args.mocap, Skeleton.load(args.skeleton), _workers(args.workers), args.png)
     print_report(report)
     if args.json:
@@ -24,7 +24,7 @@ def cmd_data_check(args) -> int:
 
 
 def cmd_data_build(args) -> int:
-    from .dataset import build_cache
+    from .data.dataset import build_cache
     start = time.time()
     summary = build_cache(args.mocap, args.out, Skeleton.load(args.skeleton), args.fps, args.window,
                           args.stride, _workers(args.workers))
@@ -43,9 +43,9 @@ def cmd_data_build(args) -> int:
 
 
 def cmd_data_skeleton(args) -> int:
-    from .catalog import list_clips
-    from .dataset import map_clips
-    from .skeleton_fit import fit_skeleton
+    from .data.catalog import list_clips
+    from .data.dataset import map_clips
+    from .data.skeleton_fit import fit_skeleton
     entries = [e for e in list_clips(args.mocap) if e.split == "train"]
     motions = [m for _, m in map_clips(_read_or_none, entries, _workers(args.workers), "skeleton") if m is not None]
     skeleton, provenance = fit_skeleton(motions)
@@ -58,7 +58,7 @@ def cmd_data_skeleton(args) -> int:
 
 
 def _read_or_none(entry):
-    from .source import MocapFormatError
+    from .data.source import MocapFormatError
     try:
         motion = entry.read()
         motion.rotations = motion.rotations[:1]  # only the skeleton is needed

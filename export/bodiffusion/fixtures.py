@@ -17,8 +17,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .catalog import list_clips
-from .dataset import prepare_clip
+from .data.catalog import list_clips
+from .data.dataset import prepare_clip
 from .core.features import condition, tracked_from_pose, window_sample
 from .core.rotations import (axis_angle_to_matrix, euler_to_matrix, matrix_to_6d, matrix_to_axis_angle,
                         matrix_to_quat, quat_slerp, quat_to_matrix, rotation_between, sixd_to_matrix)

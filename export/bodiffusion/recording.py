@@ -11,8 +11,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .catalog import ClipEntry, list_clips
-from .dataset import prepare_clip
+from .data.catalog import ClipEntry, list_clips
+from .data.dataset import prepare_clip
 from .core.features import tracked_from_pose
 from .core.rotations import matrix_to_quat
 from .core.skeleton import JOINT_NAMES, Skeleton

@@ -19,7 +19,7 @@ import torch.distributed as dist
 from safetensors.torch import load_file, save_file
 from tqdm import tqdm
 
-from .dataset import WindowCache
+from .data.dataset import WindowCache
 from .diffusion import GaussianDiffusion
 from .core.features import window_sample
 from .model import MODEL_CONFIGS, OUT_CHANNELS, POSE_DIM, BoDiffusionDiT, ModelConfig, parameter_count

@@ -1,8 +1,8 @@
 import numpy as np
 import pytest
 
-from bodiffusion.asfamc import read_amc
-from bodiffusion.source import MocapFormatError
+from bodiffusion.data.asfamc import read_amc
+from bodiffusion.data.source import MocapFormatError
 
 from conftest import MOCAP, needs_mocap
 

@@ -3,9 +3,9 @@ import gzip
 import numpy as np
 import pytest
 
-from bodiffusion.bvh import read_bvh
+from bodiffusion.data.bvh import read_bvh
 from bodiffusion.core.rotations import euler_to_matrix
-from bodiffusion.source import MocapFormatError
+from bodiffusion.data.source import MocapFormatError
 
 GOOD = """HIERARCHY
 ROOT Hips

@@ -1,6 +1,6 @@
 from pathlib import Path
 
-from bodiffusion.catalog import list_clips
+from bodiffusion.data.catalog import list_clips
 
 from synthetic import bvh_text, random_motion, write_bvh
 from bodiffusion.core.skeleton import Skeleton

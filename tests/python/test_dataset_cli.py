@@ -4,8 +4,8 @@ import json
 import numpy as np
 
 from bodiffusion.cli import main
-from bodiffusion.retarget import jump_frames
-from bodiffusion.dataset import WindowCache
+from bodiffusion.data.retarget import jump_frames
+from bodiffusion.data.dataset import WindowCache
 from bodiffusion.core.rotations import axis_rotation
 from bodiffusion.core.features import window_sample
 from bodiffusion.core.skeleton import Skeleton

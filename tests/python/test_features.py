@@ -3,10 +3,10 @@ import json
 import numpy as np
 import pytest
 
-from bodiffusion.bvh import read_bvh
+from bodiffusion.data.bvh import read_bvh
 from bodiffusion.core.features import CONDITION_DIM, canonical_frame, condition, heading, pose_from_prediction, window_sample
-from bodiffusion.resample import resample
-from bodiffusion.retarget import retarget
+from bodiffusion.data.resample import resample
+from bodiffusion.data.retarget import retarget
 from bodiffusion.core.rotations import euler_to_matrix, yaw_rotation
 from bodiffusion.core.skeleton import NUM_JOINTS, TRACKED, Skeleton
 

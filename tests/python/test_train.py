@@ -136,7 +136,7 @@ def test_torchrun_two_processes_on_gloo(cache, tmp_path):
 def test_mirroring_flips_about_half_the_random_windows(cache):
     """With mirroring, a random batch holds the same windows as without, about half of them as
     their mirror images; evaluation windows (given indices) are never mirrored."""
-    from bodiffusion.dataset import WindowCache
+    from bodiffusion.data.dataset import WindowCache
     from bodiffusion.core.features import window_sample
     from bodiffusion.core.skeleton import Skeleton
     from bodiffusion.train import Batches

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from .core.skeleton import JOINT_NAMES, mirror_joint
+from ..core.skeleton import JOINT_NAMES, mirror_joint
 from .source import MocapFormatError, SourceMotion
 
 Spec = str | tuple[str, str, str, float]

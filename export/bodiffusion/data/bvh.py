@@ -5,7 +5,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .core.rotations import euler_to_matrix
+from ..core.rotations import euler_to_matrix
 from .source import MocapFormatError, SourceMotion
 from .textfile import parse_floats, read_text_lines
 

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .core.rotations import matrix_to_quat, quat_slerp, quat_to_matrix
+from ..core.rotations import matrix_to_quat, quat_slerp, quat_to_matrix
 
 
 def resample(local_rot: np.ndarray, root_pos: np.ndarray, fps_in: float, fps_out: float) -> tuple[np.ndarray, np.ndarray]:
