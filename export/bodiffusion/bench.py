@@ -15,7 +15,7 @@ import numpy as np
 import onnxruntime as ort
 import torch
 
-from .diffusion import GaussianDiffusion
+from .model.diffusion import GaussianDiffusion
 from .export_onnx import random_inputs
 from .inference import DiffusionPredictor, _OnnxDenoiser
 
@@ -51,8 +51,8 @@ def bench_model(onnx_path: Path, window: int, threads: int, repeats: int) -> dic
 def _paper_onnx(tmp: Path) -> Path:
     """The paper-size model (random weights: speed does not depend on them), exported once."""
     from .export_onnx import export_model
-    from .model import MODEL_CONFIGS
-    from .train import save_untrained
+    from .model.dit import MODEL_CONFIGS
+    from .model.train import save_untrained
     ckpt = tmp / "paper.safetensors"
     save_untrained(ckpt, "diffusion", MODEL_CONFIGS["paper"])
     return export_model(ckpt, tmp, "paper")[0]

@@ -76,7 +76,7 @@ def cmd_fixtures(args) -> int:
 
 
 def cmd_train(args) -> int:
-    from .train import TrainConfig, train
+    from .model.train import TrainConfig, train
     config = TrainConfig.load(args.config)
     for key in ("out", "cache", "max_hours", "run_minutes", "max_steps", "threads", "batch_size", "lr"):
         if getattr(args, key) is not None:
@@ -86,7 +86,7 @@ def cmd_train(args) -> int:
 
 
 def cmd_slim(args) -> int:
-    from .train import slim_checkpoint
+    from .model.train import slim_checkpoint
     out = slim_checkpoint(args.checkpoint, args.out or args.checkpoint)
     print(f"wrote {out}: the EMA weights alone")
     return 0

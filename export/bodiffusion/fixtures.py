@@ -109,8 +109,8 @@ def _random_onnx(out: Path, kind: str, name: str, seed: int) -> Path:
     import torch
 
     from .export_onnx import export_model
-    from .model import MODEL_CONFIGS
-    from .train import read_checkpoint, save_checkpoint, save_untrained
+    from .model.dit import MODEL_CONFIGS
+    from .model.train import read_checkpoint, save_checkpoint, save_untrained
 
     torch.manual_seed(seed)
     with tempfile.TemporaryDirectory() as tmp:
@@ -133,9 +133,9 @@ def sampler_vectors(out: Path, condition_window: np.ndarray) -> dict:
     import onnxruntime as ort
     import torch
 
-    from .diffusion import GaussianDiffusion, ddim_timesteps
+    from .model.diffusion import GaussianDiffusion, ddim_timesteps
     from .inference import _OnnxDenoiser
-    from .noise import frame_noise
+    from .model.noise import frame_noise
 
     onnx_path = _random_onnx(out, "diffusion", "tiny-denoiser", 7)
     denoiser = _OnnxDenoiser(ort.InferenceSession(str(onnx_path), providers=["CPUExecutionProvider"]))

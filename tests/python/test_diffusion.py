@@ -2,8 +2,8 @@ import numpy as np
 import pytest
 import torch
 
-from bodiffusion.diffusion import CLIP_DEVIATIONS, GaussianDiffusion, ddim_timesteps, split_output
-from bodiffusion.model import MODEL_CONFIGS, OUT_CHANNELS, BoDiffusionDiT, parameter_count
+from bodiffusion.model.diffusion import CLIP_DEVIATIONS, GaussianDiffusion, ddim_timesteps, split_output
+from bodiffusion.model.dit import MODEL_CONFIGS, OUT_CHANNELS, BoDiffusionDiT, parameter_count
 
 DIFFUSION = GaussianDiffusion()
 

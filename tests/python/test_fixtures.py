@@ -5,7 +5,7 @@ import numpy as np
 
 from bodiffusion.core.features import condition, window_sample
 from bodiffusion.fixtures import feature_vectors
-from bodiffusion.noise import frame_noise
+from bodiffusion.model.noise import frame_noise
 from bodiffusion.core.skeleton import Skeleton
 from bodiffusion.smoothing import OneEuroPoseFilter
 

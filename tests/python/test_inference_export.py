@@ -10,12 +10,12 @@ from bodiffusion.evaluate import evaluate
 from bodiffusion.export_onnx import export_model
 from bodiffusion.core.features import tracked_from_pose
 from bodiffusion.inference import StandingPredictor, load_predictor, synthesize
-from bodiffusion.noise import frame_noise
+from bodiffusion.model.noise import frame_noise
 from bodiffusion.metrics import clip_sums, summarise
-from bodiffusion.model import MODEL_CONFIGS
+from bodiffusion.model.dit import MODEL_CONFIGS
 from bodiffusion.core.rotations import axis_rotation, geodesic_angle, yaw_rotation
 from bodiffusion.core.skeleton import Skeleton
-from bodiffusion.train import read_checkpoint, save_checkpoint, save_untrained
+from bodiffusion.model.train import read_checkpoint, save_checkpoint, save_untrained
 
 from test_dataset_cli import folder
 

@@ -15,8 +15,8 @@ import torch
 from bodiffusion.cli import main
 from safetensors.torch import load_file
 
-from bodiffusion.diffusion import GaussianDiffusion, split_output
-from bodiffusion.train import TrainConfig, load_weights, optimizer_path, read_checkpoint, slim_checkpoint, train
+from bodiffusion.model.diffusion import GaussianDiffusion, split_output
+from bodiffusion.model.train import TrainConfig, load_weights, optimizer_path, read_checkpoint, slim_checkpoint, train
 
 from test_dataset_cli import folder
 
@@ -139,7 +139,7 @@ def test_mirroring_flips_about_half_the_random_windows(cache):
     from bodiffusion.data.dataset import WindowCache
     from bodiffusion.core.features import window_sample
     from bodiffusion.core.skeleton import Skeleton
-    from bodiffusion.train import Batches
+    from bodiffusion.model.train import Batches
     sk = Skeleton.load()
     windows = WindowCache(Path(cache) / "train.npz", sk)
     plain, mirrored = Batches(windows, sk, 5), Batches(windows, sk, 5, mirror=True)

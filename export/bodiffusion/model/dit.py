@@ -14,8 +14,8 @@ from dataclasses import asdict, dataclass
 import torch
 from torch import nn
 
-from .core.features import CONDITION_DIM
-from .core.skeleton import NUM_JOINTS
+from ..core.features import CONDITION_DIM
+from ..core.skeleton import NUM_JOINTS
 
 POSE_DIM = NUM_JOINTS * 6
 COND_EMBED_DIM = 18 * NUM_JOINTS

@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 import torch
 
-from .model import POSE_DIM
+from .dit import POSE_DIM
 
 _GOLDEN = np.uint32(0x9E3779B9)
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import torch
 
 from .diffusion import split_output
-from .model import POSE_DIM, BoDiffusionDiT
+from .dit import POSE_DIM, BoDiffusionDiT
 
 
 class RegressionModel(BoDiffusionDiT):

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import torch
 
-from .core.skeleton import NUM_JOINTS, PARENTS, TRACKED, Skeleton
+from ..core.skeleton import NUM_JOINTS, PARENTS, TRACKED, Skeleton
 
 HEAD = TRACKED[0]
 
