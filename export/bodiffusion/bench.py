@@ -17,7 +17,7 @@ import torch
 
 from .model.diffusion import GaussianDiffusion
 from .export_onnx import random_inputs
-from .inference import DiffusionPredictor, _OnnxDenoiser
+from .synthesis.inference import DiffusionPredictor, _OnnxDenoiser
 
 STEPS = (5, 10, 20, 50)
 

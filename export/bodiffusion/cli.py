@@ -96,8 +96,8 @@ def cmd_evaluate(args) -> int:
     import torch
 
     from .evaluate import evaluate, print_report, write_json
-    from .inference import load_predictor
-    from .smoothing import OneEuro
+    from .synthesis.inference import load_predictor
+    from .synthesis.smoothing import OneEuro
     if args.threads:
         torch.set_num_threads(args.threads)
     predictor = load_predictor(args.model, args.steps, args.eta, args.seed, args.samples)

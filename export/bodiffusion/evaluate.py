@@ -11,10 +11,10 @@ from tqdm import tqdm
 from .data.catalog import list_clips
 from .data.dataset import prepare_clip
 from .core.features import tracked_from_pose
-from .inference import DiffusionPredictor, Predictor, default_noise, synthesize
+from .synthesis.inference import DiffusionPredictor, Predictor, default_noise, synthesize
 from .metrics import CONTACT_SPEED_M_S, METRIC_KEYS, clip_sums, summarise
 from .core.skeleton import Skeleton
-from .smoothing import OneEuro
+from .synthesis.smoothing import OneEuro
 from .data.source import MocapFormatError
 
 

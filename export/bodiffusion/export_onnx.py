@@ -12,7 +12,7 @@ import torch
 
 from .model.diffusion import GaussianDiffusion
 from .core.features import CONDITION_DIM, FEATURES_PER_JOINT
-from .inference import OFFLINE_STRIDE
+from .synthesis.inference import OFFLINE_STRIDE
 from .model.dit import OUT_CHANNELS, POSE_DIM
 from .core.skeleton import JOINT_NAMES, PARENTS, TRACKED, Skeleton
 from .model.train import load_weights

@@ -23,7 +23,7 @@ from .core.features import condition, tracked_from_pose, window_sample
 from .core.rotations import (axis_angle_to_matrix, euler_to_matrix, matrix_to_6d, matrix_to_axis_angle,
                         matrix_to_quat, quat_slerp, quat_to_matrix, rotation_between, sixd_to_matrix)
 from .core.skeleton import NUM_JOINTS, Skeleton
-from .smoothing import OneEuro, OneEuroPoseFilter
+from .synthesis.smoothing import OneEuro, OneEuroPoseFilter
 
 FIXTURE_CLIP = "02_01"
 FIXTURE_START = 20
@@ -134,7 +134,7 @@ def sampler_vectors(out: Path, condition_window: np.ndarray) -> dict:
     import torch
 
     from .model.diffusion import GaussianDiffusion, ddim_timesteps
-    from .inference import _OnnxDenoiser
+    from .synthesis.inference import _OnnxDenoiser
     from .model.noise import frame_noise
 
     onnx_path = _random_onnx(out, "diffusion", "tiny-denoiser", 7)
@@ -164,7 +164,7 @@ def synthesis_vectors(out: Path, skeleton: Skeleton, track_rot: np.ndarray, trac
     (deterministic, so the TypeScript windowing can be compared exactly)."""
     import onnxruntime as ort
 
-    from .inference import RegressionPredictor, synthesize
+    from .synthesis.inference import RegressionPredictor, synthesize
 
     onnx_path = _random_onnx(out, "regression", "tiny-regression", 8)
     predictor = RegressionPredictor(ort.InferenceSession(str(onnx_path), providers=["CPUExecutionProvider"]),

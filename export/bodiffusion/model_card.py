@@ -13,7 +13,7 @@ import json
 from pathlib import Path
 
 from .export_onnx import DEFAULT_STEPS
-from .inference import default_noise
+from .synthesis.inference import default_noise
 
 START, END = "<!-- results:start -->", "<!-- results:end -->"
 RECIPES = ("<!-- recipes:start -->", "<!-- recipes:end -->")

@@ -7,7 +7,7 @@ from bodiffusion.core.features import condition, window_sample
 from bodiffusion.fixtures import feature_vectors
 from bodiffusion.model.noise import frame_noise
 from bodiffusion.core.skeleton import Skeleton
-from bodiffusion.smoothing import OneEuroPoseFilter
+from bodiffusion.synthesis.smoothing import OneEuroPoseFilter
 
 from conftest import FIXTURES, MOCAP, needs_mocap
 

@@ -9,7 +9,7 @@ from bodiffusion.cli import main
 from bodiffusion.evaluate import evaluate
 from bodiffusion.export_onnx import export_model
 from bodiffusion.core.features import tracked_from_pose
-from bodiffusion.inference import StandingPredictor, load_predictor, synthesize
+from bodiffusion.synthesis.inference import StandingPredictor, load_predictor, synthesize
 from bodiffusion.model.noise import frame_noise
 from bodiffusion.metrics import clip_sums, summarise
 from bodiffusion.model.dit import MODEL_CONFIGS

@@ -1,7 +1,7 @@
 import json
 
 from bodiffusion.evaluate import evaluate
-from bodiffusion.inference import StandingPredictor
+from bodiffusion.synthesis.inference import StandingPredictor
 from bodiffusion.model_card import update_card
 from bodiffusion.core.skeleton import Skeleton
 

@@ -14,8 +14,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .core.rotations import axis_angle_to_matrix, rotation_between
-from .core.skeleton import PARENTS, Skeleton
+from ..core.rotations import axis_angle_to_matrix, rotation_between
+from ..core.skeleton import PARENTS, Skeleton
 
 HEAD = 15
 # (shoulder, elbow, wrist, index of the wrist in the tracking, the elbow's hinge in its own frame

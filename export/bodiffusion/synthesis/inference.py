@@ -26,13 +26,13 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from .model.diffusion import GaussianDiffusion
-from .core.features import condition, heading
-from .model.dit import POSE_DIM
-from .model.noise import frame_noise
+from ..model.diffusion import GaussianDiffusion
+from ..core.features import condition, heading
+from ..model.dit import POSE_DIM
+from ..model.noise import frame_noise
 from .reach import reach_tracking
-from .core.rotations import axis_rotation, matrix_to_6d, sixd_to_matrix, yaw_rotation
-from .core.skeleton import NUM_JOINTS, Skeleton
+from ..core.rotations import axis_rotation, matrix_to_6d, sixd_to_matrix, yaw_rotation
+from ..core.skeleton import NUM_JOINTS, Skeleton
 from .smoothing import OneEuro, smooth_sequence
 
 OFFLINE_STRIDE = 20
@@ -153,7 +153,7 @@ def load_predictor(path: str, steps: int = 50, eta: float = 0.0, seed: int = 0, 
             return RegressionPredictor(session, meta["window"], meta["fps"])
         return DiffusionPredictor(_OnnxDenoiser(session), GaussianDiffusion.of(meta["diffusion"]), meta["window"],
                                   meta["fps"], steps, eta, samples, seed)
-    from .model.train import load_weights
+    from ..model.train import load_weights
     model, meta = load_weights(path)
     if meta["kind"] == "regression":
         return RegressionPredictor(model, meta["window"], meta["fps"])
