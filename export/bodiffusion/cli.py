@@ -69,7 +69,7 @@ def _read_or_none(entry):
 
 
 def cmd_fixtures(args) -> int:
-    from .fixtures import write_fixtures
+    from .browser.fixtures import write_fixtures
     for path in write_fixtures(args.mocap, args.out):
         print(f"wrote {path}")
     return 0
@@ -111,7 +111,7 @@ def cmd_evaluate(args) -> int:
 
 
 def cmd_export(args) -> int:
-    from .export_onnx import export_model
+    from .browser.export_onnx import export_model
     onnx_path, json_path, diff = export_model(args.checkpoint, args.out, args.name, args.weights == "ema")
     print(f"wrote {onnx_path} and {json_path}; onnxruntime vs torch max |diff| = {diff:.2e}")
     if json.loads(json_path.read_text())["kind"] == "diffusion":
@@ -120,7 +120,7 @@ def cmd_export(args) -> int:
 
 
 def cmd_quantize(args) -> int:
-    from .quantize import quantize_for_wasm
+    from .browser.quantize import quantize_for_wasm
     out, diff = quantize_for_wasm(args.model)
     print(f"wrote {out} (int8, for WASM; named in the sidecar); max |int8 − float32| = {diff:.1%} of the output")
     return 0
@@ -145,7 +145,7 @@ def cmd_card(args) -> int:
 
 
 def cmd_recording(args) -> int:
-    from .recording import make_recording, write_recording
+    from .browser.recording import make_recording, write_recording
     rec = make_recording(args.mocap, Skeleton.load(args.skeleton), start_s=args.start, seconds=args.seconds,
                          true_fps=args.true_fps, licence=args.licence)
     write_recording(rec, args.out)

@@ -12,7 +12,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from .export_onnx import DEFAULT_STEPS
+from .browser.export_onnx import DEFAULT_STEPS
 from .synthesis.inference import default_noise
 
 START, END = "<!-- results:start -->", "<!-- results:end -->"

@@ -4,7 +4,7 @@ import json
 import numpy as np
 
 from bodiffusion.core.features import condition, window_sample
-from bodiffusion.fixtures import feature_vectors
+from bodiffusion.browser.fixtures import feature_vectors
 from bodiffusion.model.noise import frame_noise
 from bodiffusion.core.skeleton import Skeleton
 from bodiffusion.synthesis.smoothing import OneEuroPoseFilter

@@ -7,7 +7,7 @@ import torch
 
 from bodiffusion.cli import main
 from bodiffusion.evaluate import evaluate
-from bodiffusion.export_onnx import export_model
+from bodiffusion.browser.export_onnx import export_model
 from bodiffusion.core.features import tracked_from_pose
 from bodiffusion.synthesis.inference import StandingPredictor, load_predictor, synthesize
 from bodiffusion.model.noise import frame_noise
@@ -156,7 +156,7 @@ def test_wasm_variant_quantises_the_blocks_and_keeps_the_ends_float(exported, tm
     import shutil
 
     import onnx
-    from bodiffusion.quantize import KEPT_FLOAT, quantize_for_wasm, weight_products
+    from bodiffusion.browser.quantize import KEPT_FLOAT, quantize_for_wasm, weight_products
     _, onnx_path, json_path, _ = exported
     for p in (onnx_path, json_path):
         shutil.copy(p, tmp_path / p.name)

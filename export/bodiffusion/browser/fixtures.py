@@ -5,7 +5,7 @@ fk.json: forward kinematics of hand-built poses on the shipped skeleton.
 features.json: a short real clip (CMU 02_01, walking; free for all uses) cut into one window:
 tracking, the 54-D condition, the canonical frame and the targets.
 sampler.json (+ tiny-denoiser.onnx/.json): DDIM through a small random-weight denoiser, for given
-noise, the respaced timesteps, and the values of the frame noise generator (noise.py).
+noise, the respaced timesteps, and the values of the frame noise generator (model/noise.py).
 synthesis.json (+ tiny-regression.onnx/.json): offline and online sliding-window synthesis of the
 features clip's tracking (online also through the 1€ filter, both also with the head and wrists
 put at their tracking), and the 1€ filter alone.
@@ -17,13 +17,13 @@ from pathlib import Path
 
 import numpy as np
 
-from .data.catalog import list_clips
-from .data.dataset import prepare_clip
-from .core.features import condition, tracked_from_pose, window_sample
-from .core.rotations import (axis_angle_to_matrix, euler_to_matrix, matrix_to_6d, matrix_to_axis_angle,
+from ..data.catalog import list_clips
+from ..data.dataset import prepare_clip
+from ..core.features import condition, tracked_from_pose, window_sample
+from ..core.rotations import (axis_angle_to_matrix, euler_to_matrix, matrix_to_6d, matrix_to_axis_angle,
                         matrix_to_quat, quat_slerp, quat_to_matrix, rotation_between, sixd_to_matrix)
-from .core.skeleton import NUM_JOINTS, Skeleton
-from .synthesis.smoothing import OneEuro, OneEuroPoseFilter
+from ..core.skeleton import NUM_JOINTS, Skeleton
+from ..synthesis.smoothing import OneEuro, OneEuroPoseFilter
 
 FIXTURE_CLIP = "02_01"
 FIXTURE_START = 20
@@ -109,8 +109,8 @@ def _random_onnx(out: Path, kind: str, name: str, seed: int) -> Path:
     import torch
 
     from .export_onnx import export_model
-    from .model.dit import MODEL_CONFIGS
-    from .model.train import read_checkpoint, save_checkpoint, save_untrained
+    from ..model.dit import MODEL_CONFIGS
+    from ..model.train import read_checkpoint, save_checkpoint, save_untrained
 
     torch.manual_seed(seed)
     with tempfile.TemporaryDirectory() as tmp:
@@ -133,9 +133,9 @@ def sampler_vectors(out: Path, condition_window: np.ndarray) -> dict:
     import onnxruntime as ort
     import torch
 
-    from .model.diffusion import GaussianDiffusion, ddim_timesteps
-    from .synthesis.inference import _OnnxDenoiser
-    from .model.noise import frame_noise
+    from ..model.diffusion import GaussianDiffusion, ddim_timesteps
+    from ..synthesis.inference import _OnnxDenoiser
+    from ..model.noise import frame_noise
 
     onnx_path = _random_onnx(out, "diffusion", "tiny-denoiser", 7)
     denoiser = _OnnxDenoiser(ort.InferenceSession(str(onnx_path), providers=["CPUExecutionProvider"]))
@@ -164,7 +164,7 @@ def synthesis_vectors(out: Path, skeleton: Skeleton, track_rot: np.ndarray, trac
     (deterministic, so the TypeScript windowing can be compared exactly)."""
     import onnxruntime as ort
 
-    from .synthesis.inference import RegressionPredictor, synthesize
+    from ..synthesis.inference import RegressionPredictor, synthesize
 
     onnx_path = _random_onnx(out, "regression", "tiny-regression", 8)
     predictor = RegressionPredictor(ort.InferenceSession(str(onnx_path), providers=["CPUExecutionProvider"]),
