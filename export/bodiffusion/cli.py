@@ -95,7 +95,7 @@ def cmd_slim(args) -> int:
 def cmd_evaluate(args) -> int:
     import torch
 
-    from .evaluate import evaluate, print_report, write_json
+    from .evaluation.evaluate import evaluate, print_report, write_json
     from .synthesis.inference import load_predictor
     from .synthesis.smoothing import OneEuro
     if args.threads:
@@ -129,7 +129,7 @@ def cmd_quantize(args) -> int:
 def cmd_bench(args) -> int:
     from pathlib import Path
 
-    from .bench import print_bench, run_bench
+    from .evaluation.bench import print_bench, run_bench
     results = run_bench(Path(args.model), args.threads, args.repeats)
     print_bench(results)
     if args.json:
@@ -138,7 +138,7 @@ def cmd_bench(args) -> int:
 
 
 def cmd_card(args) -> int:
-    from .model_card import update_card
+    from .evaluation.model_card import update_card
     update_card(args.card, args.evals)
     print(f"updated the results in {args.card} from {args.evals}")
     return 0

@@ -6,12 +6,12 @@ import pytest
 import torch
 
 from bodiffusion.cli import main
-from bodiffusion.evaluate import evaluate
+from bodiffusion.evaluation.evaluate import evaluate
 from bodiffusion.browser.export_onnx import export_model
 from bodiffusion.core.features import tracked_from_pose
 from bodiffusion.synthesis.inference import StandingPredictor, load_predictor, synthesize
 from bodiffusion.model.noise import frame_noise
-from bodiffusion.metrics import clip_sums, summarise
+from bodiffusion.evaluation.metrics import clip_sums, summarise
 from bodiffusion.model.dit import MODEL_CONFIGS
 from bodiffusion.core.rotations import axis_rotation, geodesic_angle, yaw_rotation
 from bodiffusion.core.skeleton import Skeleton

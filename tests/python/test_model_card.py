@@ -1,8 +1,8 @@
 import json
 
-from bodiffusion.evaluate import evaluate
+from bodiffusion.evaluation.evaluate import evaluate
 from bodiffusion.synthesis.inference import StandingPredictor
-from bodiffusion.model_card import update_card
+from bodiffusion.evaluation.model_card import update_card
 from bodiffusion.core.skeleton import Skeleton
 
 from test_dataset_cli import folder

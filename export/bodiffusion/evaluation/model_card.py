@@ -12,8 +12,8 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from .browser.export_onnx import DEFAULT_STEPS
-from .synthesis.inference import default_noise
+from ..browser.export_onnx import DEFAULT_STEPS
+from ..synthesis.inference import default_noise
 
 START, END = "<!-- results:start -->", "<!-- results:end -->"
 RECIPES = ("<!-- recipes:start -->", "<!-- recipes:end -->")

@@ -12,8 +12,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .core.rotations import geodesic_angle, matrix_to_axis_angle
-from .core.skeleton import FOOT_JOINTS, HAND_JOINTS, LOWER_BODY, UPPER_BODY, Skeleton
+from ..core.rotations import geodesic_angle, matrix_to_axis_angle
+from ..core.skeleton import FOOT_JOINTS, HAND_JOINTS, LOWER_BODY, UPPER_BODY, Skeleton
 
 CONTACT_SPEED_M_S = 0.3  # AvatarJLM's 0.005 m per frame at 60 Hz
 METRIC_KEYS = ("mpjre_deg", "mpjre_geodesic_deg", "mpjpe_cm", "mpjve_cm_s", "jitter", "jitter_gt", "hand_pe_cm",

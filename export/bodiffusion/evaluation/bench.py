@@ -15,9 +15,9 @@ import numpy as np
 import onnxruntime as ort
 import torch
 
-from .model.diffusion import GaussianDiffusion
-from .browser.export_onnx import random_inputs
-from .synthesis.inference import DiffusionPredictor, _OnnxDenoiser
+from ..model.diffusion import GaussianDiffusion
+from ..browser.export_onnx import random_inputs
+from ..synthesis.inference import DiffusionPredictor, _OnnxDenoiser
 
 STEPS = (5, 10, 20, 50)
 
@@ -50,9 +50,9 @@ def bench_model(onnx_path: Path, window: int, threads: int, repeats: int) -> dic
 
 def _paper_onnx(tmp: Path) -> Path:
     """The paper-size model (random weights: speed does not depend on them), exported once."""
-    from .browser.export_onnx import export_model
-    from .model.dit import MODEL_CONFIGS
-    from .model.train import save_untrained
+    from ..browser.export_onnx import export_model
+    from ..model.dit import MODEL_CONFIGS
+    from ..model.train import save_untrained
     ckpt = tmp / "paper.safetensors"
     save_untrained(ckpt, "diffusion", MODEL_CONFIGS["paper"])
     return export_model(ckpt, tmp, "paper")[0]
