@@ -7,7 +7,7 @@ import { defineConfig, type Plugin } from 'vitest/config';
 // .wasm are served as they are, under /ort/ (copied into the build, mapped in the dev server).
 const ORT_FILES = ['ort-wasm-simd-threaded.asyncify.mjs', 'ort-wasm-simd-threaded.asyncify.wasm'];
 const ortDist = (f: string) => `node_modules/onnxruntime-web/dist/${f}`;
-function ortRuntime(): Plugin {
+export function ortRuntime(): Plugin {
   return {
     name: 'ort-runtime',
     configureServer(server) {
@@ -23,6 +23,10 @@ function ortRuntime(): Plugin {
     },
   };
 }
+
+// onnxruntime-web's build that loads its runtime from ort.env.wasm.wasmPaths (/ort/ above)
+// rather than bundling a second copy of the 28 MB .wasm.
+export const ortResolve = { conditions: ['onnxruntime-web-use-extern-wasm', ...defaultClientConditions] };
 
 // Cross-origin isolation lets onnxruntime-web use WASM threads (SharedArrayBuffer).
 const isolation = {
@@ -40,9 +44,7 @@ export default defineConfig({
   root: 'web',
   plugins: [ortRuntime(), ...(onNetwork ? [basicSsl()] : [])],
   publicDir: '../public',
-  // onnxruntime-web's build that loads its runtime from ort.env.wasm.wasmPaths (/ort/ above)
-  // rather than bundling a second copy of the 28 MB .wasm.
-  resolve: { conditions: ['onnxruntime-web-use-extern-wasm', ...defaultClientConditions] },
+    resolve: ortResolve,
   build: { outDir: '../dist', emptyOutDir: true, target: 'es2022' },
   worker: { format: 'es' },
   // onnxruntime-web finds its .wasm next to its own module; pre-bundling would move it.

@@ -1,4 +1,4 @@
-// `npm test`: every suite (typecheck, vitest, pytest, then the built site in headless Chromium).
+// `npm test`: every suite (typecheck, vitest, pytest, then the built site and library in headless Chromium).
 import { spawnSync } from 'node:child_process';
 import { existsSync } from 'node:fs';
 import { dirname, join } from 'node:path';
@@ -15,6 +15,7 @@ const suites = [
   ['vitest', 'npx', ['vitest', 'run']],
   ['pytest', ensurePython(), ['-m', 'pytest', '-q']],
   ['build', 'npx', ['vite', 'build', '--logLevel', 'warn']],
+  ['build:lib', 'npm', ['run', 'build:lib']],
   ['browser', 'npx', ['vitest', 'run', '--config', 'tests/browser/vitest.config.ts']],
 ];
 const failed = [];

@@ -16,13 +16,10 @@ async function freePort(): Promise<number> {
   });
 }
 
-export async function startPreview(): Promise<{ url: string; stop: () => void }> {
-  if (!existsSync('dist/index.html')) throw new Error('dist/ is missing: run `npm run build` first');
+/** Runs one of our servers (`script`, given its port) until `stop`, once it answers. */
+async function serve(script: string, args: (port: number) => string[]): Promise<{ url: string; stop: () => void }> {
   const port = await freePort();
-  // --bypass-lock: a preview the user (or a crashed run) left open must not stop the tests.
-  // The README's demo command (`npm start`: scripts/start.mjs), on the site `npm test` has built.
-  const proc: ChildProcess = spawn('node', ['scripts/start.mjs', '--no-build', '--host', '127.0.0.1', '--port', String(port), '--strictPort', '--bypass-lock'],
-    { stdio: 'ignore', detached: true });
+  const proc: ChildProcess = spawn('node', [script, ...args(port)], { stdio: 'ignore', detached: true });
   const stop = () => { try { process.kill(-proc.pid!); } catch { /* already gone */ } };
   const url = `http://127.0.0.1:${port}/`;
   for (let i = 0; i < 100; i++) {
@@ -32,7 +29,20 @@ export async function startPreview(): Promise<{ url: string; stop: () => void }>
     await new Promise((r) => setTimeout(r, 200));
   }
   stop();
-  throw new Error('vite preview did not start');
+  throw new Error(`${script} did not start`);
+}
+
+export async function startPreview(): Promise<{ url: string; stop: () => void }> {
+  if (!existsSync('dist/index.html')) throw new Error('dist/ is missing: run `npm run build` first');
+  // --bypass-lock: a preview the user (or a crashed run) left open must not stop the tests.
+  // The README's demo command (`npm start`: scripts/start.mjs), on the site `npm test` has built.
+  return serve('scripts/start.mjs', (port) => ['--no-build', '--host', '127.0.0.1', '--port', String(port), '--strictPort', '--bypass-lock']);
+}
+
+/** The minimal example as `npm run example` serves it, with the library `npm run build:lib` built. */
+export async function startExample(): Promise<{ url: string; stop: () => void }> {
+  if (!existsSync('dist-lib/index.js')) throw new Error('dist-lib/ is missing: run `npm run build:lib` first');
+  return serve('scripts/example.mjs', (port) => ['--no-build', '--host', '127.0.0.1', '--port', String(port)]);
 }
 
 export async function launch(): Promise<Browser> {
@@ -46,12 +56,14 @@ export async function launch(): Promise<Browser> {
 
 export interface Logged { errors: string[] }
 
-export async function openPage(browser: Browser, url: string): Promise<{ page: Page; log: Logged }> {
+/** Opens `url`, logging its errors; `setup` runs before the page's own scripts do. */
+export async function openPage(browser: Browser, url: string, setup?: (page: Page) => Promise<void>): Promise<{ page: Page; log: Logged }> {
   const page = await browser.newPage({ viewport: { width: 1000, height: 640 } });
   const log: Logged = { errors: [] };
   page.on('console', (m) => { if (m.type() === 'error') log.errors.push(m.text()); });
   page.on('pageerror', (e) => log.errors.push(e.message));
   await page.addInitScript(() => { (window as any).api = () => (window as any).__bodiffusion; });
+  await setup?.(page);
   await page.goto(url);
   return { page, log };
 }

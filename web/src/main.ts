@@ -13,12 +13,11 @@ import { Hud } from './app/Hud';
 import { jitter, jointErrors, LOWER_BODY, mean } from './app/liveMetrics';
 import { Stage } from './app/Stage';
 import { writeBvh } from './export/bvh';
+import { FullBody } from './FullBody';
 import { DesktopPuppet } from './live/DesktopPuppet';
-import { LiveSession } from './live/LiveSession';
 import { recordingSample } from './live/recordingStream';
 import { RollingStats } from './live/RollingStats';
 import { SessionRecorder } from './live/SessionRecorder';
-import type { LiveSample } from './live/TrackingResampler';
 import type { Vec3 } from './kinematics/rotations';
 import { defaultSkeleton as skeleton } from './kinematics/skeleton';
 import { initialSampling } from './model/pageSampling';
@@ -28,7 +27,7 @@ import { MAX_BYTES, parseRecording, type Recording } from './recording/recording
 import { MODEL_FPS, resampleRecording } from './recording/resample';
 import type { Backend, ModelName, Sampling, Timing } from './worker/protocol';
 import { BodyView, MIRROR_DISTANCE_M, type ViewMode } from './xr/BodyView';
-import { calibrationScale } from './xr/calibration';
+import { standingHeadHeight } from './xr/calibration';
 import type { EmulatedHeadset } from './xr/EmulatedHeadset';
 import { XrPanel } from './xr/XrPanel';
 import { XrSession } from './xr/XrSession';
@@ -102,7 +101,7 @@ const renderScale = (queryInt('render-scale', 5, 100) ?? 100) / 100;
 stage.setQuality(state.quality, renderScale);
 
 let recording: Recording | null = null;
-let live: LiveSession | null = null;
+let live: FullBody | null = null;  // the live path, through the library's API
 const puppet = new DesktopPuppet(app);
 // Live sources can lose a joint on purpose (tests, demos): the replayed stream drops these.
 const droppedJoints = new Set<number>();
@@ -255,17 +254,18 @@ async function startEngine(): Promise<void> {
 }
 
 function startLive(): void {
+  live?.dispose();
   live = null;
   if (state.source === 'recording') return;
-  const session = new LiveSession(engine, () => ({ model: state.model, sampling: sampling(), window: 41, smooth: state.smoothing, reach: state.reach }));
-  session.onError = (m) => showStatus(`Live synthesis failed: ${m}`, 'error');
-  session.onTrackingFrame = (frame) => recorder.add(frame, session.latestPose());
-  live = session;
+  const fullBody = FullBody.attach(engine, bodyView, () => ({ model: state.model, sampling: sampling(), window: 41, smooth: state.smoothing, reach: state.reach }), guard);
+  fullBody.onError = (e) => showStatus(`Live synthesis failed: ${e.message}`, 'error');
+  fullBody.onTrackingFrame = (frame) => recorder.add(frame, fullBody.session.latestPose());
+  live = fullBody;
 }
 
-/** This XR frame's reading; first places the mirror and calibrates when asked to. */
-function xrSample(now: number, frame: XRFrame | undefined): LiveSample | null {
-  // The unscaled head only when asked for: the frame is read once more for the live sample below.
+/** This XR frame into the live body; first places the mirror and calibrates when asked to. */
+function xrFrame(body: FullBody, now: number, frame: XRFrame | undefined): void {
+  // The unscaled head only when asked for: the body reads the frame once more below.
   const head = xrPending.placeMirror || xrPending.calibrate ? xr.head(frame) : null;
   if (head) {
     const forward = new THREE.Vector3(head.rot[2], head.rot[5], head.rot[8]);  // the head joint faces its +Z
@@ -277,10 +277,8 @@ function xrSample(now: number, frame: XRFrame | undefined): LiveSample | null {
   if (head && xrPending.calibrate) {
     xrPending.calibrate = false;
     try {
-      xr.scale = calibrationScale(head.pos[1], skeleton);
-      bodyView.setScale(xr.scale);
-      startLive();  // the scaled tracking jumps: start the window afresh
-      showStatus(`Calibrated: head joint ${head.pos[1].toFixed(2)} m above the floor, tracking scaled by ${xr.scale.toFixed(3)}.`);
+      const scale = body.calibrate();
+      showStatus(`Calibrated: head joint ${(standingHeadHeight(skeleton) / scale).toFixed(2)} m above the floor, tracking scaled by ${scale.toFixed(3)}.`);
     } catch (err) {
       showStatus(`Calibration failed: ${(err as Error).message}`, 'error');
     }
@@ -291,7 +289,8 @@ function xrSample(now: number, frame: XRFrame | undefined): LiveSample | null {
   const firstPerson = state.view === 'first-person';
   avatar.setHeadVisible(!firstPerson);
   glb?.setHeadVisible(!firstPerson);
-  return xr.read(frame, now);
+  if (frame && xr.space) body.updateFromXRFrame(frame, xr.space, now);
+  else body.update(now);
 }
 
 function toggleSessionRecording(): void {
@@ -349,32 +348,33 @@ function shownPose(frame: number): PoseFrame | null {
   return streamPose?.pose ?? null;
 }
 
-function liveSample(now: number, frame: XRFrame | undefined): LiveSample | null {
-  if (state.source === 'xr') return xrSample(now, frame);
-  if (state.source === 'puppet' || !recording) return puppet.sample(now / 1000);
-  return recordingSample(recording, now / 1000, (k) => droppedJoints.has(k));
+/** This display frame's reading into the live body, from its source, and the body's pose. */
+function feedLive(body: FullBody, now: number, frame: XRFrame | undefined): void {
+  if (state.source === 'xr') return xrFrame(body, now, frame);
+  body.pushSample(state.source === 'puppet' || !recording ? puppet.sample(now / 1000) : recordingSample(recording, now / 1000, (k) => droppedJoints.has(k)));
+  body.update(now);
 }
 
 function liveFrame(now: number, frame: XRFrame | undefined): void {
   if (!live || !modelReady) return;
-  const sample = liveSample(now, frame);
-  if (sample) live.push(sample);
-  const tracking = live.newestTracking();
-  if (tracking) markers.setTracking(tracking, live.resampler.confidence);
+  feedLive(live, now, frame);
+  const session = live.session;
+  const tracking = session.newestTracking();
+  if (tracking) markers.setTracking(tracking, session.resampler.confidence);
   ghost.visible = false;
-  const pose = guard.pass(live.pose(now));
+  const pose = live.pose;
   avatar.visible = !!pose && !glb;
   if (pose) {
-    avatar.setPose(pose.localRot, pose.rootPos);
+    live.applyTo(avatar);
     if (lastColouring.pose) avatar.setErrors(null);  // live: no ground truth, plain colours (once)
     lastColouring = { pose: null, on: state.errorColours };
-    glb?.setPose(pose.localRot, pose.rootPos);
-    if (!xr.active) stage.follow(new THREE.Vector3(pose.rootPos[0], 0, pose.rootPos[2]));
+    if (glb) live.applyTo(glb);
+    if (!xr.active) stage.follow(new THREE.Vector3(pose.positions[0][0], 0, pose.positions[0][2]));
   }
-  const lost = live.resampler.state.map((s, k) => (s === 'tracked' ? '' : `${['head', 'left hand', 'right hand'][k]} ${s}`)).filter(Boolean);
-  hud.update({ renderFps, msPerForward: live.timing?.msPerForward ?? NaN, msPerWindow: live.timing?.msPerWindow ?? NaN,
+  const lost = session.resampler.state.map((s, k) => (s === 'tracked' ? '' : `${['head', 'left hand', 'right hand'][k]} ${s}`)).filter(Boolean);
+  hud.update({ renderFps, msPerForward: session.timing?.msPerForward ?? NaN, msPerWindow: session.timing?.msPerWindow ?? NaN,
     backend: backendLabel, model: modelLabel(), mpjpeCm: NaN, lowerPeCm: NaN, jitter: NaN, tracking: lost.length ? `LOST: ${lost.join(', ')}` : 'all tracked',
-    latencyMs: [live.latency.percentile(50), live.latency.percentile(95)], poseNote: guard.note() }, false);
+    latencyMs: [session.latency.percentile(50), session.latency.percentile(95)], poseNote: guard.note() }, false);
   if (xr.active) xrPanel.show(recorder.recording ? [...hud.lines, `REC ${(recorder.frames / 30).toFixed(1)} s (A / X: stop)`] : hud.lines, now);
 }
 
@@ -509,18 +509,21 @@ Object.assign(window, {
     loadRecordingText: (text: string, name: string) => loadRecordingText(text, text.length, name),
     loadAvatarBytes: async (bytes: ArrayBuffer, name: string) => loadAvatar(new File([bytes], name)),
     bvh: () => (offlinePoses && recording ? writeBvh(skeleton, offlinePoses, recording.fps) : null),
-    live: () => (live ? { state: [...live.resampler.state], pose: live.latestPose(), tracking: live.latestTracking } : null),
+    live: () => (live ? { state: [...live.session.resampler.state], pose: live.session.latestPose(), tracking: live.session.latestTracking } : null),
     dropJoint: (k: number, lost: boolean) => { if (lost) droppedJoints.add(k); else droppedJoints.delete(k); },
     setSource: (source: typeof state.source) => { state.source = source; startLive(); },
-    xr: () => ({ active: xr.active, scale: xr.scale, view: state.view, source: state.source, passthrough: !stage.room.visible && !stage.scene.background,
+    xr: () => ({ active: xr.active, scale: live?.scale ?? 1, view: state.view, source: state.source, passthrough: !stage.room.visible && !stage.scene.background,
       panel: xrPanel.visible ? xrPanel.lines : null }),
-    latency: () => (live ? { median: live.latency.percentile(50), p95: live.latency.percentile(95), count: live.latency.count,
-      readyMedian: live.readyLatency.percentile(50), readyP95: live.readyLatency.percentile(95),
-      handOffsetCmMedian: live.handOffsetCm.percentile(50), handOffsetCmP95: live.handOffsetCm.percentile(95) } : null),
+    latency: () => {
+      const s = live?.session;
+      return s ? { median: s.latency.percentile(50), p95: s.latency.percentile(95), count: s.latency.count,
+        readyMedian: s.readyLatency.percentile(50), readyP95: s.readyLatency.percentile(95),
+        handOffsetCmMedian: s.handOffsetCm.percentile(50), handOffsetCmP95: s.handOffsetCm.percentile(95) } : null;
+    },
     renderFps: () => 1000 / frameIntervals.percentile(50),
     crashWorker: () => engine.crashWorker(),
     drawnPoses: () => ({ finite: guard.passed, held: guard.held }),
-    resetStats: () => { frameIntervals.clear(); live?.latency.clear(); live?.readyLatency.clear(); live?.handOffsetCm.clear(); },
+    resetStats: () => { frameIntervals.clear(); live?.session.latency.clear(); live?.session.readyLatency.clear(); live?.session.handOffsetCm.clear(); },
     emulator: () => emulator,
     followRecording: () => { if (recording) emulator?.follow(recording); },
     holdRecording: (seconds: number) => { if (recording) emulator?.holdAt(recording, seconds); },

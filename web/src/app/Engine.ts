@@ -22,8 +22,9 @@ export class Engine {
   /** The worker died after it was started (not on `start` or `terminate`). */
   onLost: (reason: string) => void = () => {};
 
-  /** (Re)starts the worker and loads the models on the backend asked for. */
-  start(backend: Backend | 'auto', models: Record<ModelName, ModelFiles>): Promise<Ready> {
+  /** (Re)starts the worker and loads the models on the backend asked for; the worker finds
+   * onnxruntime's runtime files under `ort/` at `baseUrl`. */
+  start(backend: Backend | 'auto', models: Partial<Record<ModelName, ModelFiles>>, baseUrl = document.baseURI): Promise<Ready> {
     this.stop(new Error('the worker was restarted'));
     const worker = new Worker(new URL('../worker/inference.worker.ts', import.meta.url), { type: 'module' });
     this.worker = worker;
@@ -33,7 +34,7 @@ export class Engine {
     }, ALIVE_EVERY_MS);
     return new Promise((resolve, reject) => {
       this.failStart = reject;
-      worker.onerror = (e) => this.lose(`it failed: ${e.message}`);
+      worker.onerror = (e) => this.lose(`it failed: ${e.message || 'its script did not load'}`);
       worker.onmessage = (event: MessageEvent<Reply>) => {
         this.lastHeard = performance.now();
         const msg = event.data;
@@ -52,7 +53,7 @@ export class Engine {
           }
         }
       };
-      worker.postMessage({ type: 'init', backend, models, baseUrl: document.baseURI } satisfies Request);
+      worker.postMessage({ type: 'init', backend, models, baseUrl } satisfies Request);
     });
   }
 
@@ -64,6 +65,11 @@ export class Engine {
   /** The newest frame's pose (number `newest` of its stream) from the window of tracking ending there (causal), 1€-filtered if `smooth`. */
   online(model: ModelName, sampling: Sampling, recent: TrackingFrame[], newest: number, smooth: boolean, reach: boolean) {
     return this.request({ type: 'online', id: 0, model, sampling, tracking: packTracking(recent), frames: recent.length, newest, smooth, reach });
+  }
+
+  /** Stops the worker for good: its requests are rejected, nothing is said. */
+  close(): void {
+    this.stop(new Error('the engine was closed'));
   }
 
   /** Kills the worker without a word, as a crash would (the soak and the tests check what follows). */

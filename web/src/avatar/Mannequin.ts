@@ -6,7 +6,7 @@
 import * as THREE from 'three';
 import { mergeGeometries } from 'three/examples/jsm/utils/BufferGeometryUtils.js';
 import type { Mat3, Vec3 } from '../kinematics/rotations';
-import { HEAD, NUM_JOINTS, type Skeleton } from '../kinematics/skeleton';
+import { defaultSkeleton, HEAD, NUM_JOINTS, type Skeleton } from '../kinematics/skeleton';
 
 /** Radii (m) at the start and end of the bone from each joint's parent to it. */
 const LIMB_RADII: Record<string, [number, number]> = {
@@ -131,7 +131,7 @@ export class Mannequin extends THREE.Group {
   private readonly errorJoint: Float32Array;
   private readonly m4 = new THREE.Matrix4();
 
-  constructor(skeleton: Skeleton, options: MannequinOptions = {}) {
+  constructor(skeleton: Skeleton = defaultSkeleton, options: MannequinOptions = {}) {
     super();
     this.bones = skeleton.offsets.map((o, j) => {
       const bone = new THREE.Bone();

@@ -15,7 +15,7 @@ export interface ModelFiles { onnx: string; json: string }
 export interface Sampling { steps: number; samples: number }
 
 export type Request =
-  | { type: 'init'; backend: Backend | 'auto'; models: Record<ModelName, ModelFiles>; baseUrl: string }
+  | { type: 'init'; backend: Backend | 'auto'; models: Partial<Record<ModelName, ModelFiles>>; baseUrl: string }
   /** `reach`: the head and wrists put at their tracking (kinematics/reach.ts). */
   | { type: 'offline'; id: number; model: ModelName; sampling: Sampling; tracking: Float32Array; frames: number; reach: boolean }
   /**

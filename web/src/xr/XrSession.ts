@@ -1,13 +1,13 @@
 /**
  * The page's WebXR side: three.js's VR button (and AR button where immersive-ar is offered), the
  * session's lifecycle, and the controller buttons — trigger (or pinch): calibrate; squeeze (grip):
- * switch mirror / first person; A or X: start / stop recording the session. Each XR frame gives one
- * live sample of head and wrists.
+ * switch mirror / first person; A or X: start / stop recording the session. FullBody reads the head
+ * and wrists from each XR frame.
  */
 import type * as THREE from 'three';
 import { ARButton } from 'three/examples/jsm/webxr/ARButton.js';
 import { VRButton } from 'three/examples/jsm/webxr/VRButton.js';
-import type { JointSample, LiveSample } from '../live/TrackingResampler';
+import type { JointSample } from '../live/TrackingResampler';
 import { readXrFrame } from './readXrFrame';
 
 export interface XrEvents {
@@ -23,8 +23,6 @@ const SESSION_INIT: XRSessionInit = { optionalFeatures: ['hand-tracking'] };
 const RECORD_BUTTON = 4;
 
 export class XrSession {
-  /** Tracking positions are multiplied by this (the calibration) before they reach the model. */
-  scale = 1;
   readonly buttons: HTMLElement[] = [];
   private readonly recordButtonDown = new WeakMap<XRInputSource, boolean>();
 
@@ -59,13 +57,6 @@ export class XrSession {
     return this.renderer.xr.isPresenting;
   }
 
-  /** This frame's reading of head and wrists, scaled by the calibration; null outside a session. */
-  read(frame: XRFrame | undefined, now: number): LiveSample | null {
-    const space = this.space;
-    if (!frame || !space) return null;
-    return { time: now / 1000, joints: readXrFrame(frame, space, this.scale) };
-  }
-
   /** Fires toggleRecording when A or X went down since the last frame (WebXR has no event for it). */
   pollButtons(frame: XRFrame | undefined): void {
     for (const source of frame?.session.inputSources ?? []) {
@@ -75,7 +66,7 @@ export class XrSession {
     }
   }
 
-  /** The head joint in the room, unscaled (for the mirror's place and the calibration), or null. */
+  /** The head joint in the room, unscaled (for the mirror's place), or null. */
   head(frame: XRFrame | undefined): JointSample | null {
     const space = this.space;
     return frame && space ? readXrFrame(frame, space, 1)[0] : null;

@@ -45,16 +45,17 @@ export function invert(a: RigidOffset): JointSample {
   return { rot, pos: apply(rot, a.pos).map((v) => -v) as Vec3 };
 }
 
-const scaled = (s: JointSample, scale: number): JointSample => ({ rot: s.rot, pos: s.pos.map((v) => v * scale) as Vec3 });
+/** A joint with its position multiplied by `scale` (the calibration), its rotation as it is. */
+export const scaledJoint = (s: JointSample, scale: number): JointSample => ({ rot: s.rot, pos: s.pos.map((v) => v * scale) as Vec3 });
 
 /** A source pose (rotation and position in the world) carried through an offset to the joint. */
 export function toJoint(source: JointSample, offset: RigidOffset, scale = 1): JointSample {
-  return scaled(compose(source, offset), scale);
+  return scaledJoint(compose(source, offset), scale);
 }
 
 /** The inverse of `toJoint`: where the device must be for the joint to be at `joint`. */
 export function toSource(joint: JointSample, offset: RigidOffset, scale = 1): JointSample {
-  return compose(scaled(joint, 1 / scale), invert(offset));
+  return compose(scaledJoint(joint, 1 / scale), invert(offset));
 }
 
 /** A rigid transform as WebXR gives it (position and [x, y, z, w] orientation), as a joint sample. */
