@@ -1,4 +1,4 @@
-"""The `bodiffusion` command."""
+"""The `bodiffusion` command (also `python -m bodiffusion`); each subcommand imports its stage when it runs."""
 from __future__ import annotations
 
 import argparse
