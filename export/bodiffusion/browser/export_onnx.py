@@ -10,12 +10,12 @@ import numpy as np
 import onnxruntime as ort
 import torch
 
-from ..model.diffusion import GaussianDiffusion
 from ..core.features import CONDITION_DIM, FEATURES_PER_JOINT
-from ..synthesis.inference import OFFLINE_STRIDE
-from ..model.dit import OUT_CHANNELS, POSE_DIM
 from ..core.skeleton import JOINT_NAMES, PARENTS, TRACKED, Skeleton
+from ..model.diffusion import GaussianDiffusion
+from ..model.dit import OUT_CHANNELS, POSE_DIM
 from ..model.train import load_weights
+from ..synthesis.inference import OFFLINE_STRIDE
 
 SIDECAR_FORMAT = 1
 OPSET = 18

@@ -11,11 +11,11 @@ from pathlib import Path
 
 import numpy as np
 
-from ..data.catalog import ClipEntry, list_clips
-from ..data.dataset import prepare_clip
 from ..core.features import tracked_from_pose
 from ..core.rotations import matrix_to_quat
 from ..core.skeleton import JOINT_NAMES, Skeleton
+from ..data.catalog import ClipEntry, list_clips
+from ..data.dataset import prepare_clip
 
 FORMAT_NAME = "bodiffusion-recording"
 FORMAT_VERSION = 1

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .retarget import Retargeted
 from ..core.skeleton import PARENTS, Skeleton
+from .retarget import Retargeted
 
 _MIN_SOURCE_BONE_M = 0.01  # shorter source bones (a joint on its parent) have no direction
 

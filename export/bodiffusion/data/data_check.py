@@ -8,11 +8,11 @@ from pathlib import Path
 
 import numpy as np
 
+from ..core.skeleton import JOINT_NAMES, PARENTS, Skeleton
 from .bone_check import bone_angles_deg
 from .catalog import ClipEntry, list_clips
 from .dataset import map_clips
 from .retarget import jump_frames, retarget
-from ..core.skeleton import JOINT_NAMES, PARENTS, Skeleton
 from .source import MocapFormatError
 
 _BONES = [j for j, p in enumerate(PARENTS) if p >= 0]

@@ -16,11 +16,11 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
+from ..core.rotations import matrix_to_quat, quat_slerp, quat_to_matrix
+from ..core.skeleton import Skeleton
 from .catalog import ClipEntry, list_clips
 from .resample import resample
 from .retarget import retarget
-from ..core.rotations import matrix_to_quat, quat_slerp, quat_to_matrix
-from ..core.skeleton import Skeleton
 from .source import MocapFormatError
 
 CACHE_FORMAT = 1

@@ -11,9 +11,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .kinds import SkeletonKind, Spec, detect_kind
 from ..core.rotations import fit_rotation, geodesic_angle, rotation_between, yaw_rotation
 from ..core.skeleton import FOOT_JOINTS, NUM_JOINTS, PARENTS, Skeleton, children
+from .kinds import SkeletonKind, Spec, detect_kind
 from .source import MocapFormatError, SourceMotion
 
 # Lengths a unit can have, in metres: metre, centimetre, millimetre, inch, CMU's 1/0.45 inch.

@@ -18,9 +18,9 @@ import warnings
 
 import numpy as np
 
+from ..core.skeleton import FLIP_X, JOINT_NAMES, MIRROR_JOINTS, NUM_JOINTS, PARENTS, Skeleton, mirror_joint
 from .kinds import detect_kind
 from .retarget import reference_bones
-from ..core.skeleton import FLIP_X, JOINT_NAMES, MIRROR_JOINTS, NUM_JOINTS, PARENTS, Skeleton, mirror_joint
 from .source import SourceMotion
 
 _MIN_BONE_M = 0.01

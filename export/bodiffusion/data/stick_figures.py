@@ -9,10 +9,10 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from ..core.skeleton import PARENTS, Skeleton  # noqa: E402
 from .catalog import ClipEntry  # noqa: E402
 from .kinds import detect_kind  # noqa: E402
 from .retarget import reference_pose, retarget, unit_scale  # noqa: E402
-from ..core.skeleton import PARENTS, Skeleton  # noqa: E402
 
 _FRAMES = 5
 

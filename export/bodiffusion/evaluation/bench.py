@@ -15,8 +15,8 @@ import numpy as np
 import onnxruntime as ort
 import torch
 
-from ..model.diffusion import GaussianDiffusion
 from ..browser.export_onnx import random_inputs
+from ..model.diffusion import GaussianDiffusion
 from ..synthesis.inference import DiffusionPredictor, _OnnxDenoiser
 
 STEPS = (5, 10, 20, 50)

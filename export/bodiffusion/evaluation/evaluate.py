@@ -8,14 +8,14 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
+from ..core.features import tracked_from_pose
+from ..core.skeleton import Skeleton
 from ..data.catalog import list_clips
 from ..data.dataset import prepare_clip
-from ..core.features import tracked_from_pose
-from ..synthesis.inference import DiffusionPredictor, Predictor, default_noise, synthesize
-from .metrics import CONTACT_SPEED_M_S, METRIC_KEYS, clip_sums, summarise
-from ..core.skeleton import Skeleton
-from ..synthesis.smoothing import OneEuro
 from ..data.source import MocapFormatError
+from ..synthesis.inference import DiffusionPredictor, Predictor, default_noise, synthesize
+from ..synthesis.smoothing import OneEuro
+from .metrics import CONTACT_SPEED_M_S, METRIC_KEYS, clip_sums, summarise
 
 
 def evaluate(predictor: Predictor, mocap: str | Path, skeleton: Skeleton, mode: str = "offline",

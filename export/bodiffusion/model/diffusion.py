@@ -23,8 +23,8 @@ from collections.abc import Callable
 import numpy as np
 import torch
 
-from .dit import OUT_CHANNELS, POSE_DIM
 from ..core.skeleton import NUM_JOINTS
+from .dit import OUT_CHANNELS, POSE_DIM
 
 Denoiser = Callable[[torch.Tensor, torch.Tensor, torch.Tensor], torch.Tensor]
 

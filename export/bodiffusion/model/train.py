@@ -19,13 +19,13 @@ import torch.distributed as dist
 from safetensors.torch import load_file, save_file
 from tqdm import tqdm
 
+from ..core.features import window_sample
+from ..core.skeleton import Skeleton
 from ..data.dataset import WindowCache
 from .diffusion import GaussianDiffusion
-from ..core.features import window_sample
 from .dit import MODEL_CONFIGS, OUT_CHANNELS, POSE_DIM, BoDiffusionDiT, ModelConfig, parameter_count
 from .pose_losses import PoseLosses
 from .regression import RegressionModel, regression_loss
-from ..core.skeleton import Skeleton
 
 
 MIN_STD = 1e-3  # a channel that hardly moves is not blown up into pure noise

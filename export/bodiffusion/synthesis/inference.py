@@ -26,13 +26,13 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from ..model.diffusion import GaussianDiffusion
 from ..core.features import condition, heading
+from ..core.rotations import axis_rotation, matrix_to_6d, sixd_to_matrix, yaw_rotation
+from ..core.skeleton import NUM_JOINTS, Skeleton
+from ..model.diffusion import GaussianDiffusion
 from ..model.dit import POSE_DIM
 from ..model.noise import frame_noise
 from .reach import reach_tracking
-from ..core.rotations import axis_rotation, matrix_to_6d, sixd_to_matrix, yaw_rotation
-from ..core.skeleton import NUM_JOINTS, Skeleton
 from .smoothing import OneEuro, smooth_sequence
 
 OFFLINE_STRIDE = 20
