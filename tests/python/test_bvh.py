@@ -3,8 +3,8 @@ import gzip
 import numpy as np
 import pytest
 
-from bodiffusion.data.bvh import read_bvh
 from bodiffusion.core.rotations import euler_to_matrix
+from bodiffusion.data.bvh import read_bvh
 from bodiffusion.data.source import MocapFormatError
 
 GOOD = """HIERARCHY

@@ -4,11 +4,11 @@ import json
 import numpy as np
 
 from bodiffusion.cli import main
-from bodiffusion.data.retarget import jump_frames
-from bodiffusion.data.dataset import WindowCache
-from bodiffusion.core.rotations import axis_rotation
 from bodiffusion.core.features import window_sample
+from bodiffusion.core.rotations import axis_rotation
 from bodiffusion.core.skeleton import Skeleton
+from bodiffusion.data.dataset import WindowCache
+from bodiffusion.data.retarget import jump_frames
 
 from synthetic import bvh_text, random_motion, write_bvh
 

@@ -3,12 +3,12 @@ import json
 import numpy as np
 import pytest
 
-from bodiffusion.data.bvh import read_bvh
 from bodiffusion.core.features import CONDITION_DIM, canonical_frame, condition, heading, pose_from_prediction, window_sample
-from bodiffusion.data.resample import resample
-from bodiffusion.data.retarget import retarget
 from bodiffusion.core.rotations import euler_to_matrix, yaw_rotation
 from bodiffusion.core.skeleton import NUM_JOINTS, TRACKED, Skeleton
+from bodiffusion.data.bvh import read_bvh
+from bodiffusion.data.resample import resample
+from bodiffusion.data.retarget import retarget
 
 from conftest import FIXTURES
 from synthetic import bvh_text, random_motion, write_bvh

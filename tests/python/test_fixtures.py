@@ -3,10 +3,10 @@ import json
 
 import numpy as np
 
-from bodiffusion.core.features import condition, window_sample
 from bodiffusion.browser.fixtures import feature_vectors
-from bodiffusion.model.noise import frame_noise
+from bodiffusion.core.features import condition, window_sample
 from bodiffusion.core.skeleton import Skeleton
+from bodiffusion.model.noise import frame_noise
 from bodiffusion.synthesis.smoothing import OneEuroPoseFilter
 
 from conftest import FIXTURES, MOCAP, needs_mocap

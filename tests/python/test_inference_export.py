@@ -5,17 +5,17 @@ import numpy as np
 import pytest
 import torch
 
-from bodiffusion.cli import main
-from bodiffusion.evaluation.evaluate import evaluate
 from bodiffusion.browser.export_onnx import export_model
+from bodiffusion.cli import main
 from bodiffusion.core.features import tracked_from_pose
-from bodiffusion.synthesis.inference import StandingPredictor, load_predictor, synthesize
-from bodiffusion.model.noise import frame_noise
-from bodiffusion.evaluation.metrics import clip_sums, summarise
-from bodiffusion.model.dit import MODEL_CONFIGS
 from bodiffusion.core.rotations import axis_rotation, geodesic_angle, yaw_rotation
 from bodiffusion.core.skeleton import Skeleton
+from bodiffusion.evaluation.evaluate import evaluate
+from bodiffusion.evaluation.metrics import clip_sums, summarise
+from bodiffusion.model.dit import MODEL_CONFIGS
+from bodiffusion.model.noise import frame_noise
 from bodiffusion.model.train import read_checkpoint, save_checkpoint, save_untrained
+from bodiffusion.synthesis.inference import StandingPredictor, load_predictor, synthesize
 
 from test_dataset_cli import folder
 

@@ -1,9 +1,9 @@
 import json
 
-from bodiffusion.evaluation.evaluate import evaluate
-from bodiffusion.synthesis.inference import StandingPredictor
-from bodiffusion.evaluation.model_card import update_card
 from bodiffusion.core.skeleton import Skeleton
+from bodiffusion.evaluation.evaluate import evaluate
+from bodiffusion.evaluation.model_card import update_card
+from bodiffusion.synthesis.inference import StandingPredictor
 
 from test_dataset_cli import folder
 

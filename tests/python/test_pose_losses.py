@@ -2,9 +2,9 @@
 import numpy as np
 import torch
 
-from bodiffusion.model.pose_losses import PoseLosses, sixd_to_matrix_torch
 from bodiffusion.core.rotations import matrix_to_6d, sixd_to_matrix
 from bodiffusion.core.skeleton import Skeleton
+from bodiffusion.model.pose_losses import PoseLosses, sixd_to_matrix_torch
 
 
 def random_motion(rng, shape):

@@ -3,10 +3,10 @@ import json
 import numpy as np
 
 from bodiffusion.core.features import tracked_from_pose
-from bodiffusion.synthesis.inference import StandingPredictor, synthesize
-from bodiffusion.synthesis.reach import reach_tracking
 from bodiffusion.core.rotations import axis_angle_to_matrix, axis_rotation
 from bodiffusion.core.skeleton import Skeleton
+from bodiffusion.synthesis.inference import StandingPredictor, synthesize
+from bodiffusion.synthesis.reach import reach_tracking
 
 from conftest import FIXTURES
 from test_inference_export import standing_walk

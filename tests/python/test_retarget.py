@@ -1,12 +1,12 @@
 import numpy as np
 import pytest
 
+from bodiffusion.core.rotations import geodesic_angle, rotation_between
+from bodiffusion.core.skeleton import FOOT_JOINTS, JOINT_NAMES, Skeleton, children
 from bodiffusion.data.bone_check import clip_mean_angle_deg
 from bodiffusion.data.bvh import read_bvh
 from bodiffusion.data.kinds import detect_kind
 from bodiffusion.data.retarget import FOOT_JOINT_CLEARANCE_M, _fit_children, retarget
-from bodiffusion.core.rotations import geodesic_angle, rotation_between
-from bodiffusion.core.skeleton import FOOT_JOINTS, JOINT_NAMES, Skeleton, children
 from bodiffusion.data.source import MocapFormatError
 
 from conftest import MOCAP, needs_mocap

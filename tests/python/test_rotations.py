@@ -3,8 +3,8 @@ import json
 import numpy as np
 
 from bodiffusion.core.rotations import (axis_angle_to_matrix, euler_to_matrix, fit_rotation, geodesic_angle,
-                                   matrix_to_6d, matrix_to_axis_angle, matrix_to_quat, quat_slerp,
-                                   quat_to_matrix, rotation_between, sixd_to_matrix)
+                                        matrix_to_6d, matrix_to_axis_angle, matrix_to_quat, quat_slerp,
+                                        quat_to_matrix, rotation_between, sixd_to_matrix)
 
 from conftest import FIXTURES
 

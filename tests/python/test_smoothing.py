@@ -2,9 +2,9 @@ import numpy as np
 import pytest
 
 from bodiffusion.core.features import tracked_from_pose
-from bodiffusion.synthesis.inference import StandingPredictor, synthesize
 from bodiffusion.core.rotations import matrix_to_6d, sixd_to_matrix
 from bodiffusion.core.skeleton import Skeleton
+from bodiffusion.synthesis.inference import StandingPredictor, synthesize
 from bodiffusion.synthesis.smoothing import OneEuro, OneEuroPoseFilter, smooth_sequence
 
 from test_inference_export import standing_walk

@@ -19,7 +19,7 @@ import numpy as np
 
 from ..core.features import condition, tracked_from_pose, window_sample
 from ..core.rotations import (axis_angle_to_matrix, euler_to_matrix, matrix_to_6d, matrix_to_axis_angle,
-                        matrix_to_quat, quat_slerp, quat_to_matrix, rotation_between, sixd_to_matrix)
+                              matrix_to_quat, quat_slerp, quat_to_matrix, rotation_between, sixd_to_matrix)
 from ..core.skeleton import NUM_JOINTS, Skeleton
 from ..data.catalog import list_clips
 from ..data.dataset import prepare_clip
