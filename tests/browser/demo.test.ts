@@ -21,6 +21,7 @@ let preview: { url: string; stop: () => void };
 let reference: PoseFrame[];  // the model's default sampling
 let referenceOneSample: PoseFrame[];  // what the page runs on WASM unless asked for more
 let referenceFourSamples: PoseFrame[];  // what `?samples=4` asks for
+let referenceInt8: PoseFrame[];  // the default on WASM: int8 weights, one sample
 let walk: Recording;
 
 beforeAll(async () => {
@@ -30,15 +31,16 @@ beforeAll(async () => {
   const session = await ort.InferenceSession.create(readFileSync('public/models/bodiffusion.onnx'), { executionProviders: ['wasm'] });
   const model = new DiffusionModel(session, ort.Tensor, sidecar);
   walk = parseRecording(readFileSync('public/recordings/walk.json', 'utf8'));
-  reference = await synthesizeOffline(model, defaultSkeleton, walk.tracking, { reach: true });  // the page's default on WebGPU
-  // On WASM the page loads the sidecar's int8 variant, where it names one.
-  const wasmSession = sidecar.wasm_variant
-    ? await ort.InferenceSession.create(readFileSync(`public/models/${sidecar.wasm_variant}`), { executionProviders: ['wasm'] }) : session;
-  const wasmModel = new DiffusionModel(wasmSession, ort.Tensor, sidecar);
-  wasmModel.samples = 1;
-  referenceOneSample = await synthesizeOffline(wasmModel, defaultSkeleton, walk.tracking, { reach: true });
-  wasmModel.samples = 4;
-  referenceFourSamples = await synthesizeOffline(wasmModel, defaultSkeleton, walk.tracking, { reach: true });
+  reference = await synthesizeOffline(model, defaultSkeleton, walk.tracking, { reach: true });  // the page's default
+  model.samples = 1;
+  referenceOneSample = await synthesizeOffline(model, defaultSkeleton, walk.tracking, { reach: true });
+  model.samples = 4;
+  referenceFourSamples = await synthesizeOffline(model, defaultSkeleton, walk.tracking, { reach: true });
+  // What the page loads on WASM unless ?weights=float32: the sidecar's int8 variant.
+  const int8 = new DiffusionModel(await ort.InferenceSession.create(readFileSync(`public/models/${sidecar.wasm_variant}`),
+    { executionProviders: ['wasm'] }), ort.Tensor, sidecar);
+  int8.samples = 1;
+  referenceInt8 = await synthesizeOffline(int8, defaultSkeleton, walk.tracking, { reach: true });
 });
 
 afterAll(async () => {
@@ -75,7 +77,8 @@ describe('demo page on WASM', () => {
   let log: { errors: string[] };
 
   beforeAll(async () => {
-    ({ page, log } = await openPage(browser, `${preview.url}?backend=wasm`));
+    // float32 on WASM too, so that the page's numbers can be held to the Node-side reference's.
+    ({ page, log } = await openPage(browser, `${preview.url}?backend=wasm&weights=float32`));
     await waitFor(page, () => api()?.ready(), 'the offline synthesis');
   });
 
@@ -141,9 +144,8 @@ describe('demo page on WASM', () => {
     expect(status).toMatch(/Could not load broken\.json: not valid JSON/);
     expect(status).toMatch(/Still playing the previous recording/);
     expect(await page.evaluate(() => api().recordingFrames())).toBe(before);
-    const f1 = await page.evaluate(() => api().frameAt());
-    await page.waitForTimeout(400);
-    expect(await page.evaluate(() => api().frameAt())).not.toBe(f1);
+    await page.evaluate(() => { (window as any).f1 = api().frameAt(); });
+    await waitFor(page, () => api().frameAt() !== (window as any).f1, 'playback to go on', 10_000);
     expect(await page.evaluate(() => api().ready())).toBe(true);
   });
 
@@ -184,7 +186,7 @@ describe('demo page on WASM', () => {
 
 describe('demo page sampling from the query', () => {
   it('takes the sampling from the query, and says what it ignored', async () => {
-    const { page: asked, log: askedLog } = await openPage(browser, `${preview.url}?backend=wasm&samples=4&steps=lots&model=bodiffusion&smoothing=maybe`);
+    const { page: asked, log: askedLog } = await openPage(browser, `${preview.url}?backend=wasm&weights=float32&samples=4&steps=lots&model=bodiffusion&smoothing=maybe`);
     await waitFor(asked, () => api()?.ready(), 'the offline synthesis with 4 samples');
     const status = await asked.evaluate(() => api().status());
     expect(status).toMatch(/Ignored steps=lots: it must be a whole number from 1 to 50/);
@@ -224,13 +226,13 @@ describe('live path (a recording replayed as a live stream)', () => {
 
 describe('demo page without a usable model', () => {
   for (const [what, body, message] of [
-    ['missing', null, /The model could not be loaded: .*bodiffusion\.onnx: 404/],
+    ['missing', null, /The model could not be loaded: .*bodiffusion(\.int8)?\.onnx: 404/],
     ['corrupt', Buffer.from('this is not an onnx model'), /could not be loaded as an ONNX model/],
   ] as const) {
     it(`says clearly that the model file is ${what}`, async () => {
       const page = await browser.newPage();
       await page.addInitScript(() => { (window as any).api = () => (window as any).__bodiffusion; });
-      await page.route('**/models/bodiffusion.onnx', (route) =>
+      await page.route(/models\/bodiffusion(\.int8)?\.onnx$/, (route) =>
         (body ? route.fulfill({ status: 200, body, contentType: 'application/octet-stream' }) : route.fulfill({ status: 404, body: 'not found' })));
       await page.goto(`${preview.url}?backend=wasm`);
       const status = await waitFor(page, () => /could not be loaded/.test(api()?.status() ?? '') && api().status(), 'the error message', 60_000);
@@ -239,6 +241,23 @@ describe('demo page without a usable model', () => {
       await page.close();
     });
   }
+});
+
+describe('demo page on WASM, int8 weights (the default there)', () => {
+  it('loads the int8 variant, says so, and synthesises what Node synthesises with it', async () => {
+    const { page, log } = await openPage(browser, `${preview.url}?backend=wasm`);
+    await waitFor(page, () => api()?.ready(), 'the offline synthesis');
+    expect(await page.evaluate(() => api().backend())).toMatch(/^wasm .*diffusion: int8 weights/);
+    // The browser's int8 products are not bit-equal to Node's (Chromium's WASM has relaxed SIMD);
+    // per frame, as for WebGPU: most frames agree closely, a few amplify it through the DDIM steps.
+    const poses = await page.evaluate(() => api().offlinePoses());
+    const perFrame = referenceInt8.map((p, f) => worstPoseDiff([poses[f]], [p])).sort((a, b) => a - b);
+    console.log(`int8 page vs Node: per-frame worst difference median ${perFrame[Math.floor(perFrame.length / 2)]}, p85 ${perFrame[Math.floor(perFrame.length * 0.85)]}, max ${perFrame[perFrame.length - 1]}`);
+    expect(perFrame[Math.floor(perFrame.length / 2)]).toBeLessThan(5e-3);
+    expect(perFrame[Math.floor(perFrame.length * 0.85)]).toBeLessThan(2e-2);
+    expect(log.errors).toEqual([]);
+    await page.close();
+  });
 });
 
 describe('demo page on WebGPU', () => {

@@ -34,9 +34,11 @@ import { XrSession } from './xr/XrSession';
 
 // Absolute: the worker resolves relative URLs against its own script, not the page.
 const url = (path: string) => new URL(path, document.baseURI).href;
+// ?weights=float32: WASM loads the float32 model too, not the sidecar's int8 variant (for comparison).
+const int8 = new URLSearchParams(location.search).get('weights') !== 'float32';
 const MODELS = {
-  diffusion: { onnx: url('models/bodiffusion.onnx'), json: url('models/bodiffusion.json') },
-  regression: { onnx: url('models/regression.onnx'), json: url('models/regression.json') },
+  diffusion: { onnx: url('models/bodiffusion.onnx'), json: url('models/bodiffusion.json'), int8 },
+  regression: { onnx: url('models/regression.onnx'), json: url('models/regression.json'), int8 },
 };
 const GHOST_OFFSET = new THREE.Vector3(1.0, 0, 0);
 
@@ -258,7 +260,8 @@ function startLive(): void {
   live = null;
   if (state.source === 'recording') return;
   const fullBody = FullBody.attach(engine, bodyView, () => ({ model: state.model, sampling: sampling(), window: 41, smooth: state.smoothing, reach: state.reach }), guard);
-  fullBody.onError = (e) => showStatus(`Live synthesis failed: ${e.message}`, 'error');
+  // While a new worker starts (engine.onLost), the requests the old one dropped are not news.
+  fullBody.onError = (e) => { if (modelReady) showStatus(`Live synthesis failed: ${e.message}`, 'error'); };
   fullBody.onTrackingFrame = (frame) => recorder.add(frame, fullBody.session.latestPose());
   live = fullBody;
 }

@@ -61,7 +61,7 @@ async function init(requested: Backend | 'auto', files: Partial<Record<ModelName
   smoothers.clear();
   const variants: string[] = [];
   for (const name of Object.keys(files) as ModelName[]) {
-    const { onnx, json } = files[name]!;
+    const { onnx, json, int8 = true } = files[name]!;
     const response = await fetch(json);
     if (!response.ok) throw new Error(`${json}: ${response.status} ${response.statusText || 'not found'}`);
     let sidecar: Sidecar;
@@ -71,7 +71,7 @@ async function init(requested: Backend | 'auto', files: Partial<Record<ModelName
       throw new Error(`${json} is not a valid model description: ${(err as Error).message}`);
     }
     if (sidecar.skeleton.fingerprint === undefined) throw new Error(`${json} does not name its skeleton`);
-    const file = (on: Backend) => (on === 'wasm' && sidecar.wasm_variant ? new URL(sidecar.wasm_variant, new URL(json, baseUrl)).href : onnx);
+    const file = (on: Backend) => (on === 'wasm' && int8 && sidecar.wasm_variant ? new URL(sidecar.wasm_variant, new URL(json, baseUrl)).href : onnx);
     let session;
     try {
       session = await createSession(await fetchWithProgress(file(backend)), backend, file(backend));
@@ -81,7 +81,7 @@ async function init(requested: Backend | 'auto', files: Partial<Record<ModelName
       note = `WebGPU failed (${(err as Error).message.slice(0, 80)}): using WASM`;
       session = await createSession(await fetchWithProgress(file(backend)), backend, file(backend));
     }
-    if (backend === 'wasm' && sidecar.wasm_variant) variants.push(`${name}: int8 weights`);
+    if (backend === 'wasm' && int8 && sidecar.wasm_variant) variants.push(`${name}: int8 weights`);
     const model = sidecar.kind === 'diffusion' ? new DiffusionModel(session, ort.Tensor, sidecar) : new RegressionModel(session, ort.Tensor, sidecar);
     models.set(name, { model, sidecar });
   }

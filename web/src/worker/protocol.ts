@@ -9,7 +9,8 @@ export type Backend = 'webgpu' | 'wasm';
 export const ALIVE_EVERY_MS = 1000;
 export type ModelName = 'diffusion' | 'regression';
 
-export interface ModelFiles { onnx: string; json: string }
+/** `int8: false`: on WASM too, the float32 model rather than the sidecar's int8 `wasm_variant`. */
+export interface ModelFiles { onnx: string; json: string; int8?: boolean }
 
 /** The diffusion sampler's settings: DDIM steps, and how many samples each window's motion averages. */
 export interface Sampling { steps: number; samples: number }
