@@ -16,7 +16,7 @@ HEAD = TRACKED[0]
 
 
 def sixd_to_matrix_torch(d6: torch.Tensor) -> torch.Tensor:
-    """(..., 6) [first column, second column] → (..., 3, 3) by Gram–Schmidt (as rotations.py)."""
+    """(..., 6) [first column, second column] → (..., 3, 3) by Gram–Schmidt (as core/rotations.py)."""
     a, b = d6[..., 0:3], d6[..., 3:6]
     x = torch.nn.functional.normalize(a, dim=-1, eps=1e-8)
     y = torch.nn.functional.normalize(b - (x * b).sum(-1, keepdim=True) * x, dim=-1, eps=1e-8)
