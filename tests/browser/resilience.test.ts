@@ -35,8 +35,7 @@ describe('the page on its own', () => {
     const said = await waitFor(page, () => /inference worker stopped/.test(api().status()) && api().status(), 'the page to notice', 30_000);
     expect(said).toMatch(/The inference worker stopped \(it has not answered for 10 s\)/);
     await page.evaluate(() => { (window as any).before = JSON.stringify(api().live().pose); });
-    const ready = await waitFor(page, () => /^Model ready/.test(api().status()) && api().status(), 'the new worker', 120_000);
-    expect(ready).toMatch(/was started again/);
+    await waitFor(page, () => api().ready() && /inference worker stopped .* and was started again/.test(api().status()), 'the new worker', 120_000);
     await waitFor(page, () => JSON.stringify(api().live().pose) !== (window as any).before, 'live poses again', 30_000);
     // The rejected requests were said, as the page says a failed request; nothing else went wrong.
     expect(log.errors).toEqual([]);

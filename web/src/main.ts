@@ -221,7 +221,7 @@ async function loadAvatar(file: File): Promise<void> {
   }
 }
 
-// A worker that dies is replaced; the page says so until the new one is ready, and then beside it.
+// A worker that dies is replaced; the page says so, and once the new one is ready, that it was.
 let workerLost: string | null = null;
 engine.onLost = (reason) => {
   workerLost = `The inference worker stopped (${reason}) and was started again.`;
@@ -246,8 +246,9 @@ async function startEngine(): Promise<void> {
     }
     backendLabel = `${ready.backend} — ${ready.note}`;
     modelReady = true;
-    showStatus(`Model ready on ${ready.backend}. ${ready.note}. ${workerLost ?? startNotice.text}`.trim(), workerLost ? 'error' : startNotice.kind);
+    if (workerLost) Object.assign(startNotice, { text: workerLost, kind: 'info' });  // said until the user chooses
     workerLost = null;
+    showStatus(`Model ready on ${ready.backend}. ${ready.note}. ${startNotice.text}`.trim(), startNotice.kind);
     await recompute();
   } catch (err) {
     backendLabel = 'none';
