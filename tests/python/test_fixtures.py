@@ -3,7 +3,7 @@ import json
 
 import numpy as np
 
-from bodiffusion.browser.fixtures import feature_vectors
+from bodiffusion.browser.fixtures import FIXTURE_ONE_EURO, feature_vectors
 from bodiffusion.core.features import condition, window_sample
 from bodiffusion.core.skeleton import Skeleton
 from bodiffusion.model.noise import frame_noise
@@ -56,6 +56,6 @@ def test_feature_fixture_is_what_the_pipeline_makes_from_the_real_clip():
 
 def test_one_euro_vectors_match():
     fx = load("synthesis.json")["one_euro"]
-    f = OneEuroPoseFilter(fx["fps"])
+    f = OneEuroPoseFilter(fx["fps"], FIXTURE_ONE_EURO)
     out = [f.step(pose, frame) for pose, frame in zip(fx["input"], fx["frames"])]
     np.testing.assert_allclose(out, fx["output"], atol=1e-8)

@@ -10,7 +10,7 @@ import type { TrackingFrame } from '../../web/src/kinematics/features';
 import { fromRows } from '../../web/src/kinematics/rotations';
 import { defaultSkeleton } from '../../web/src/kinematics/skeleton';
 import { checkSidecar, RegressionModel } from '../../web/src/model/models';
-import { DEFAULT_ONE_EURO, OneEuroPoseFilter } from '../../web/src/model/oneEuroFilter';
+import { DEFAULT_ONE_EURO, FIXTURE_ONE_EURO, OneEuroPoseFilter } from '../../web/src/model/oneEuroFilter';
 import { type PoseFrame, synthesizeLatest, synthesizeOffline, synthesizeOnline } from '../../web/src/model/synthesis';
 
 ort.env.wasm.numThreads = 1;
@@ -49,9 +49,9 @@ describe('synthesis', async () => {
 
   it('online through the 1€ filter matches Python, batched or frame by frame with one filter', async () => {
     const expected = synthesis.modes.online_one_euro;
-    expect(worstDiff(await synthesizeOnline(model, defaultSkeleton, tracking, { smoothing: DEFAULT_ONE_EURO }), expected)).toBeLessThan(1e-4);
+    expect(worstDiff(await synthesizeOnline(model, defaultSkeleton, tracking, { smoothing: FIXTURE_ONE_EURO }), expected)).toBeLessThan(1e-4);
     expect(worstDiff(await synthesizeOnline(model, defaultSkeleton, tracking), expected)).toBeGreaterThan(1e-3);  // it does smooth
-    const smoother = new OneEuroPoseFilter(model.fps);
+    const smoother = new OneEuroPoseFilter(model.fps, FIXTURE_ONE_EURO);
     for (let f = 0; f < tracking.length; f++) {
       const latest = await synthesizeLatest(model, defaultSkeleton, tracking.slice(0, f + 1), f, { smoother });
       expect(worstDiff([latest], { local_rot: [expected.local_rot[f]], root_pos: [expected.root_pos[f]] })).toBeLessThan(1e-4);
@@ -61,7 +61,7 @@ describe('synthesis', async () => {
   it('puts the head and wrists at their tracking as Python does, offline and live (with the 1€ filter)', async () => {
     expect(worstDiff(await synthesizeOffline(model, defaultSkeleton, tracking, { reach: true }), synthesis.modes.offline_reach)).toBeLessThan(1e-4);
     const expected = synthesis.modes.online_one_euro_reach;
-    const smoother = new OneEuroPoseFilter(model.fps);
+    const smoother = new OneEuroPoseFilter(model.fps, FIXTURE_ONE_EURO);
     for (let f = 0; f < tracking.length; f++) {
       const latest = await synthesizeLatest(model, defaultSkeleton, tracking.slice(0, f + 1), f, { smoother, reach: true });
       expect(worstDiff([latest], { local_rot: [expected.local_rot[f]], root_pos: [expected.root_pos[f]] })).toBeLessThan(1e-4);
@@ -72,7 +72,7 @@ describe('synthesis', async () => {
 describe('1€ pose filter', () => {
   it('matches Python where frame numbers skip, repeat and go back', () => {
     const { fps, frames, input, output } = synthesis.one_euro;
-    const filter = new OneEuroPoseFilter(fps);
+    const filter = new OneEuroPoseFilter(fps, FIXTURE_ONE_EURO);
     frames.forEach((frame, i) => {
       const out = filter.step(input[i], frame);
       out.forEach((joint, j) => joint.forEach((v, c) => expect(Math.abs(v - output[i][j][c])).toBeLessThan(1e-8)));

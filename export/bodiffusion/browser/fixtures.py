@@ -29,6 +29,8 @@ FIXTURE_CLIP = "02_01"
 FIXTURE_START = 20
 FIXTURE_FPS = 30.0
 FIXTURE_WINDOW = 41
+# The filter's settings the vectors pin (its math, not the page's default); the TypeScript test uses them too.
+FIXTURE_ONE_EURO = OneEuro(min_cutoff=1.0, beta=0.5, d_cutoff=1.0)
 # 6D inputs a network can emit that have no rotation of their own (zero, parallel or clipped columns).
 DEGENERATE_6D = [[0, 0, 0, 0, 0, 0], [1, 1, 1, 1, 1, 1], [0, 0, 0, 0, 1, 0], [1, 0, 0, 2, 0, 0], [0, 1, 0, 0, -3, 0]]
 
@@ -171,9 +173,9 @@ def synthesis_vectors(out: Path, skeleton: Skeleton, track_rot: np.ndarray, trac
                                     FIXTURE_WINDOW, FIXTURE_FPS)
     modes = {}
     for name, mode, smoothing, reach in (("offline", "offline", None, False), ("online", "online", None, False),
-                                         ("online_one_euro", "online", OneEuro(), False),
+                                         ("online_one_euro", "online", FIXTURE_ONE_EURO, False),
                                          ("offline_reach", "offline", None, True),
-                                         ("online_one_euro_reach", "online", OneEuro(), True)):
+                                         ("online_one_euro_reach", "online", FIXTURE_ONE_EURO, True)):
         local, root = synthesize(predictor, skeleton, track_rot, track_pos, mode, smoothing=smoothing, reach=reach)
         modes[name] = {"local_rot": _round(local), "root_pos": _round(root)}
     return {"model": onnx_path.name, "modes": modes, "one_euro": one_euro_vectors(np.random.default_rng(7))}
@@ -183,7 +185,7 @@ def one_euro_vectors(rng: np.random.Generator) -> dict:
     """The 1€ filter alone on random 6D poses whose frame numbers skip, repeat and go back (a restart)."""
     frames = [0, 1, 2, 5, 6, 6, 7, 3, 4, 40]
     poses = np.cumsum(rng.normal(0, 0.1, (len(frames), NUM_JOINTS, 6)), axis=0)
-    f = OneEuroPoseFilter(FIXTURE_FPS)
+    f = OneEuroPoseFilter(FIXTURE_FPS, FIXTURE_ONE_EURO)
     out = [f.step(p, n) for p, n in zip(poses, frames)]
     return {"fps": FIXTURE_FPS, "frames": frames, "input": _round(poses), "output": _round(out)}
 

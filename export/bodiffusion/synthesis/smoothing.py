@@ -19,9 +19,12 @@ import numpy as np
 
 @dataclass(frozen=True)
 class OneEuro:
-    """The filter's settings; the defaults were chosen on training clips (see the model card)."""
+    """The filter's settings. The defaults were chosen on training clips for the x̂0-model at the live
+    budget by `scripts/tune_one_euro.py` (docs/one-euro-grid.json): the lowest MPJPE among settings
+    whose jitter is within 1.25 × the ground truth's — 2.44 cm, jitter 0.94 (GT 0.78), where the
+    ε-model's 1 Hz gave 2.56 / 0.90 and no filter 2.25 / 1.84."""
 
-    min_cutoff: float = 1.0  # Hz, the cutoff of a still joint
+    min_cutoff: float = 2.0  # Hz, the cutoff of a still joint
     beta: float = 0.5  # cutoff added per unit of 6D speed (1/s)
     d_cutoff: float = 1.0  # Hz, the cutoff of the speed estimate
 

@@ -1,5 +1,5 @@
 /**
- * The 1€ filter on a stream of poses (22 joints × 6D), the twin of export/bodiffusion/smoothing.py,
+ * The 1€ filter on a stream of poses (22 joints × 6D), the twin of export/bodiffusion/synthesis/smoothing.py,
  * which says why and how; tests/fixtures/synthesis.json pins both.
  */
 
@@ -12,8 +12,10 @@ export interface OneEuro {
   dCutoff: number;
 }
 
-/** Chosen on training clips (see the model card). */
-export const DEFAULT_ONE_EURO: OneEuro = { minCutoff: 1.0, beta: 0.5, dCutoff: 1.0 };
+/** Chosen on training clips for the x̂0-model (export/bodiffusion/synthesis/smoothing.py says how). */
+export const DEFAULT_ONE_EURO: OneEuro = { minCutoff: 2.0, beta: 0.5, dCutoff: 1.0 };
+/** The settings tests/fixtures/synthesis.json was written with (FIXTURE_ONE_EURO in browser/fixtures.py). */
+export const FIXTURE_ONE_EURO: OneEuro = { minCutoff: 1.0, beta: 0.5, dCutoff: 1.0 };
 
 const alpha = (cutoff: number, dt: number) => 1 / (1 + 1 / (2 * Math.PI * cutoff * dt));
 
