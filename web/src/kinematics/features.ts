@@ -1,6 +1,6 @@
 /**
  * The 54-D 3-point condition and the canonical window frame, the TypeScript twin of
- * export/bodiffusion/features.py: per frame and tracked joint (head, left wrist, right wrist)
+ * export/bodiffusion/core/features.py: per frame and tracked joint (head, left wrist, right wrist)
  * [position, rotation 6D, linear velocity m/s, angular velocity 6D of R[t-1]ᵀR[t]], in the frame
  * where the head at the window's last frame is at x = z = 0 and faces +Z.
  * A window of W frames is computed from W + 1 tracking frames; the first only gives velocities.

@@ -1,6 +1,6 @@
 /**
  * The tracked joints where they are tracked: the head's rotation and each wrist's rotation and
- * position, by two-bone IK on the arms. The twin of export/bodiffusion/reach.py, which says how;
+ * position, by two-bone IK on the arms. The twin of export/bodiffusion/synthesis/reach.py, which says how;
  * tests/fixtures/synthesis.json pins both.
  */
 import type { TrackingFrame } from './features';

@@ -1,5 +1,5 @@
 /**
- * Rotation conversions, the TypeScript twin of export/bodiffusion/rotations.py.
+ * Rotation conversions, the TypeScript twin of export/bodiffusion/core/rotations.py.
  * A Mat3 is 9 numbers, row-major, acting on column vectors; quaternions are [x, y, z, w].
  * tests/fixtures/rotations.json keeps both sides equal.
  */

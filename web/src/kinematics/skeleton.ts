@@ -1,6 +1,6 @@
 /**
  * The project's 22-joint skeleton, read from the same skeleton.json as Python
- * (export/bodiffusion/skeleton.py): T-pose facing +Z, left at +X, +Y up, metres.
+ * (export/bodiffusion/core/skeleton.py): T-pose facing +Z, left at +X, +Y up, metres.
  */
 import skeletonJson from '../../../export/bodiffusion/skeleton.json';
 import { type Mat3, type Vec3, apply, identity, multiply } from './rotations';

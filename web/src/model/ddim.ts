@@ -1,6 +1,6 @@
 /**
  * DDIM sampling over the exported denoiser, the TypeScript twin of
- * GaussianDiffusion.ddim_sample (export/bodiffusion/diffusion.py): respaced timesteps, η, the
+ * GaussianDiffusion.ddim_sample (export/bodiffusion/model/diffusion.py): respaced timesteps, η, the
  * ᾱ schedule, what the network predicts (ε or x̂0), the motion's standardisation and the x̂0 clip
  * from the model's JSON sidecar. The loop runs on standardised motion and returns raw 6D.
  * tests/fixtures/sampler.json holds the Python sampler's output for the same noise.

@@ -1,6 +1,6 @@
 /**
  * The diffusion model's noise for numbered frames, the same generator as
- * export/bodiffusion/noise.py (which says how it works; tests/fixtures/sampler.json pins both).
+ * export/bodiffusion/model/noise.py (which says how it works; tests/fixtures/sampler.json pins both).
  */
 import { POSE_DIM } from './ddim';
 
@@ -29,7 +29,7 @@ function frameValues(key: number, count: number): Float32Array {
 /**
  * For windows of `window` frames starting at frame numbers `starts`, `draws` arrays of B·W·132
  * standard normal values: a frame's depend on (seed, sample, frame number) only, so they are the
- * same in every window and batch that holds it (export/bodiffusion/inference.py says why).
+ * same in every window and batch that holds it (export/bodiffusion/synthesis/inference.py says why).
  */
 export function frameNoise(seed: number, starts: number[], window: number, draws: number, sample = 0): Float32Array[] {
   const stream = mix32(mix32(seed) + sample);

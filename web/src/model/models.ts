@@ -19,7 +19,7 @@ export interface Sidecar {
   model: Record<string, number>;
   diffusion?: Schedule & { default_steps: number; default_samples?: number; eta: number };
   skeleton: { fingerprint: string; offsets: number[][] };
-  /** The file (beside this one) to load on WASM instead: int8 weights (export/bodiffusion/quantize.py). */
+  /** The file (beside this one) to load on WASM instead: int8 weights (export/bodiffusion/browser/quantize.py). */
   wasm_variant?: string;
 }
 
@@ -51,7 +51,7 @@ export class DiffusionModel implements MotionModel {
   readonly fps: number;
   steps: number;
   eta: number;
-  /** Each window's motion is the mean of this many samples (export/bodiffusion/inference.py). */
+  /** Each window's motion is the mean of this many samples (export/bodiffusion/synthesis/inference.py). */
   samples: number;
 
   /** The same seed, frame numbers and conditions give the same motion. */

@@ -1,12 +1,12 @@
 /**
  * Tracking of any length → full-body motion, window by window: the TypeScript twin of
- * export/bodiffusion/inference.py. The first tracking frame is repeated W times in front, so that
+ * export/bodiffusion/synthesis/inference.py. The first tracking frame is repeated W times in front, so that
  * every frame has a full window (and a previous frame for velocities).
  * - offline: windows every 20 frames plus one ending at the last, blended with tent weights;
  * - online (causal): the window ending at each frame gives that frame, optionally through the 1€
  *   filter (oneEuroFilter.ts), the pelvis then hung under the tracked head as always.
  * Either can put the head and wrists at their tracking last (kinematics/reach.ts).
- * The diffusion model's noise belongs to frame numbers (export/bodiffusion/inference.py says why):
+ * The diffusion model's noise belongs to frame numbers (export/bodiffusion/synthesis/inference.py says why):
  * online, frames are numbered from the first tracking frame (the padding gets −W … −1), so that
  * windows one frame apart share their noise where they overlap; offline, every window gets frame
  * numbers of its own, and the blend averages independent samples.

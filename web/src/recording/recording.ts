@@ -1,7 +1,7 @@
 /**
  * Recorded tracking (docs/recording-format.md, version 1): reading it, with a specific message for
  * every way a file can be wrong, and writing it (live sessions). Recordings made from mocap are
- * written by export/bodiffusion/recording.py.
+ * written by export/bodiffusion/browser/recording.py.
  */
 import type { TrackingFrame } from '../kinematics/features';
 import { type Mat3, type Vec3, matrixToQuat, quatToMatrix } from '../kinematics/rotations';

@@ -1,7 +1,7 @@
 /**
  * A recording at the model's rate: every track (tracking, ground truth, synthesis) sampled at `fps`
  * over the same span from its first frame, positions by lerp and rotations by slerp, with the frame
- * convention of export/bodiffusion/resample.py (which resamples mocap for training). The page gives
+ * convention of export/bodiffusion/data/resample.py (which resamples mocap for training). The page gives
  * the model every recording this way, whatever its rate; recordingStream.ts replays one as live
  * readings with the same interpolation.
  */
