@@ -167,6 +167,10 @@ def test_wasm_variant_quantises_the_blocks_and_keeps_the_ends_float(exported, tm
     graph = onnx.load(str(out)).graph
     assert sum(n.op_type == "MatMulInteger" for n in graph.node) == len(quantised) > len(kept) == len(KEPT_FLOAT)
     assert {n.name for n in graph.node if n.op_type == "MatMul"} >= set(kept)  # embeddings and final layer in float
+    assert load_predictor(str(out), steps=2).window == 41  # read with the sidecar that names it
+    (tmp_path / "other.int8.onnx").write_bytes(out.read_bytes())
+    with pytest.raises(FileNotFoundError, match="no sidecar"):
+        load_predictor(str(tmp_path / "other.int8.onnx"))
 
 
 def test_evaluate_through_onnx_equals_torch(exported, tmp_path):

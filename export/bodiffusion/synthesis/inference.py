@@ -20,6 +20,7 @@ validation subset: from t = 500 MPJPE 15.5 cm, from t = 800 8.47 cm and jitter 1
 """
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -138,14 +139,13 @@ class StandingPredictor(Predictor):
 
 
 def load_predictor(path: str, steps: int = 50, eta: float = 0.0, seed: int = 0, samples: int = 1) -> Predictor:
-    """A checkpoint (.safetensors), an exported model (.onnx with its .json sidecar) or 'standing'."""
+    """A checkpoint (.safetensors), an exported model (.onnx with its .json sidecar, or the int8
+    variant its sidecar names) or 'standing'."""
     if path == "standing":
         return StandingPredictor()
     if path.endswith(".onnx"):
-        import json
-
         import onnxruntime as ort
-        meta = json.loads(Path(path).with_suffix(".json").read_text())
+        meta = json.loads(_sidecar_of(Path(path)).read_text())
         opts = ort.SessionOptions()
         opts.intra_op_num_threads = torch.get_num_threads()  # as many as torch was given (--threads)
         session = ort.InferenceSession(path, opts, providers=["CPUExecutionProvider"])
@@ -159,6 +159,17 @@ def load_predictor(path: str, steps: int = 50, eta: float = 0.0, seed: int = 0, 
         return RegressionPredictor(model, meta["window"], meta["fps"])
     return DiffusionPredictor(_TorchDenoiser(model), GaussianDiffusion.of(meta), meta["window"], meta["fps"],
                               steps, eta, samples, seed)
+
+
+def _sidecar_of(onnx_path: Path) -> Path:
+    """`X.onnx` → `X.json`; a variant `X.int8.onnx` → the `X.json` that names it as its `wasm_variant`."""
+    own = onnx_path.with_suffix(".json")
+    if own.exists():
+        return own
+    base = onnx_path.with_name(onnx_path.name.split(".")[0] + ".json")
+    if base.exists() and json.loads(base.read_text()).get("wasm_variant") == onnx_path.name:
+        return base
+    raise FileNotFoundError(f"{onnx_path}: no sidecar ({own.name}, or a {base.name} that names it as its variant)")
 
 
 def _window_conditions(track_rot, track_pos, fps, ends, window):
