@@ -19,10 +19,11 @@ const jsonOut = option('--json', '');
 if (!(Number.isInteger(minutes) && minutes >= 2)) throw new Error('--minutes: a whole number, at least 2 (the first minute is the baseline)');
 declare const api: () => any;
 
-// What each minute switches to, in turn (every pairing of model and backend comes round).
+// What each minute switches to, in turn. 'automatic' restarts the worker too (on WASM where WebGPU
+// would run in software); WebGPU comes round less often: in software it takes minutes to load.
 const MODELS = ['regression baseline', 'BoDiffusion'];
 const STEPS = ['10', '3', '5'];
-const BACKENDS = ['WASM', 'WASM', 'WebGPU'];
+const BACKENDS = ['automatic', 'WASM', 'automatic', 'WebGPU'];
 
 const controller = (page: Page, name: string) =>
   page.locator('.lil-controller', { has: page.locator('.lil-name', { hasText: new RegExp(`^${name}$`) }) });
@@ -42,7 +43,7 @@ const preview = await startPreview();
 const browser = await launch();
 let failed = false;
 try {
-  const { page, log } = await openPage(browser, `${preview.url}?source=stream&recording=salsa.json&backend=wasm`);
+  const { page, log } = await openPage(browser, `${preview.url}?source=stream&recording=walk.json&backend=wasm`);
   await waitFor(page, () => api()?.live()?.pose, 'the first live pose', 120_000);
   const heaps: number[] = [];
   for (let minute = 0; minute < minutes; minute++) {
@@ -53,7 +54,7 @@ try {
       await steps.fill(STEPS[minute % STEPS.length]);
       await steps.press('Enter');
       await controller(page, 'backend').locator('select').selectOption({ label: BACKENDS[minute % BACKENDS.length] });
-      await waitFor(page, () => api().ready(), 'the model on the new backend', 120_000);
+      await waitFor(page, () => api().ready(), 'the model on the new backend', 300_000);
     }
     await controller(page, 'record live session \\(again: save\\)').locator('button').click();
     await page.waitForTimeout(5000);
