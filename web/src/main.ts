@@ -9,14 +9,17 @@ import { GlbAvatar } from './avatar/GlbAvatar';
 import { Mannequin } from './avatar/Mannequin';
 import { TrackerMarkers } from './avatar/TrackerMarkers';
 import { Engine } from './app/Engine';
+import { onFileDrop, pickFile, saveFile } from './app/files';
+import { FrameClock } from './app/FrameClock';
 import { Hud } from './app/Hud';
 import { jitter, jointErrors, LOWER_BODY, mean } from './app/liveMetrics';
+import { readPageOptions } from './app/settings';
 import { Stage } from './app/Stage';
+import { StatusLine } from './app/StatusLine';
 import { writeBvh } from './export/bvh';
 import { FullBody } from './FullBody';
 import { DesktopPuppet } from './live/DesktopPuppet';
 import { recordingSample } from './live/recordingStream';
-import { RollingStats } from './live/RollingStats';
 import { SessionRecorder } from './live/SessionRecorder';
 import type { Vec3 } from './kinematics/rotations';
 import { defaultSkeleton as skeleton } from './kinematics/skeleton';
@@ -25,47 +28,28 @@ import { PoseGuard } from './model/poseGuard';
 import type { PoseFrame } from './model/synthesis';
 import { MAX_BYTES, parseRecording, type Recording } from './recording/recording';
 import { MODEL_FPS, resampleRecording } from './recording/resample';
-import type { Backend, ModelName, Sampling, Timing } from './worker/protocol';
-import { BodyView, MIRROR_DISTANCE_M, type ViewMode } from './xr/BodyView';
+import type { Sampling, Timing } from './worker/protocol';
+import { BodyView, MIRROR_DISTANCE_M } from './xr/BodyView';
 import { standingHeadHeight } from './xr/calibration';
 import type { EmulatedHeadset } from './xr/EmulatedHeadset';
 import { XrPanel } from './xr/XrPanel';
 import { XrSession } from './xr/XrSession';
 
+// A link can choose what the page starts with: ?recording=salsa.json&model=regression&mode=streaming&backend=wasm
+const options = readPageOptions(location.search);
+const state = options.settings;
 // Absolute: the worker resolves relative URLs against its own script, not the page.
 const url = (path: string) => new URL(path, document.baseURI).href;
-// ?weights=float32: WASM loads the float32 model too, not the sidecar's int8 variant (for comparison).
-const int8 = new URLSearchParams(location.search).get('weights') !== 'float32';
 const MODELS = {
-  diffusion: { onnx: url('models/bodiffusion.onnx'), json: url('models/bodiffusion.json'), int8 },
-  regression: { onnx: url('models/regression.onnx'), json: url('models/regression.json'), int8 },
+  diffusion: { onnx: url('models/bodiffusion.onnx'), json: url('models/bodiffusion.json'), int8: options.int8 },
+  regression: { onnx: url('models/regression.onnx'), json: url('models/regression.json'), int8: options.int8 },
 };
 const GHOST_OFFSET = new THREE.Vector3(1.0, 0, 0);
 
 const app = document.querySelector<HTMLDivElement>('#app')!;
-const statusBox = document.querySelector<HTMLDivElement>('#status')!;
-// A link can choose what the page starts with: ?recording=salsa.json&model=regression&mode=streaming&backend=wasm
-const query = new URLSearchParams(location.search);
-const queryProblems: string[] = [];  // said in the status once the model is ready
-/** A whole number in lo … hi from the query, or null (absent); a bad value is said, not dropped silently. */
-function queryInt(name: string, lo: number, hi: number): number | null {
-  const text = query.get(name);
-  if (text === null) return null;
-  const value = Number(text);
-  if (Number.isInteger(value) && value >= lo && value <= hi) return value;
-  queryProblems.push(`Ignored ${name}=${text}: it must be a whole number from ${lo} to ${hi}.`);
-  return null;
-}
-/** One of `choices` from the query, the first where absent; a bad value is said, not dropped silently. */
-function queryChoice<T extends string>(name: string, choices: readonly T[]): T {
-  const text = query.get(name);
-  if (text === null || (choices as readonly string[]).includes(text)) return (text ?? choices[0]) as T;
-  queryProblems.push(`Ignored ${name}=${text}: it must be one of ${choices.join(', ')}.`);
-  return choices[0];
-}
-const quality = queryChoice('quality', ['high', 'low'] as const);
+const status = new StatusLine(document.querySelector<HTMLDivElement>('#status')!);
 // ?quality=low also starts the renderer without antialiasing (fixed once the WebGL context exists).
-const stage = new Stage(app, { antialias: quality !== 'low' });
+const stage = new Stage(app, { antialias: state.quality !== 'low' });
 const hud = new Hud(document.body);
 const engine = new Engine();
 const avatar = new Mannequin(skeleton);
@@ -79,28 +63,7 @@ const bodyView = new BodyView(body);
 const xrPanel = new XrPanel();  // the HUD inside XR; not in `body`, whose mirror would flip its text
 stage.scene.add(xrPanel);
 let glb: GlbAvatar | null = null;
-
-const state = {
-  source: queryChoice('source', ['recording', 'stream', 'puppet'] as const) as 'recording' | 'stream' | 'puppet' | 'xr',
-  recording: query.get('recording') ?? 'walk.json',
-  mode: queryChoice('mode', ['offline', 'streaming'] as const),
-  model: queryChoice<ModelName>('model', ['diffusion', 'regression']),
-  smoothing: queryChoice('smoothing', ['on', 'off'] as const) === 'on',  // the 1€ filter on streamed and live poses
-  reach: queryChoice('reach', ['on', 'off'] as const) === 'on',  // the head and wrists put at their tracking (IK)
-  steps: 5,
-  samples: 1,
-  speed: 1,
-  playing: true,
-  time: 0,
-  ghost: 'beside' as 'beside' | 'overlaid' | 'hidden',
-  errorColours: true,
-  backend: queryChoice<Backend | 'auto'>('backend', ['auto', 'webgpu', 'wasm']),
-  view: 'mirror' as ViewMode,
-  quality,
-};
-// ?render-scale=10: the canvas and XR framebuffer at 10 % (npm run bench:xr measures the pipeline so).
-const renderScale = (queryInt('render-scale', 5, 100) ?? 100) / 100;
-stage.setQuality(state.quality, renderScale);
+stage.setQuality(state.quality, options.renderScale);
 
 let recording: Recording | null = null;
 let live: FullBody | null = null;  // the live path, through the library's API
@@ -122,22 +85,17 @@ const modelLabel = () => (state.model === 'diffusion'
   ? `BoDiffusion, ${state.steps} steps × ${state.samples} sample${state.samples === 1 ? '' : 's'}` : 'regression baseline')
   + (streamed() && state.smoothing ? ', 1€ filter' : '') + (state.reach ? ', IK' : '');
 
-const startNotice: { text: string; kind: 'info' | 'error' } = { text: '', kind: 'info' };
-const asked = { steps: queryInt('steps', 1, 50), samples: queryInt('samples', 1, 8) };
-
 let computeToken = 0;
 const consoleErrors: string[] = [];
 const recentPositions: Vec3[][] = [];
 let lastShownFrame = -1;
 let lastColouring: { pose: PoseFrame | null; on: boolean } = { pose: null, on: true };
-let lastNow = performance.now();
-let renderFps = 0;
-const frameIntervals = new RollingStats(16384);
+const clock = new FrameClock();
 const guard = new PoseGuard();  // a non-finite pose is never drawn: the last good one is held
 const recorder = new SessionRecorder(30);
 // ?xr=emulate: an emulated headset (iwer) stands in for a real one; it must be installed before
 // the VR button looks for WebXR.
-const emulator: EmulatedHeadset | null = queryChoice('xr', ['off', 'emulate'] as const) === 'emulate'
+const emulator: EmulatedHeadset | null = options.emulateXr
   ? new (await import('./xr/EmulatedHeadset')).EmulatedHeadset() : null;
 let sourceBeforeXr = state.source;
 const xrPending = { calibrate: false, placeMirror: false };
@@ -148,7 +106,7 @@ const xr = new XrSession(stage.renderer, document.body, {
     startLive();
     stage.setPassthrough(mode === 'immersive-ar');
     xrPending.placeMirror = true;
-    showStatus('Stand straight and pull a trigger (or pinch) to calibrate your height; squeeze to switch mirror / first person.');
+    status.say('Stand straight and pull a trigger (or pinch) to calibrate your height; squeeze to switch mirror / first person.');
   },
   end: () => {
     state.source = sourceBeforeXr;
@@ -164,11 +122,6 @@ const xr = new XrSession(stage.renderer, document.body, {
   toggleRecording: () => toggleSessionRecording(),
 });
 
-function showStatus(message: string, kind: 'info' | 'error' = 'info'): void {
-  statusBox.textContent = message;
-  statusBox.className = message ? kind : '';
-}
-
 async function loadRecordingText(text: string, size: number, name: string): Promise<void> {
   try {
     const read = parseRecording(text, size);
@@ -179,17 +132,17 @@ async function loadRecordingText(text: string, size: number, name: string): Prom
     timeSlider?.max(rec.frames / rec.fps);
     streamCollected = [];
     const resampled = rec === read ? '' : ` (resampled to ${rec.frames} at ${rec.fps} Hz for the model)`;
-    showStatus(`${name}: ${read.frames} frames at ${read.fps} Hz${resampled}${rec.source ? ` — ${rec.source}` : ''}`);
+    status.say(`${name}: ${read.frames} frames at ${read.fps} Hz${resampled}${rec.source ? ` — ${rec.source}` : ''}`);
     await recompute();
   } catch (err) {
-    showStatus(`Could not load ${name}: ${(err as Error).message}. Still playing the previous recording.`, 'error');
+    status.say(`Could not load ${name}: ${(err as Error).message}. Still playing the previous recording.`, 'error');
   }
 }
 
 async function loadShippedRecording(file: string): Promise<void> {
   const response = await fetch(`recordings/${file}`);
   if (!response.ok) {
-    showStatus(`recordings/${file}: ${response.status} ${response.statusText}`, 'error');
+    status.say(`recordings/${file}: ${response.status} ${response.statusText}`, 'error');
     return;
   }
   const text = await response.text();
@@ -202,7 +155,7 @@ async function loadUserFile(file: File): Promise<void> {
     return;
   }
   if (file.size > MAX_BYTES) {
-    showStatus(`Could not load ${file.name}: file is ${(file.size / 2 ** 20).toFixed(1)} MiB; recordings are limited to ${MAX_BYTES / 2 ** 20} MiB. Still playing the previous recording.`, 'error');
+    status.say(`Could not load ${file.name}: file is ${(file.size / 2 ** 20).toFixed(1)} MiB; recordings are limited to ${MAX_BYTES / 2 ** 20} MiB. Still playing the previous recording.`, 'error');
     return;
   }
   await loadRecordingText(await file.text(), file.size, file.name);
@@ -215,9 +168,9 @@ async function loadAvatar(file: File): Promise<void> {
     glb = loaded;
     body.add(glb.root);
     avatar.visible = false;
-    showStatus(`Avatar ${file.name}: ${glb.mappedCount} of 22 joints mapped (${glb.rigName})`);
+    status.say(`Avatar ${file.name}: ${glb.mappedCount} of 22 joints mapped (${glb.rigName})`);
   } catch (err) {
-    showStatus(`Could not use ${file.name} as an avatar: ${(err as Error).message}`, 'error');
+    status.say(`Could not use ${file.name} as an avatar: ${(err as Error).message}`, 'error');
   }
 }
 
@@ -225,7 +178,7 @@ async function loadAvatar(file: File): Promise<void> {
 let workerLost: string | null = null;
 engine.onLost = (reason) => {
   workerLost = `The inference worker stopped (${reason}) and was started again.`;
-  showStatus(`The inference worker stopped (${reason}): starting a new one…`, 'error');
+  status.say(`The inference worker stopped (${reason}): starting a new one…`, 'error');
   void startEngine();
 };
 
@@ -234,25 +187,25 @@ async function startEngine(): Promise<void> {
   backendLabel = 'loading…';
   engine.onProgress = (file, loaded, total) => {
     const pct = total ? ` ${Math.round((100 * loaded) / total)}%` : ` ${(loaded / 2 ** 20).toFixed(1)} MiB`;
-    showStatus(`Loading ${file}…${pct}`);
+    status.say(`Loading ${file}…${pct}`);
   };
   try {
     const ready = await engine.start(state.backend, MODELS);
     if (!samplingChosen) {  // the first start only: a backend switch keeps what the user has
       samplingChosen = true;
-      const { note, ...initial } = initialSampling(ready.defaultSampling, ready.backend, asked);
+      const { note, ...initial } = initialSampling(ready.defaultSampling, ready.backend, options.asked);
       Object.assign(state, initial);
-      Object.assign(startNotice, { text: [note, ...queryProblems].join(' ').trim(), kind: queryProblems.length ? 'error' : 'info' });
+      status.notice = { text: [note, ...options.problems].join(' ').trim(), kind: options.problems.length ? 'error' : 'info' };
     }
     backendLabel = `${ready.backend} — ${ready.note}`;
     modelReady = true;
-    if (workerLost) Object.assign(startNotice, { text: workerLost, kind: 'info' });  // said until the user chooses
+    if (workerLost) status.notice = { text: workerLost, kind: 'info' };  // said until the user chooses
     workerLost = null;
-    showStatus(`Model ready on ${ready.backend}. ${ready.note}. ${startNotice.text}`.trim(), startNotice.kind);
+    status.say(`Model ready on ${ready.backend}. ${ready.note}. ${status.notice.text}`.trim(), status.notice.kind);
     await recompute();
   } catch (err) {
     backendLabel = 'none';
-    showStatus(`The model could not be loaded: ${(err as Error).message}`, 'error');
+    status.say(`The model could not be loaded: ${(err as Error).message}`, 'error');
   }
 }
 
@@ -262,7 +215,7 @@ function startLive(): void {
   if (state.source === 'recording') return;
   const fullBody = FullBody.attach(engine, bodyView, () => ({ model: state.model, sampling: sampling(), window: 41, smooth: state.smoothing, reach: state.reach }), guard);
   // While a new worker starts (engine.onLost), the requests the old one dropped are not news.
-  fullBody.onError = (e) => { if (modelReady) showStatus(`Live synthesis failed: ${e.message}`, 'error'); };
+  fullBody.onError = (e) => { if (modelReady) status.say(`Live synthesis failed: ${e.message}`, 'error'); };
   fullBody.onTrackingFrame = (frame) => recorder.add(frame, fullBody.session.latestPose());
   live = fullBody;
 }
@@ -282,9 +235,9 @@ function xrFrame(body: FullBody, now: number, frame: XRFrame | undefined): void 
     xrPending.calibrate = false;
     try {
       const scale = body.calibrate();
-      showStatus(`Calibrated: head joint ${(standingHeadHeight(skeleton) / scale).toFixed(2)} m above the floor, tracking scaled by ${scale.toFixed(3)}.`);
+      status.say(`Calibrated: head joint ${(standingHeadHeight(skeleton) / scale).toFixed(2)} m above the floor, tracking scaled by ${scale.toFixed(3)}.`);
     } catch (err) {
-      showStatus(`Calibration failed: ${(err as Error).message}`, 'error');
+      status.say(`Calibration failed: ${(err as Error).message}`, 'error');
     }
   }
   xr.pollButtons(frame);
@@ -300,15 +253,15 @@ function xrFrame(body: FullBody, now: number, frame: XRFrame | undefined): void 
 function toggleSessionRecording(): void {
   if (!recorder.recording) {
     recorder.start();
-    showStatus('Recording the live session (tracking and the synthesised body)… press again to stop and download.');
+    status.say('Recording the live session (tracking and the synthesised body)… press again to stop and download.');
     return;
   }
   recorder.stop();
   try {
     saveFile(recorder.toJson(`live session (${state.source}, ${state.model}), ${new Date().toISOString()}`), 'bodiffusion-session.json', 'application/json');
-    showStatus(`Saved ${recorder.frames} frames (${(recorder.frames / 30).toFixed(1)} s); open it to replay.`);
+    status.say(`Saved ${recorder.frames} frames (${(recorder.frames / 30).toFixed(1)} s); open it to replay.`);
   } catch (err) {
-    showStatus(`Nothing to save: ${(err as Error).message}`, 'error');
+    status.say(`Nothing to save: ${(err as Error).message}`, 'error');
   }
 }
 
@@ -320,15 +273,15 @@ async function recompute(): Promise<void> {
   if (!recording || !modelReady || state.mode !== 'offline') return;
   const token = ++computeToken;
   const rec = recording;
-  showStatus(`Synthesising ${rec.frames} frames offline (${modelLabel()})…`);
+  status.say(`Synthesising ${rec.frames} frames offline (${modelLabel()})…`);
   try {
     const result = await engine.offline(state.model, sampling(), rec.tracking, state.reach);
     if (token !== computeToken || rec !== recording) return;
     offlinePoses = result.poses;
     timing = result.timing;
-    showStatus(startNotice.text, startNotice.kind);  // what the page chose or ignored stays said
+    status.sayNotice();  // what the page chose or ignored stays said
   } catch (err) {
-    if (token === computeToken) showStatus(`Synthesis failed: ${(err as Error).message}`, 'error');
+    if (token === computeToken) status.say(`Synthesis failed: ${(err as Error).message}`, 'error');
   }
 }
 
@@ -343,7 +296,7 @@ function requestStreamFrame(frame: number): void {
       streamCollected.push(result.poses[0]);
       timing = result.timing;
     }
-  }).catch((err: Error) => showStatus(`Streaming failed: ${err.message}`, 'error')).finally(() => { streamBusy = false; });
+  }).catch((err: Error) => status.say(`Streaming failed: ${err.message}`, 'error')).finally(() => { streamBusy = false; });
 }
 
 function shownPose(frame: number): PoseFrame | null {
@@ -376,18 +329,15 @@ function liveFrame(now: number, frame: XRFrame | undefined): void {
     if (!xr.active) stage.follow(new THREE.Vector3(pose.positions[0][0], 0, pose.positions[0][2]));
   }
   const lost = session.resampler.state.map((s, k) => (s === 'tracked' ? '' : `${['head', 'left hand', 'right hand'][k]} ${s}`)).filter(Boolean);
-  hud.update({ renderFps, msPerForward: session.timing?.msPerForward ?? NaN, msPerWindow: session.timing?.msPerWindow ?? NaN,
+  hud.update({ renderFps: clock.fps, msPerForward: session.timing?.msPerForward ?? NaN, msPerWindow: session.timing?.msPerWindow ?? NaN,
     backend: backendLabel, model: modelLabel(), mpjpeCm: NaN, lowerPeCm: NaN, jitter: NaN, tracking: lost.length ? `LOST: ${lost.join(', ')}` : 'all tracked',
     latencyMs: [session.latency.percentile(50), session.latency.percentile(95)], poseNote: guard.note() }, false);
   if (xr.active) xrPanel.show(recorder.recording ? [...hud.lines, `REC ${(recorder.frames / 30).toFixed(1)} s (A / X: stop)`] : hud.lines, now);
 }
 
 stage.setFrameCallback((now, xrFrame) => {
-  const dt = Math.min(0.1, (now - lastNow) / 1000);
-  frameIntervals.add(now - lastNow);
-  lastNow = now;
+  const dt = clock.tick(now);
   emulator?.update(now, xrFrame, xr.space);
-  renderFps = renderFps ? 0.95 * renderFps + 0.05 / Math.max(dt, 1e-3) : 1 / Math.max(dt, 1e-3);
   if (state.source !== 'recording') {
     liveFrame(now, xrFrame);
     return;
@@ -425,7 +375,7 @@ stage.setFrameCallback((now, xrFrame) => {
     }
     stage.follow(new THREE.Vector3(pose.rootPos[0] + (ghost.visible ? offset.x / 2 : 0), 0, pose.rootPos[2]));
   }
-  hud.update({ renderFps, msPerForward: timing?.msPerForward ?? NaN, msPerWindow: timing?.msPerWindow ?? NaN, backend: backendLabel,
+  hud.update({ renderFps: clock.fps, msPerForward: timing?.msPerForward ?? NaN, msPerWindow: timing?.msPerWindow ?? NaN, backend: backendLabel,
     model: modelLabel(), ...values, poseNote: guard.note() },
     frame !== lastShownFrame);
   lastShownFrame = frame;
@@ -434,27 +384,10 @@ stage.setFrameCallback((now, xrFrame) => {
 function downloadBvh(): void {
   const poses = state.mode === 'offline' ? offlinePoses : streamCollected;
   if (!recording || !poses?.length) {
-    showStatus('Nothing synthesised yet to export.', 'error');
+    status.say('Nothing synthesised yet to export.', 'error');
     return;
   }
   saveFile(writeBvh(skeleton, poses, recording.fps), `bodiffusion-${state.mode}.bvh`, 'text/plain');
-}
-
-/** Offers `text` as a download named `name`. */
-function saveFile(text: string, name: string, type: string): void {
-  const a = document.createElement('a');
-  a.href = URL.createObjectURL(new Blob([text], { type }));
-  a.download = name;
-  a.click();
-  URL.revokeObjectURL(a.href);
-}
-
-function pickFile(accept: string): void {
-  const input = document.createElement('input');
-  input.type = 'file';
-  input.accept = accept;
-  input.onchange = () => { if (input.files?.[0]) void loadUserFile(input.files[0]); };
-  input.click();
 }
 
 async function buildGui(): Promise<void> {
@@ -463,14 +396,14 @@ async function buildGui(): Promise<void> {
   gui.add(state, 'source', { 'recording (playback)': 'recording', 'live: recording as a stream': 'stream', 'live: desktop puppet (WASDQE C, shift-drag)': 'puppet' })
     .name('source').onChange(startLive);
   gui.add(state, 'recording', Object.fromEntries(index.map((r) => [r.title, r.file]))).name('recording').onChange((f: string) => void loadShippedRecording(f));
-  gui.add({ open: () => pickFile('.json,application/json') }, 'open').name('open recording…');
+  gui.add({ open: () => pickFile('.json,application/json', (f) => void loadUserFile(f)) }, 'open').name('open recording…');
   gui.add(state, 'playing').name('play').listen();
   timeSlider = gui.add(state, 'time', 0, 60, 0.01).name('time (s)').listen().onChange(() => { streamPose = null; });
   gui.add(state, 'speed', 0.1, 2, 0.05).name('speed');
   gui.add(state, 'mode', { 'offline (whole clip)': 'offline', 'streaming (causal)': 'streaming' }).name('mode').onChange(() => void recompute());
   gui.add(state, 'model', { 'BoDiffusion': 'diffusion', 'regression baseline': 'regression' }).name('model').onChange(() => void recompute());
   const samplingChanged = () => {
-    Object.assign(startNotice, { text: '', kind: 'info' });  // the user's own choice now
+    status.notice = { text: '', kind: 'info' };  // the user's own choice now
     void recompute();
   };
   gui.add(state, 'steps', 1, 50, 1).name('DDIM steps').listen().onFinishChange(samplingChanged);
@@ -480,21 +413,14 @@ async function buildGui(): Promise<void> {
   gui.add(state, 'backend', { automatic: 'auto', WebGPU: 'webgpu', WASM: 'wasm' }).name('backend').onChange(() => void startEngine());
   gui.add(state, 'ghost', { beside: 'beside', overlaid: 'overlaid', hidden: 'hidden' }).name('ground truth');
   gui.add(state, 'errorColours').name('error colours');
-  gui.add(state, 'quality', { high: 'high', 'low (weak GPU)': 'low' }).name('render quality').onChange((q: 'high' | 'low') => stage.setQuality(q, renderScale));
+  gui.add(state, 'quality', { high: 'high', 'low (weak GPU)': 'low' }).name('render quality').onChange((q: 'high' | 'low') => stage.setQuality(q, options.renderScale));
   gui.add({ bvh: downloadBvh }, 'bvh').name('export BVH');
   gui.add({ record: toggleSessionRecording }, 'record').name('record live session (again: save)');
   gui.add(state, 'view', { mirror: 'mirror', 'first person': 'first-person' }).name('XR view').listen();
-  gui.add({ glb: () => pickFile('.glb,.gltf') }, 'glb').name('load GLB avatar…');
+  gui.add({ glb: () => pickFile('.glb,.gltf', (f) => void loadUserFile(f)) }, 'glb').name('load GLB avatar…');
 }
 
-window.addEventListener('dragover', (e) => { e.preventDefault(); document.body.classList.add('dragging'); });
-window.addEventListener('dragleave', () => document.body.classList.remove('dragging'));
-window.addEventListener('drop', (e) => {
-  e.preventDefault();
-  document.body.classList.remove('dragging');
-  const file = e.dataTransfer?.files[0];
-  if (file) void loadUserFile(file);
-});
+onFileDrop((file) => void loadUserFile(file));
 window.addEventListener('error', (e) => consoleErrors.push(String(e.message)));
 
 // For the browser tests: the state of the page, read-only.
@@ -509,7 +435,7 @@ Object.assign(window, {
     offlinePoses: () => offlinePoses?.map((p) => ({ localRot: p.localRot.map((m) => Array.from(m)), rootPos: p.rootPos })),
     avatarJoints: () => avatar.jointPositions(),
     glbJoints: () => glb?.jointPositions() ?? null,
-    status: () => statusBox.textContent,
+    status: () => status.text,
     loadRecordingText: (text: string, name: string) => loadRecordingText(text, text.length, name),
     loadAvatarBytes: async (bytes: ArrayBuffer, name: string) => loadAvatar(new File([bytes], name)),
     bvh: () => (offlinePoses && recording ? writeBvh(skeleton, offlinePoses, recording.fps) : null),
@@ -524,10 +450,10 @@ Object.assign(window, {
         readyMedian: s.readyLatency.percentile(50), readyP95: s.readyLatency.percentile(95),
         handOffsetCmMedian: s.handOffsetCm.percentile(50), handOffsetCmP95: s.handOffsetCm.percentile(95) } : null;
     },
-    renderFps: () => 1000 / frameIntervals.percentile(50),
+    renderFps: () => 1000 / clock.intervals.percentile(50),
     crashWorker: () => engine.crashWorker(),
     drawnPoses: () => ({ finite: guard.passed, held: guard.held }),
-    resetStats: () => { frameIntervals.clear(); live?.session.latency.clear(); live?.session.readyLatency.clear(); live?.session.handOffsetCm.clear(); },
+    resetStats: () => { clock.intervals.clear(); live?.session.latency.clear(); live?.session.readyLatency.clear(); live?.session.handOffsetCm.clear(); },
     emulator: () => emulator,
     followRecording: () => { if (recording) emulator?.follow(recording); },
     holdRecording: (seconds: number) => { if (recording) emulator?.holdAt(recording, seconds); },

@@ -1,0 +1,79 @@
+/**
+ * The page's settings (what the panel shows and sets, and the tests read and set as
+ * `window.__bodiffusion.state`) and the options the address starts the page with.
+ */
+import type { Backend, ModelName } from '../worker/protocol';
+import type { ViewMode } from '../xr/BodyView';
+import { PageQuery } from './PageQuery';
+
+/** Where the shown body comes from: the recording played back, or a live source (WebXR while a session runs). */
+export type SourceName = 'recording' | 'stream' | 'puppet' | 'xr';
+export type Quality = 'high' | 'low';
+
+export interface Settings {
+  source: SourceName;
+  /** The shipped recording's file (public/recordings/). */
+  recording: string;
+  mode: 'offline' | 'streaming';
+  model: ModelName;
+  /** The 1€ filter on streamed and live poses. */
+  smoothing: boolean;
+  /** The head and wrists put at their tracking (IK). */
+  reach: boolean;
+  steps: number;
+  samples: number;
+  speed: number;
+  playing: boolean;
+  /** Seconds into the recording. */
+  time: number;
+  ghost: 'beside' | 'overlaid' | 'hidden';
+  errorColours: boolean;
+  backend: Backend | 'auto';
+  view: ViewMode;
+  quality: Quality;
+}
+
+export interface PageOptions {
+  settings: Settings;
+  /** ?render-scale=10: the canvas and XR framebuffer at 10 % (npm run bench:xr measures the pipeline so). */
+  renderScale: number;
+  /** ?steps, ?samples: the sampling asked for (null: the model's default). */
+  asked: { steps: number | null; samples: number | null };
+  /** ?xr=emulate: an emulated headset (iwer) stands in for a real one. */
+  emulateXr: boolean;
+  /** False with ?weights=float32: WASM loads the float32 model too, not the sidecar's int8 variant (for comparison). */
+  int8: boolean;
+  /** The options ignored, and why (said in the status once the model is ready). */
+  problems: string[];
+}
+
+export function readPageOptions(search: string): PageOptions {
+  const query = new PageQuery(search);
+  const quality = query.choice<Quality>('quality', ['high', 'low']);
+  const settings: Settings = {
+    source: query.choice<SourceName>('source', ['recording', 'stream', 'puppet']),
+    recording: query.text('recording') ?? 'walk.json',
+    mode: query.choice('mode', ['offline', 'streaming'] as const),
+    model: query.choice<ModelName>('model', ['diffusion', 'regression']),
+    smoothing: query.choice('smoothing', ['on', 'off']) === 'on',
+    reach: query.choice('reach', ['on', 'off']) === 'on',
+    steps: 5,
+    samples: 1,
+    speed: 1,
+    playing: true,
+    time: 0,
+    ghost: 'beside',
+    errorColours: true,
+    backend: query.choice<Backend | 'auto'>('backend', ['auto', 'webgpu', 'wasm']),
+    view: 'mirror',
+    quality,
+  };
+  return {
+    settings,
+    renderScale: (query.int('render-scale', 5, 100) ?? 100) / 100,
+    asked: { steps: query.int('steps', 1, 50), samples: query.int('samples', 1, 8) },
+    emulateXr: query.choice('xr', ['off', 'emulate']) === 'emulate',
+    int8: query.text('weights') !== 'float32',
+    problems: query.problems,
+  };
+}
