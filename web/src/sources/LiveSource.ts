@@ -1,0 +1,43 @@
+/**
+ * What the live sources share: their readings go into FullBody (the library's live path: resampled
+ * to 30 Hz, the causal model in the worker, the newest pose eased in, the head and wrists put at
+ * the newest reading), and each display frame yields its pose, the newest 30 Hz tracking for the
+ * markers (faded where lost) and the HUD's live lines: the lost joints and the latency.
+ */
+import type { FullBody } from '../FullBody';
+import type { PoseFrame } from '../model/synthesis';
+import type { Source, SourceFrame } from './Source';
+
+const JOINT_NAMES = ['head', 'left hand', 'right hand'];
+
+export abstract class LiveSource implements Source {
+  /** `body` is the source's own: a new source, a new body (its window starts empty). */
+  constructor(readonly body: FullBody) {}
+
+  /** Gives the body this display frame's reading and updates its pose. */
+  protected abstract read(now: number, xrFrame?: XRFrame): void;
+
+  frame(now: number, _dt: number, xrFrame?: XRFrame): SourceFrame {
+    this.read(now, xrFrame);
+    const { session } = this.body;  // after the reading: calibrating starts a new session
+    const lost = session.resampler.state.map((s, k) => (s === 'tracked' ? '' : `${JOINT_NAMES[k]} ${s}`)).filter(Boolean);
+    return {
+      tracking: session.newestTracking(), confidence: session.resampler.confidence, pose: drawnPose(this.body),
+      ghost: null, errors: null, newFrame: false,  // live: no ground truth
+      hud: { msPerForward: session.timing?.msPerForward ?? NaN, msPerWindow: session.timing?.msPerWindow ?? NaN,
+        mpjpeCm: NaN, lowerPeCm: NaN, jitter: NaN, tracking: lost.length ? `LOST: ${lost.join(', ')}` : 'all tracked',
+        latencyMs: [session.latency.percentile(50), session.latency.percentile(95)] },
+    };
+  }
+
+  dispose(): void {
+    this.body.dispose();
+  }
+}
+
+/** The pose the body draws (applyTo gives it to any avatar; the page draws it on its own). */
+function drawnPose(body: FullBody): PoseFrame | null {
+  let pose: PoseFrame | null = null;
+  body.applyTo({ setPose: (localRot, rootPos) => { pose = { localRot, rootPos }; } });
+  return pose;
+}

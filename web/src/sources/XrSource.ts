@@ -1,0 +1,59 @@
+/**
+ * Live from a WebXR headset: each XR frame's headset and controllers (or tracked hands) into the
+ * body. At the session's first frame the mirror (and the XR panel beside it) is put in front of the
+ * user; on a trigger pull (or pinch) the user's height is calibrated; A / X are polled (recording);
+ * the view (mirror or first person) follows the settings, the avatar's head hidden in first person.
+ */
+import * as THREE from 'three';
+import type { BodyDisplay } from '../app/BodyDisplay';
+import type { Settings } from '../app/settings';
+import type { StatusLine } from '../app/StatusLine';
+import type { FullBody } from '../FullBody';
+import { defaultSkeleton as skeleton } from '../kinematics/skeleton';
+import { MIRROR_DISTANCE_M } from '../xr/BodyView';
+import { standingHeadHeight } from '../xr/calibration';
+import type { XrPanel } from '../xr/XrPanel';
+import type { XrSession } from '../xr/XrSession';
+import { LiveSource } from './LiveSource';
+
+export class XrSource extends LiveSource {
+  private placeMirror = true;
+  private calibrating = false;
+
+  constructor(body: FullBody, private readonly xr: XrSession, private readonly display: BodyDisplay, private readonly panel: XrPanel,
+    private readonly settings: Settings, private readonly status: StatusLine) {
+    super(body);
+  }
+
+  /** Calibrates at the next frame that tracks the head. */
+  calibrate(): void {
+    this.calibrating = true;
+  }
+
+  protected read(now: number, frame?: XRFrame): void {
+    // The unscaled head only when asked for: the body reads the frame once more below.
+    const head = this.placeMirror || this.calibrating ? this.xr.head(frame) : null;
+    if (head) {
+      const forward = new THREE.Vector3(head.rot[2], head.rot[5], head.rot[8]);  // the head joint faces its +Z
+      const at = new THREE.Vector3(...head.pos);
+      this.display.view.placeMirror(at, forward);
+      this.panel.place(at.clone().addScaledVector(forward.setY(0).normalize(), MIRROR_DISTANCE_M), at);
+      this.placeMirror = false;
+    }
+    if (head && this.calibrating) {
+      this.calibrating = false;
+      try {
+        const scale = this.body.calibrate();
+        this.status.say(`Calibrated: head joint ${(standingHeadHeight(skeleton) / scale).toFixed(2)} m above the floor, tracking scaled by ${scale.toFixed(3)}.`);
+      } catch (err) {
+        this.status.say(`Calibration failed: ${(err as Error).message}`, 'error');
+      }
+    }
+    this.xr.pollButtons(frame);
+    this.display.view.mode = this.settings.view;
+    this.display.view.update();
+    this.display.setHeadVisible(this.settings.view !== 'first-person');
+    if (frame && this.xr.space) this.body.updateFromXRFrame(frame, this.xr.space, now);
+    else this.body.update(now);
+  }
+}
