@@ -1,6 +1,7 @@
 // A user's GLB avatar, read in node by three's own GLTFLoader: placed on the body whatever the file's
-// units and node transforms (issue 15 §6), and a seeded fuzz of bad files (issue 15 §3), each of
-// which must be refused with a message saying what is wrong, or load as a whole, drivable avatar.
+// units and node transforms (issue 15 §6), VRM 1.0 and 0.x files by their humanoid map (issue 16 §2),
+// and a seeded fuzz of bad files (issue 15 §3), each of which must be refused with a message saying
+// what is wrong, or load as a whole, drivable avatar.
 import { existsSync, readFileSync } from 'node:fs';
 import * as THREE from 'three';
 import { describe, expect, it, vi } from 'vitest';
@@ -8,8 +9,8 @@ import { BodyView } from '../../web/src/xr/BodyView';
 import { GlbAvatar, REQUIRED_JOINTS } from '../../web/src/avatar/GlbAvatar';
 import { MAX_AVATAR_BYTES } from '../../web/src/avatar/gltfFile';
 import { Mannequin } from '../../web/src/avatar/Mannequin';
-import type { Vec3 } from '../../web/src/kinematics/rotations';
-import { defaultSkeleton as skeleton, NUM_JOINTS } from '../../web/src/kinematics/skeleton';
+import { identity, type Vec3 } from '../../web/src/kinematics/rotations';
+import { defaultSkeleton as skeleton, HEAD, NUM_JOINTS } from '../../web/src/kinematics/skeleton';
 import { parseRecording } from '../../web/src/recording/recording';
 
 // Node has no image decoder: a texture becomes a 1×1 placeholder (what is tested is the skeleton
@@ -40,6 +41,10 @@ const BONE_TOLERANCE_M = 0.002;
 // The avatar's soles against the mannequin's in the same frame: its shoes are not the mannequin's
 // feet (measured 0.2 to 3.5 cm apart over the idle and salsa clips; 99 to 106 cm before the fix).
 const SOLE_TOLERANCE_M = 0.05;
+// A VRM's bones, turned through the library's normalised rig, against the same rig's read by names:
+// rounding and the file's own slight non-uniform scales (measured: under 5e-8 rad on the built rig,
+// 6e-6 on the Quaternius avatar, whose bones are scaled by up to 1 ± 6e-6).
+const TURN_TOLERANCE_RAD = 1e-4;
 const CASE_TIMEOUT_MS = 10_000;
 
 const recording = (name: string) => parseRecording(readFileSync(`public/recordings/${name}`, 'utf8')).groundTruth!;
@@ -157,12 +162,16 @@ function meshBox(root: THREE.Object3D): THREE.Box3 {
   return box;
 }
 
-/** The largest distance of a mapped bone from its joint, with the body in `place` (null: the room's origin). */
-function worstBone(avatar: GlbAvatar, localRot: Float64Array[], rootPos: Vec3, place: THREE.Object3D | null = null): { m: number; joint: string } {
+/**
+ * The largest distance of a mapped bone from its joint, with the body in `place` (null: the room's
+ * origin); with `names`, each joint's bone is the file's node of that name.
+ */
+function worstBone(avatar: GlbAvatar, localRot: Float64Array[], rootPos: Vec3, place: THREE.Object3D | null = null, names?: string[]): { m: number; joint: string } {
   avatar.setPose(localRot, rootPos);
   const joints = skeleton.forwardKinematics(localRot, rootPos).globalPos.map((p) => new THREE.Vector3(...p).applyMatrix4(place?.matrixWorld ?? new THREE.Matrix4()));
   let worst = { m: 0, joint: '' };
-  avatar.jointPositions().forEach((p, j) => {
+  const bones = names ? names.map((n) => avatar.root.getObjectByName(n)!.getWorldPosition(new THREE.Vector3()).toArray()) : avatar.jointPositions();
+  bones.forEach((p, j) => {
     const d = p ? distance(p, joints[j].toArray()) : 0;
     if (!(d <= worst.m)) worst = { m: d, joint: skeleton.names[j] };
   });
@@ -219,6 +228,153 @@ describe('a loaded avatar stands where the body is', () => {
     for (let f = 0; f < gt.rootPos.length; f += 5) {
       const worst = worstBone(avatar, gt.localRot[f], gt.rootPos[f], place);
       expect(worst.m, `frame ${f}: ${worst.joint}`).toBeLessThan(BONE_TOLERANCE_M);
+    }
+  });
+});
+
+// --- VRM files ---
+
+// The VRM humanoid bone of each of our joints, in our order (VRM 1.0 and 0.x name these alike).
+const VRM_HUMAN_BONES = ['hips', 'leftUpperLeg', 'rightUpperLeg', 'spine', 'leftLowerLeg', 'rightLowerLeg', 'chest', 'leftFoot', 'rightFoot',
+  'upperChest', 'leftToes', 'rightToes', 'neck', 'leftShoulder', 'rightShoulder', 'head', 'leftUpperArm', 'rightUpperArm', 'leftLowerArm',
+  'rightLowerArm', 'leftHand', 'rightHand'];
+
+/**
+ * `bytes` (its bones for our joints named `boneNames`) as a VRM 1.0 or 0.x file whose humanoid map
+ * names them, less the humanoid bones in `omit`. The bones are renamed to nonsense, so that only the
+ * map can find them; `names` are their new names, in our joint order.
+ */
+function asVrm(bytes: Uint8Array, boneNames: string[], version: '1.0' | '0.x', omit: string[] = []): { bytes: Uint8Array; names: string[] } {
+  const { json, bin } = readGlb(bytes);
+  const nodes = boneNames.map((name) => json.nodes.findIndex((n: Json) => n.name === name));
+  const names = nodes.map((i, j) => (json.nodes[i].name = `qz${(j * 7 + 3) % 22}w${j}`));
+  const mapped = VRM_HUMAN_BONES.map((bone, j) => [bone, nodes[j]] as const).filter(([bone]) => !omit.includes(bone));
+  json.extensionsUsed = [version === '1.0' ? 'VRMC_vrm' : 'VRM'];
+  json.extensions = version === '1.0'
+    ? { VRMC_vrm: { specVersion: '1.0', meta: { name: 'test', authors: ['bodiffusion-web'], licenseUrl: 'https://vrm.dev/licenses/1.0/' },
+      humanoid: { humanBones: Object.fromEntries(mapped.map(([bone, node]) => [bone, { node }])) } } }
+    : { VRM: { specVersion: '0.0', meta: { title: 'test', author: 'bodiffusion-web', licenseName: 'CC0' },
+      humanoid: { humanBones: mapped.map(([bone, node]) => ({ bone, node, useDefaultValues: true })) } } };
+  return { bytes: writeGlb(json, bin), names };
+}
+
+/** A VRM 1.0 file with a strand of hair under its head: a spring bone 20 cm long (VRMC_springBone). */
+function withHair(bytes: Uint8Array): Uint8Array {
+  const { json, bin } = readGlb(bytes);
+  const head = json.extensions.VRMC_vrm.humanoid.humanBones.head.node;
+  const root = json.nodes.length;
+  // In the file's centimetres: from the back of the head, hanging.
+  json.nodes.push({ name: 'hairRoot', translation: [0, 10, -8], children: [root + 1] }, { name: 'hairTip', translation: [0, -20, 0] });
+  (json.nodes[head].children ??= []).push(root);
+  json.extensionsUsed.push('VRMC_springBone');
+  json.extensions.VRMC_springBone = { specVersion: '1.0',
+    springs: [{ name: 'hair', joints: [{ node: root, hitRadius: 0, stiffness: 1, gravityPower: 0, dragForce: 0.4 }, { node: root + 1 }] }] };
+  return writeGlb(json, bin);
+}
+
+/**
+ * The largest angle between the world rotations of two avatars' bones for our joints, found by their
+ * names (as three.js keeps them). Normalised: a world matrix's decomposition is off unit length by
+ * the file's float32 rounding (3e-7), which angleTo (an arccos near 1) would read as a milliradian.
+ */
+function worstTurn(a: GlbAvatar, aNames: string[], b: GlbAvatar, bNames: string[]): { rad: number; joint: string } {
+  const turn = (avatar: GlbAvatar, name: string) => avatar.root.getObjectByName(THREE.PropertyBinding.sanitizeNodeName(name))!.getWorldQuaternion(new THREE.Quaternion()).normalize();
+  let worst = { rad: 0, joint: '' };
+  aNames.forEach((name, j) => {
+    const rad = turn(a, name).angleTo(turn(b, bNames[j]));
+    if (!(rad <= worst.rad)) worst = { rad, joint: skeleton.names[j] };
+  });
+  return worst;
+}
+
+describe('VRM avatars: their bones are those their humanoid map names', () => {
+  // VRM 1.0 faces +Z, VRM 0.x −Z; the built Mixamo rig faces −Z, the Quaternius avatar +Z.
+  const facing = (bytes: Uint8Array, faces: '+Z' | '-Z', version: '1.0' | '0.x') => ((faces === '+Z') === (version === '1.0') ? bytes : reframed(bytes, 1, 180));
+
+  it('a VRM 1.0 and a VRM 0.x built here, in centimetres, follow the body in the XR mirror, turned as the rig read by its names is', async () => {
+    for (const version of ['1.0', '0.x'] as const) {
+      const { bytes, names } = asVrm(facing(mixamoAvatar(), '-Z', version), MIXAMO_BONES, version);
+      const [avatar, byNames] = [await load(bytes), await load(mixamoAvatar())];
+      expect([avatar.mappedCount, avatar.rigName]).toEqual([22, `VRM ${version}`]);
+      const place = new THREE.Group();
+      place.add(avatar.root, byNames.root);
+      const view = new BodyView(place);
+      view.setScale(1.1);
+      view.placeMirror(new THREE.Vector3(0.4, 1.6, -0.3), new THREE.Vector3(1, 0, -1));
+      view.update();
+      place.updateMatrixWorld(true);
+      const gt = recording('walk.json');
+      for (let f = 0; f < gt.rootPos.length; f += 5) {
+        const worst = worstBone(avatar, gt.localRot[f], gt.rootPos[f], place, names);
+        expect(worst.m, `VRM ${version} frame ${f}: ${worst.joint}`).toBeLessThan(BONE_TOLERANCE_M);
+        byNames.setPose(gt.localRot[f], gt.rootPos[f]);
+        const turned = worstTurn(avatar, names, byNames, MIXAMO_BONES);
+        expect(turned.rad, `VRM ${version} frame ${f}: ${turned.joint} turned`).toBeLessThan(TURN_TOLERANCE_RAD);
+      }
+    }
+  });
+
+  it.skipIf(!existsSync(QUATERNIUS))('the Quaternius avatar as VRM 1.0 and 0.x: every bone on its joint and turned as by names, its soles where the mannequin\'s are (idle, salsa)', async () => {
+    const mannequin = new Mannequin(skeleton);
+    const byNames = await load(readFileSync(QUATERNIUS));
+    new THREE.Group().add(byNames.root);
+    for (const version of ['1.0', '0.x'] as const) {
+      const { bytes, names } = asVrm(facing(readFileSync(QUATERNIUS), '+Z', version), QUATERNIUS_BONES, version);
+      const avatar = await load(bytes);
+      expect([avatar.mappedCount, avatar.rigName]).toEqual([22, `VRM ${version}`]);
+      new THREE.Group().add(avatar.root);
+      for (const name of ['idle.json', 'salsa.json']) {
+        const gt = recording(name);
+        for (let f = 0; f < gt.rootPos.length; f += 3) {
+          const worst = worstBone(avatar, gt.localRot[f], gt.rootPos[f], null, names);
+          expect(worst.m, `VRM ${version}, ${name} frame ${f}: ${worst.joint}`).toBeLessThan(BONE_TOLERANCE_M);
+          byNames.setPose(gt.localRot[f], gt.rootPos[f]);
+          const turned = worstTurn(avatar, names, byNames, QUATERNIUS_BONES);
+          expect(turned.rad, `VRM ${version}, ${name} frame ${f}: ${turned.joint} turned`).toBeLessThan(TURN_TOLERANCE_RAD);
+          mannequin.setPose(gt.localRot[f], gt.rootPos[f]);
+          expect(Math.abs(meshBox(avatar.root).min.y - meshBox(mannequin).min.y), `VRM ${version}, ${name} frame ${f}: soles`).toBeLessThan(SOLE_TOLERANCE_M);
+        }
+      }
+    }
+  }, 60_000);
+
+  it('without the humanoid map the same bones are not found: their names say nothing', async () => {
+    const { json, bin } = readGlb(asVrm(mixamoAvatar(), MIXAMO_BONES, '0.x').bytes);
+    delete json.extensions;
+    delete json.extensionsUsed;
+    await expect(load(writeGlb(json, bin))).rejects.toThrow(/^no bone found for pelvis, spine1, head, left_hip, /);
+  });
+
+  it('its spring bones swing when the body moves and settle once it stops: each pose moves them by the time since the last', async () => {
+    let ms = 0;
+    const clock = vi.spyOn(performance, 'now').mockImplementation(() => ms);
+    try {
+      // Facing −Z, as exporters leave some VRM 1.0 files: loading turns it, and its springs must start at rest after that.
+      const { bytes, names } = asVrm(mixamoAvatar(), MIXAMO_BONES, '1.0');
+      const avatar = await load(withHair(bytes));
+      new THREE.Group().add(avatar.root);
+      const [head, tip] = [avatar.root.getObjectByName(names[HEAD])!, avatar.root.getObjectByName('hairTip')!];
+      const hanging = () => tip.getWorldPosition(new THREE.Vector3()).sub(head.getWorldPosition(new THREE.Vector3()));
+      const rest = skeleton.restPositions();
+      const still = rest.map(() => identity());
+      const pose = (x: number) => { ms += 1000 / 30; avatar.setPose(still, [rest[0][0] + x, rest[0][1], rest[0][2]]); };
+      pose(0);
+      const before = hanging();
+      pose(0.3);  // a step of 30 cm sideways in one frame
+      const swung = hanging().distanceTo(before);
+      for (let f = 0; f < 150; f++) pose(0.3);  // 5 s standing
+      const settled = hanging().distanceTo(before);
+      expect(swung).toBeGreaterThan(0.02);
+      expect(settled).toBeLessThan(0.001);
+    } finally {
+      clock.mockRestore();
+    }
+  });
+
+  it('a humanoid map without a bone VRM requires is refused, naming it', async () => {
+    for (const version of ['1.0', '0.x'] as const) {
+      await expect(load(asVrm(mixamoAvatar(), MIXAMO_BONES, version, ['leftHand']).bytes), `VRM ${version}`)
+        .rejects.toThrow(/^its VRM humanoid map has no bone for leftHand, which VRM requires$/);
     }
   });
 });

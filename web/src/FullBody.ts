@@ -128,8 +128,9 @@ export class FullBody {
     return new FullBody(engine, view, settings, guard, false);
   }
 
-  /** A GLB or VRM avatar (Mixamo, Unreal mannequin or VRM humanoid bone names) from a URL or a file;
-   * add its `root` to this body's `root`. Rejects, saying what is wrong, when it cannot be used. */
+  /** A VRM avatar (0.x or 1.0: its bones from its humanoid map) or a GLB (Mixamo, Unreal mannequin or VRM
+   * bone names) from a URL or a file; add its `root` to this body's `root`. Rejects, saying what is
+   * wrong, when it cannot be used. */
   static async loadAvatar(source: string | Blob): Promise<GlbAvatar> {
     const name = typeof source === 'string' ? source : (source as File).name ?? 'the file';
     let file = source as Blob;

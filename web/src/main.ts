@@ -126,7 +126,7 @@ async function loadShippedRecording(file: string): Promise<void> {
 }
 
 async function loadUserFile(file: File): Promise<void> {
-  if (/\.(glb|gltf)$/i.test(file.name)) {
+  if (/\.(glb|gltf|vrm)$/i.test(file.name)) {
     await loadAvatar(file);  // with its own size limit
     return;
   }
@@ -258,7 +258,7 @@ async function buildGui(): Promise<void> {
   gui.add({ bvh: downloadBvh }, 'bvh').name('export BVH');
   gui.add({ record: toggleSessionRecording }, 'record').name('record live session (again: save)');
   gui.add(state, 'view', { mirror: 'mirror', 'first person': 'first-person' }).name('XR view').listen();
-  gui.add({ glb: () => pickFile('.glb,.gltf', (f) => void loadUserFile(f)) }, 'glb').name('load GLB avatar…');
+  gui.add({ glb: () => pickFile('.glb,.gltf,.vrm', (f) => void loadUserFile(f)) }, 'glb').name('load GLB / VRM avatar…');
 }
 
 onFileDrop((file) => void loadUserFile(file));

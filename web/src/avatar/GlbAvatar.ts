@@ -1,17 +1,19 @@
 /**
- * A user's own GLB avatar driven by the 22-joint poses. Its bones are found by name for common
- * rigs (Mixamo, Unreal mannequin / Quaternius, VRM humanoid) and retargeted by rest-relative
- * rotations: each mapped bone's world rotation is ours times its bind rotation, after the bind
- * pose is swung bone by bone onto our T-pose (so A-posed rigs work too). Each mapped bone is also
- * put at our joint, so the avatar takes the body's proportions (its hands where the tracked hands
- * are, its feet on the floor); one uniform scale brings the rest of it (girth, hands, head) to the
- * body's size, whatever units and node transforms the file has.
+ * A user's own GLB or VRM avatar driven by the 22-joint poses. A VRM's bones are those its humanoid
+ * map names (VrmRig); other files' are found by name for common rigs (Mixamo, Unreal mannequin /
+ * Quaternius, VRM humanoid names). They are retargeted by rest-relative rotations: each mapped
+ * bone's world rotation is ours times its bind rotation, after the bind pose is swung bone by bone
+ * onto our T-pose (so A-posed rigs work too). Each mapped bone is also put at our joint, so the
+ * avatar takes the body's proportions (its hands where the tracked hands are, its feet on the
+ * floor); one uniform scale brings the rest of it (girth, hands, head) to the body's size, whatever
+ * units and node transforms the file has.
  */
 import * as THREE from 'three';
 import { type GLTF, GLTFLoader } from 'three/examples/jsm/loaders/GLTFLoader.js';
 import { identity, type Mat3, type Vec3 } from '../kinematics/rotations';
 import { HEAD, NUM_JOINTS, type Skeleton } from '../kinematics/skeleton';
 import { readGltfFile } from './gltfFile';
+import { VrmRig } from './VrmRig';
 
 /** Our joint → bone names used by common rigs, compared lower-case without separators or prefixes. */
 const ALIASES: Record<string, string[]> = {
@@ -57,11 +59,15 @@ function mat3ToQuat(m: Mat3, out: THREE.Quaternion): THREE.Quaternion {
 export class GlbAvatar {
   readonly mappedCount: number;
   readonly rigName: string;
-  private readonly bones: (THREE.Bone | null)[];
+  private readonly bones: (THREE.Object3D | null)[];
+  /** The bones the mesh follows: the posed ones, or a VRM's raw bones. */
+  private readonly skinned: (THREE.Object3D | null)[];
   private readonly bindWorld: THREE.Quaternion[];
 
-  private constructor(readonly root: THREE.Object3D, private readonly skeleton: Skeleton, bones: (THREE.Bone | null)[], rigName: string) {
+  private constructor(readonly root: THREE.Object3D, private readonly skeleton: Skeleton, bones: (THREE.Object3D | null)[], rigName: string,
+    private readonly vrm: VrmRig | null) {
     this.bones = bones;
+    this.skinned = vrm?.skinned ?? bones;
     this.rigName = rigName;
     this.mappedCount = bones.filter(Boolean).length;
     const world = (b: THREE.Object3D) => b.getWorldPosition(new THREE.Vector3());
@@ -100,9 +106,9 @@ export class GlbAvatar {
     const data = await readGltfFile(file);
     let gltf: GLTF;
     try {
-      gltf = await new GLTFLoader().parseAsync(data, '');
+      gltf = await new GLTFLoader().register(VrmRig.plugin).parseAsync(data, '');
     } catch (err) {
-      throw new Error(`three.js's glTF loader stopped on it: ${(err as Error).message}`);
+      throw new Error(VrmRig.explain(err as Error) ?? `three.js's glTF loader stopped on it: ${(err as Error).message}`);
     }
     checkLoaded(gltf.scene);
     let mesh: THREE.SkinnedMesh | null = null;
@@ -111,13 +117,14 @@ export class GlbAvatar {
     const all = (mesh as THREE.SkinnedMesh).skeleton.bones;
     const outside = all.find((b) => { let o: THREE.Object3D | null = b; while (o && o !== gltf.scene) o = o.parent; return !o; });
     if (outside) throw new Error(`its bone ${outside.name} is not in its scene (no node has it as a child)`);
+    const vrm = VrmRig.from(gltf, skeleton);
     const byName = new Map(all.map((b) => [normaliseBoneName(b.name), b]));
-    const bones = skeleton.names.map((name) => ALIASES[name].map((a) => byName.get(a)).find(Boolean) ?? null);
+    const bones = vrm?.posed ?? skeleton.names.map((name) => ALIASES[name].map((a) => byName.get(a)).find(Boolean) ?? null);
     const missing = REQUIRED_JOINTS.filter((name) => !bones[skeleton.names.indexOf(name)]);
     if (missing.length) throw new Error(`no bone found for ${missing.join(', ')} (bones: ${all.slice(0, 12).map((b) => b.name).join(', ')}…)`);
-    const rig = all.some((b) => /^mixamorig/i.test(b.name)) ? 'Mixamo' : byName.has('thighl') ? 'Unreal mannequin' : 'humanoid';
+    const rig = vrm?.version ?? (all.some((b) => /^mixamorig/i.test(b.name)) ? 'Mixamo' : byName.has('thighl') ? 'Unreal mannequin' : 'humanoid');
     gltf.scene.traverse((o) => { if ((o as THREE.Mesh).isMesh) { o.castShadow = true; o.frustumCulled = false; } });
-    const avatar = new GlbAvatar(gltf.scene, skeleton, bones, rig);
+    const avatar = new GlbAvatar(gltf.scene, skeleton, bones, rig, vrm);
     avatar.checkDrivable();
     return avatar;
   }
@@ -132,7 +139,7 @@ export class GlbAvatar {
     this.setPose(rest.map(() => identity()), rest[0]);
     this.root.updateMatrixWorld(true);
     const j = this.jointPositions().findIndex((p, j) => p && !(Math.hypot(...p.map((v, i) => v - rest[j][i])) < 1e-3));
-    if (j >= 0) throw new Error(`its bone ${this.bones[j]!.name} cannot be put on the body's ${this.skeleton.names[j]}: a node transform above it collapses it`);
+    if (j >= 0) throw new Error(`its bone ${this.skinned[j]!.name} cannot be put on the body's ${this.skeleton.names[j]}: a node transform above it collapses it`);
     const pelvis = new THREE.Vector3(...rest[0]);
     this.root.traverse((o) => {
       const mesh = o as THREE.SkinnedMesh;
@@ -164,23 +171,24 @@ export class GlbAvatar {
       bone.position.copy(bone.parent!.worldToLocal(at.set(...globalPos[j]).applyMatrix4(space)));
       bone.updateMatrixWorld(true);
     }
+    this.vrm?.follow();
   }
 
   /** Hides the head (first person: it would fill the view) by shrinking its bone. */
   setHeadVisible(visible: boolean): void {
-    this.bones[HEAD]?.scale.setScalar(visible ? 1 : 1e-3);
+    this.skinned[HEAD]?.scale.setScalar(visible ? 1 : 1e-3);
   }
 
   /** World positions of the mapped bones, in our joint order (null where unmapped). */
   jointPositions(): (Vec3 | null)[] {
     this.root.updateWorldMatrix(true, true);
-    return this.bones.map((b) => (b ? (b.getWorldPosition(new THREE.Vector3()).toArray() as Vec3) : null));
+    return this.skinned.map((b) => (b ? (b.getWorldPosition(new THREE.Vector3()).toArray() as Vec3) : null));
   }
 }
 
 
 /** The child of j along the body's main chain that the rig has (spine before the hips and arms). */
-function firstMappedChild(skeleton: Skeleton, bones: (THREE.Bone | null)[], j: number): number {
+function firstMappedChild(skeleton: Skeleton, bones: (THREE.Object3D | null)[], j: number): number {
   const kids = skeleton.parents.map((p, c) => (p === j ? c : -1)).filter((c) => c >= 0);
   const preferred = kids.find((c) => skeleton.names[c].startsWith('spine') || skeleton.names[c] === 'neck') ?? kids[0];
   return preferred !== undefined && bones[preferred] ? preferred : -1;
@@ -209,7 +217,7 @@ function everyComponent(a: THREE.BufferAttribute | THREE.InterleavedBufferAttrib
 }
 
 /** The mapped joints from the left ankle up to the pelvis and on to the head. */
-function heightChain(skeleton: Skeleton, bones: (THREE.Bone | null)[]): number[] {
+function heightChain(skeleton: Skeleton, bones: (THREE.Object3D | null)[]): number[] {
   const up = (j: number) => { const path = []; for (; j >= 0; j = skeleton.parents[j]) if (bones[j]) path.push(j); return path; };
   return [...up(skeleton.names.indexOf('left_ankle')), ...up(HEAD).reverse().slice(1)];
 }
