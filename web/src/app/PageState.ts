@@ -201,7 +201,7 @@ export class PageState implements PanelActions {
   }
 
   async openFile(file: File): Promise<void> {
-    if (/\.(glb|gltf)$/i.test(file.name)) {
+    if (/\.(glb|gltf|vrm)$/i.test(file.name)) {
       await this.loadAvatar(file);  // with its own size limit
       return;
     }

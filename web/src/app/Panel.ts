@@ -58,7 +58,7 @@ export class Panel {
     gui.add({ bvh: () => page.downloadBvh() }, 'bvh').name('export BVH');
     gui.add({ record: () => page.toggleSessionRecording() }, 'record').name('record live session (again: save)');
     gui.add(settings, 'view', { mirror: 'mirror', 'first person': 'first-person' }).name('XR view').listen();
-    gui.add({ glb: open('.glb,.gltf') }, 'glb').name('load GLB avatar…');
+    gui.add({ glb: open('.glb,.gltf,.vrm') }, 'glb').name('load GLB / VRM avatar…');
   }
 
   /** The shipped recordings (none where the list cannot be read). */
