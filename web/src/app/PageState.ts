@@ -68,14 +68,12 @@ export class PageState implements PanelActions {
   modelReady = false;
   /** The HUD's backend line: which runs, and why. */
   backendLabel = 'loading…';
-  private readonly parts: PageParts;
   private samplingChosen = false;  // the sampler's settings start as the query's or the shipped model's
   private workerLost: string | null = null;
   private sourceBeforeXr: SourceName;
 
-  constructor(private readonly options: PageOptions, parts: PageParts) {
+  constructor(private readonly options: PageOptions, private readonly parts: PageParts) {
     this.settings = options.settings;
-    this.parts = parts;
     this.status = parts.status;
     this.playback = new Playback(parts.engine, this, this.guard);
     this.sourceBeforeXr = this.settings.source;
