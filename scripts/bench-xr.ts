@@ -6,7 +6,8 @@
  * up to the pose's arrival from the worker (before it waits for a display frame), the distance
  * from each drawn wrist to the controller's wrist read in the same display frame (median, p95), and
  * the median render rate, with the shipped diffusion model at the default DDIM steps; one session
- * per render scale (canvas and XR framebuffer, percent): full size, then small, by default.
+ * per render scale (canvas and XR framebuffer, percent): full size, then small (and without
+ * shadows: `?quality=low`), by default.
  */
 import { spawnSync } from 'node:child_process';
 import { writeFileSync } from 'node:fs';
@@ -31,7 +32,9 @@ const browser = await launch();
 
 /** One 60 s session with the canvas and XR framebuffer at `renderScale` percent. */
 async function session(renderScale: number) {
-  const { page, log } = await openPage(browser, `${preview.url}?xr=emulate&backend=${backend}&quality=${quality}&render-scale=${renderScale}&recording=walk.json`);
+  // A small render draws no shadows either: the 2048² shadow map does not shrink with the canvas.
+  const rendering = renderScale < 100 ? 'low' : quality;
+  const { page, log } = await openPage(browser, `${preview.url}?xr=emulate&backend=${backend}&quality=${rendering}&render-scale=${renderScale}&recording=walk.json`);
   await waitFor(page, () => api()?.ready(), 'the model', 120_000);
   await page.evaluate(() => api().followRecording());
   await page.click('#VRButton');
@@ -55,7 +58,7 @@ async function session(renderScale: number) {
     hand_offset_cm_p95: round(measured.latency.handOffsetCmP95, 2),
     render_fps_median: round(measured.fps),
     backend: measured.backend,
-    quality,
+    quality: rendering,
     poses: measured.latency.count,
     seconds,
     model: measured.model,

@@ -4,7 +4,7 @@
  * display rate. Every live source (WebXR, the desktop puppet, a replayed stream) goes through it.
  * With `reach`, the drawn pose's head and wrists are put at the newest reading at every display
  * frame (reach.ts, on this thread), so the hands stay on the controllers however long the model
- * takes; the spine, legs and pelvis stay the model's. `handOffsetCm` measures what is left: each
+ * takes; the body is carried along the floor with the head, its spine and legs stay the model's. `handOffsetCm` measures what is left: each
  * drawn wrist's distance from its newest reading.
  * Latency is measured from the reading that completed a pose's newest tracking frame to the
  * display frame that first draws that pose (both on the page's frame clock).
@@ -12,8 +12,8 @@
 import type { Engine } from '../app/Engine';
 import type { TrackingFrame } from '../kinematics/features';
 import { reachTracking } from '../kinematics/reach';
-import { defaultSkeleton, TRACKED } from '../kinematics/skeleton';
-import { type Mat3, matrixToQuat, quatSlerp, quatToMatrix } from '../kinematics/rotations';
+import { defaultSkeleton, HEAD, TRACKED } from '../kinematics/skeleton';
+import { type Mat3, matrixToQuat, quatSlerp, quatToMatrix, type Vec3 } from '../kinematics/rotations';
 import type { PoseFrame } from '../model/synthesis';
 import type { ModelName, Sampling, Timing } from '../worker/protocol';
 import { RollingStats } from './RollingStats';
@@ -95,7 +95,12 @@ export class LiveSession {
     const newest = this.newestTracking();
     if (!pose || !newest || !this.settings().reach) return pose;
     const reading = this.resampler.newestReading(newest);
-    const drawn = { localRot: reachTracking(defaultSkeleton, pose.localRot, pose.rootPos, reading), rootPos: pose.rootPos };
+    // The model's body is for tracking of a while ago: carried along the floor to where the head
+    // is now (the model hangs the pelvis under the tracked head), so that the head stands under the
+    // headset and the hands are within reach of the controllers; its height stays the model's.
+    const head = defaultSkeleton.forwardKinematics(pose.localRot, pose.rootPos).globalPos[HEAD];
+    const rootPos: Vec3 = [pose.rootPos[0] + reading.pos[0][0] - head[0], pose.rootPos[1], pose.rootPos[2] + reading.pos[0][2] - head[2]];
+    const drawn = { localRot: reachTracking(defaultSkeleton, pose.localRot, rootPos, reading), rootPos };
     const { globalPos } = defaultSkeleton.forwardKinematics(drawn.localRot, drawn.rootPos);
     TRACKED.slice(1).forEach((joint, i) => {
       if (this.resampler.state[i + 1] === 'tracked') this.handOffsetCm.add(100 * distance(globalPos[joint], reading.pos[i + 1]));
