@@ -12,6 +12,7 @@ import { Mannequin } from '../../web/src/avatar/Mannequin';
 import { identity, type Vec3 } from '../../web/src/kinematics/rotations';
 import { defaultSkeleton as skeleton, HEAD, NUM_JOINTS } from '../../web/src/kinematics/skeleton';
 import { parseRecording } from '../../web/src/recording/recording';
+import { generator, pick } from './seeded';
 
 // Node has no image decoder: a texture becomes a 1×1 placeholder (what is tested is the skeleton
 // and the mesh). GLTFLoader also reads URL from `self`, which in node is globalThis, and its
@@ -178,6 +179,18 @@ function worstBone(avatar: GlbAvatar, localRot: Float64Array[], rootPos: Vec3, p
   return worst;
 }
 
+
+/** `roots` in the body's place in the room as the XR mirror puts it: scaled 1.1×, turned and moved. */
+function inXrMirror(...roots: THREE.Object3D[]): THREE.Group {
+  const place = new THREE.Group();
+  place.add(...roots);
+  const view = new BodyView(place);
+  view.setScale(1.1);
+  view.placeMirror(new THREE.Vector3(0.4, 1.6, -0.3), new THREE.Vector3(1, 0, -1));
+  view.update();
+  place.updateMatrixWorld(true);
+  return place;
+}
 describe('a loaded avatar stands where the body is', () => {
   it.skipIf(!existsSync(QUATERNIUS))('the Quaternius avatar: every mapped bone on its joint, its soles where the mannequin\'s are (idle, salsa)', async () => {
     const avatar = await load(readFileSync(QUATERNIUS));
@@ -217,13 +230,7 @@ describe('a loaded avatar stands where the body is', () => {
   it('a Mixamo avatar in centimetres, facing −Z, follows the body in the XR mirror', async () => {
     const avatar = await load(mixamoAvatar());
     expect([avatar.mappedCount, avatar.rigName]).toEqual([22, 'Mixamo']);
-    const place = new THREE.Group();
-    place.add(avatar.root);
-    const view = new BodyView(place);
-    view.setScale(1.1);
-    view.placeMirror(new THREE.Vector3(0.4, 1.6, -0.3), new THREE.Vector3(1, 0, -1));
-    view.update();
-    place.updateMatrixWorld(true);
+    const place = inXrMirror(avatar.root);
     const gt = recording('walk.json');
     for (let f = 0; f < gt.rootPos.length; f += 5) {
       const worst = worstBone(avatar, gt.localRot[f], gt.rootPos[f], place);
@@ -296,13 +303,7 @@ describe('VRM avatars: their bones are those their humanoid map names', () => {
       const { bytes, names } = asVrm(facing(mixamoAvatar(), '-Z', version), MIXAMO_BONES, version);
       const [avatar, byNames] = [await load(bytes), await load(mixamoAvatar())];
       expect([avatar.mappedCount, avatar.rigName]).toEqual([22, `VRM ${version}`]);
-      const place = new THREE.Group();
-      place.add(avatar.root, byNames.root);
-      const view = new BodyView(place);
-      view.setScale(1.1);
-      view.placeMirror(new THREE.Vector3(0.4, 1.6, -0.3), new THREE.Vector3(1, 0, -1));
-      view.update();
-      place.updateMatrixWorld(true);
+      const place = inXrMirror(avatar.root, byNames.root);
       const gt = recording('walk.json');
       for (let f = 0; f < gt.rootPos.length; f += 5) {
         const worst = worstBone(avatar, gt.localRot[f], gt.rootPos[f], place, names);
@@ -390,16 +391,6 @@ describe('glTF JSON files', () => {
 
 // --- the fuzz ---
 
-/** mulberry32: a small seeded generator, so that every run tries the same files. */
-function generator(seed: number): () => number {
-  return () => {
-    seed = (seed + 0x6d2b79f5) | 0;
-    let t = Math.imul(seed ^ (seed >>> 15), 1 | seed);
-    t = (t + Math.imul(t ^ (t >>> 7), 61 | t)) ^ t;
-    return ((t ^ (t >>> 14)) >>> 0) / 2 ** 32;
-  };
-}
-const pick = <T>(r: () => number, xs: readonly T[]): T => xs[Math.floor(r() * xs.length)];
 const int = (r: () => number, below: number) => Math.floor(r() * below);
 
 /**

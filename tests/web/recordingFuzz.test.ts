@@ -8,6 +8,7 @@ import type { Mat3 } from '../../web/src/kinematics/rotations';
 import { NUM_JOINTS } from '../../web/src/kinematics/skeleton';
 import { FPS_RANGE, MAX_FRAMES, parseRecording, type Recording, RecordingError, ROOM_RADIUS_M } from '../../web/src/recording/recording';
 import { MODEL_FPS, resampleRecording } from '../../web/src/recording/resample';
+import { generator, pick } from './seeded';
 
 const walk = readFileSync(join(__dirname, '../../public/recordings/walk.json'), 'utf8');
 const CASES_PER_CLASS = 60;
@@ -17,17 +18,6 @@ type Path = (string | number)[];
 /** What a mutated file must give: refused (naming `names`), accepted, or either. */
 interface Case { what: string; text: string; verdict: 'refused' | 'accepted' | 'either'; names?: string }
 
-/** mulberry32: a small seeded generator, so that every run tries the same files. */
-function generator(seed: number): () => number {
-  return () => {
-    seed = (seed + 0x6d2b79f5) | 0;
-    let t = Math.imul(seed ^ (seed >>> 15), 1 | seed);
-    t = (t + Math.imul(t ^ (t >>> 7), 61 | t)) ^ t;
-    return ((t ^ (t >>> 14)) >>> 0) / 2 ** 32;
-  };
-}
-
-const pick = <T>(r: () => number, xs: readonly T[]): T => xs[Math.floor(r() * xs.length)];
 const isContainer = (v: Json): v is Json[] | { [key: string]: Json } => typeof v === 'object' && v !== null;
 const get = (data: Json, path: Path): Json => path.reduce<Json>((node, key) => (node as never)[key], data);
 const parentOf = (data: Json, path: Path) => get(data, path.slice(0, -1)) as Record<string | number, Json>;
