@@ -28,6 +28,21 @@ describe('the page on its own', () => {
     await page.close();
   });
 
+  it('downloads the regression baseline only when it is chosen', async () => {
+    const { page, log } = await openPage(browser, `${preview.url}?backend=wasm`);
+    const fetched: string[] = [];
+    page.on('request', (r) => { if (r.url().endsWith('.onnx')) fetched.push(r.url().split('/').pop()!); });
+    await waitFor(page, () => api()?.ready(), 'the offline synthesis', 120_000);
+    expect(fetched).toEqual(['bodiffusion.int8.onnx']);
+    const model = page.locator('.lil-controller', { has: page.locator('.lil-name', { hasText: /^model$/ }) }).locator('select');
+    await page.evaluate(() => { (window as any).before = JSON.stringify(api().offlinePoses()); });
+    await model.selectOption({ label: 'regression baseline' });
+    await waitFor(page, () => api().ready() && JSON.stringify(api().offlinePoses()) !== (window as any).before, 'the regression\'s poses', 120_000);
+    expect(fetched).toEqual(['bodiffusion.int8.onnx', 'regression.onnx']);
+    expect(log.errors).toEqual([]);
+    await page.close();
+  });
+
   it('says so when the inference worker dies, starts a new one, and the live body goes on', async () => {
     const { page, log } = await openPage(browser, `${preview.url}?backend=wasm&source=stream&recording=salsa.json`);
     await waitFor(page, () => api()?.live()?.pose, 'the first live pose', 120_000);

@@ -1,6 +1,7 @@
 /**
- * The inference worker: loads the ONNX models with progress, runs onnxruntime-web on WebGPU or
- * WASM, and answers synthesis requests, so that the render loop is never blocked by the model.
+ * The inference worker: loads each ONNX model with progress (the first at start, the others at their
+ * first request), runs onnxruntime-web on WebGPU or WASM, and answers synthesis requests, so that
+ * the render loop is never blocked by the model.
  */
 import * as ort from 'onnxruntime-web/webgpu';
 import { defaultSkeleton } from '../kinematics/skeleton';
@@ -12,7 +13,6 @@ import { chooseBackend, type GpuLike } from './chooseBackend';
 import { ALIVE_EVERY_MS, type Backend, type ModelFiles, type ModelName, type Reply, type Request, packPoses, unpackTracking } from './protocol';
 
 const scope = self as unknown as { postMessage(m: Reply, transfer?: Transferable[]): void; onmessage: ((e: MessageEvent<Request>) => void) | null };
-const models = new Map<ModelName, { model: MotionModel; sidecar: Sidecar }>();
 const smoothers = new Map<ModelName, OneEuroPoseFilter>();  // one stream at a time per model
 
 async function fetchWithProgress(url: string): Promise<Uint8Array> {
@@ -44,7 +44,52 @@ async function createSession(bytes: Uint8Array, backend: Backend, file: string) 
   }
 }
 
-async function init(requested: Backend | 'auto', files: Partial<Record<ModelName, ModelFiles>>, baseUrl: string): Promise<Reply> {
+let backend: Backend = 'wasm';
+let baseUrl = '';
+/** Every model the page offers: its files and checked sidecar, and its session once it is loaded. */
+const offered = new Map<ModelName, { files: ModelFiles; sidecar: Sidecar; loading?: Promise<LoadedModel> }>();
+type LoadedModel = { model: MotionModel; sidecar: Sidecar };
+
+async function readSidecar(json: string): Promise<Sidecar> {
+  const response = await fetch(json);
+  if (!response.ok) throw new Error(`${json}: ${response.status} ${response.statusText || 'not found'}`);
+  let sidecar: Sidecar;
+  try {
+    sidecar = checkSidecar(await response.json());
+  } catch (err) {
+    throw new Error(`${json} is not a valid model description: ${(err as Error).message}`);
+  }
+  if (sidecar.skeleton.fingerprint === undefined) throw new Error(`${json} does not name its skeleton`);
+  return sidecar;
+}
+
+/** The file to run on `on`: on WASM the sidecar's int8 variant, unless the page asked for float32. */
+function onnxFile(files: ModelFiles, sidecar: Sidecar, on: Backend): string {
+  return on === 'wasm' && files.int8 !== false && sidecar.wasm_variant ? new URL(sidecar.wasm_variant, new URL(files.json, baseUrl)).href : files.onnx;
+}
+
+async function loadSession(name: ModelName): Promise<LoadedModel> {
+  const { files, sidecar } = offered.get(name)!;
+  const file = onnxFile(files, sidecar, backend);
+  const session = await createSession(await fetchWithProgress(file), backend, file);
+  const model = sidecar.kind === 'diffusion' ? new DiffusionModel(session, ort.Tensor, sidecar) : new RegressionModel(session, ort.Tensor, sidecar);
+  return { model, sidecar };
+}
+
+/** The model, loaded on its first request (each is megabytes: a visitor downloads what they use). */
+function loaded(name: ModelName): Promise<LoadedModel> {
+  const entry = offered.get(name);
+  if (!entry) return Promise.reject(new Error(`model ${name} is not offered`));
+  if (!entry.loading) {
+    entry.loading = loadSession(name);
+    entry.loading.catch(() => { entry.loading = undefined; });  // a failed load is tried again at the next request
+  }
+  return entry.loading;
+}
+
+/** Chooses the backend, reads every sidecar and loads the first model (the page's default). */
+async function init(requested: Backend | 'auto', files: Partial<Record<ModelName, ModelFiles>>, pageUrl: string): Promise<Reply> {
+  baseUrl = pageUrl;
   // The runtime as served under /ort/ (see vite.config.ts): its thread pool needs its own .mjs.
   ort.env.wasm.wasmPaths = new URL('ort/', baseUrl).href;
   // Under the dev server the runtime's thread workers go through vite's module pipeline and never
@@ -52,45 +97,31 @@ async function init(requested: Backend | 'auto', files: Partial<Record<ModelName
   const threaded = self.crossOriginIsolated && !import.meta.env.DEV;
   ort.env.wasm.numThreads = threaded ? wasmThreads(navigator.hardwareConcurrency) : 1;
   ort.env.logLevel = 'error';
-  let { backend, note } = await chooseBackend(requested, (navigator as Navigator & { gpu?: GpuLike }).gpu);
+  let note: string;
+  ({ backend, note } = await chooseBackend(requested, (navigator as Navigator & { gpu?: GpuLike }).gpu));
   if (backend === 'wasm') {
     note += threaded ? ` (${ort.env.wasm.numThreads} threads)`
       : ` (one thread: ${import.meta.env.DEV ? 'dev server; `npm run build && npm run preview` for threads' : 'the page is not cross-origin isolated'})`;
   }
-  models.clear();
+  offered.clear();
   smoothers.clear();
-  const variants: string[] = [];
-  for (const name of Object.keys(files) as ModelName[]) {
-    const { onnx, json, int8 = true } = files[name]!;
-    const response = await fetch(json);
-    if (!response.ok) throw new Error(`${json}: ${response.status} ${response.statusText || 'not found'}`);
-    let sidecar: Sidecar;
-    try {
-      sidecar = checkSidecar(await response.json());
-    } catch (err) {
-      throw new Error(`${json} is not a valid model description: ${(err as Error).message}`);
-    }
-    if (sidecar.skeleton.fingerprint === undefined) throw new Error(`${json} does not name its skeleton`);
-    const file = (on: Backend) => (on === 'wasm' && int8 && sidecar.wasm_variant ? new URL(sidecar.wasm_variant, new URL(json, baseUrl)).href : onnx);
-    let session;
-    try {
-      session = await createSession(await fetchWithProgress(file(backend)), backend, file(backend));
-    } catch (err) {
-      if (backend !== 'webgpu') throw err;
-      backend = 'wasm';
-      note = `WebGPU failed (${(err as Error).message.slice(0, 80)}): using WASM`;
-      session = await createSession(await fetchWithProgress(file(backend)), backend, file(backend));
-    }
-    if (backend === 'wasm' && int8 && sidecar.wasm_variant) variants.push(`${name}: int8 weights`);
-    const model = sidecar.kind === 'diffusion' ? new DiffusionModel(session, ort.Tensor, sidecar) : new RegressionModel(session, ort.Tensor, sidecar);
-    models.set(name, { model, sidecar });
+  for (const name of Object.keys(files) as ModelName[]) offered.set(name, { files: files[name]!, sidecar: await readSidecar(files[name]!.json) });
+  const [first] = offered.keys();
+  try {
+    await loaded(first);
+  } catch (err) {
+    if (backend !== 'webgpu') throw err;
+    backend = 'wasm';
+    note = `WebGPU failed (${(err as Error).message.slice(0, 80)}): using WASM`;
+    await loaded(first);
   }
-  if (variants.length) note += `; ${variants.join(', ')}`;
-  const diffusion = models.get('diffusion')?.sidecar;
-  const any = [...models.values()][0].sidecar;
+  const int8 = [...offered].filter(([, { files: f, sidecar }]) => onnxFile(f, sidecar, backend) !== f.onnx).map(([name]) => `${name}: int8 weights`);
+  if (int8.length) note += `; ${int8.join(', ')}`;
+  const diffusion = offered.get('diffusion')?.sidecar;
+  const any = offered.get(first)!.sidecar;
   return { type: 'ready', backend, note, window: any.window, fps: any.fps,
     defaultSampling: { steps: diffusion?.diffusion?.default_steps ?? 5, samples: diffusion?.diffusion?.default_samples ?? 1 },
-    models: [...models.keys()] };
+    models: [...offered.keys()] };
 }
 
 /** Times the model's calls: per window (a batch counts as its windows) and per denoiser forward. */
@@ -126,8 +157,7 @@ async function handle(req: Request): Promise<void> {
     scope.postMessage(await init(req.backend, req.models, req.baseUrl));
     return;
   }
-  const entry = models.get(req.model);
-  if (!entry) throw new Error(`model ${req.model} is not loaded`);
+  const entry = await loaded(req.model);
   if (entry.model instanceof DiffusionModel) Object.assign(entry.model, req.sampling);
   const tracking = unpackTracking(req.tracking, req.frames);
   const { wrapped, timing } = timed(entry.model, req.sampling.steps);
