@@ -1,5 +1,5 @@
 /**
- * `npm run soak [-- --minutes 10 --json out.json]`: a long session in the built page (headless
+ * `npm run soak [-- --minutes 10 --json out.json --webgpu]`: a long session in the built page (headless
  * Chromium), driven through its panel as a person would: a recording replayed as a live stream,
  * and every minute another model, number of DDIM steps and backend, a BVH export and a recorded
  * session. Writes {minutes, heap_growth_mb, errors, poses, non_finite_poses}: the heap is the
@@ -19,11 +19,12 @@ const jsonOut = option('--json', '');
 if (!(Number.isInteger(minutes) && minutes >= 2)) throw new Error('--minutes: a whole number, at least 2 (the first minute is the baseline)');
 declare const api: () => any;
 
-// What each minute switches to, in turn. 'automatic' restarts the worker too (on WASM where WebGPU
-// would run in software); WebGPU comes round less often: in software it takes minutes to load.
+// What each minute switches to, in turn. Each backend switch restarts the worker ('automatic' is
+// WASM where WebGPU would run in software). With --webgpu, WebGPU comes round every fourth minute:
+// only where it runs on a GPU (in software, headless Chromium's, one offline synthesis takes minutes).
 const MODELS = ['regression baseline', 'BoDiffusion'];
 const STEPS = ['10', '3', '5'];
-const BACKENDS = ['automatic', 'WASM', 'automatic', 'WebGPU'];
+const BACKENDS = args.includes('--webgpu') ? ['automatic', 'WASM', 'automatic', 'WebGPU'] : ['automatic', 'WASM'];
 
 const controller = (page: Page, name: string) =>
   page.locator('.lil-controller', { has: page.locator('.lil-name', { hasText: new RegExp(`^${name}$`) }) });
