@@ -19,7 +19,7 @@ export class Engine {
   private watchdog: ReturnType<typeof setInterval> | undefined;
   private failStart: ((e: Error) => void) | null = null;
   onProgress: (file: string, loaded: number, total: number) => void = () => {};
-  /** The worker died after it was started (not on `start` or `terminate`). */
+  /** The worker died after it was started (not on `start` or `close`). */
   onLost: (reason: string) => void = () => {};
 
   /** (Re)starts the worker and loads the models on the backend asked for; the worker finds
@@ -46,8 +46,10 @@ export class Engine {
           this.pending.get(msg.id)?.resolve({ poses: unpackPoses(msg.poses, msg.frames), timing: msg.timing });
           this.pending.delete(msg.id);
         } else if (msg.type === 'error') {
-          if (msg.id === undefined) reject(new Error(msg.message));
-          else {
+          if (msg.id === undefined) {  // the start failed: a later death is news again
+            this.failStart = null;
+            reject(new Error(msg.message));
+          } else {
             this.pending.get(msg.id)?.reject(new Error(msg.message));
             this.pending.delete(msg.id);
           }

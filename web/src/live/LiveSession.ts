@@ -4,8 +4,8 @@
  * display rate. Every live source (WebXR, the desktop puppet, a replayed stream) goes through it.
  * With `reach`, the drawn pose's head and wrists are put at the newest reading at every display
  * frame (reach.ts, on this thread), so the hands stay on the controllers however long the model
- * takes; the body is carried along the floor with the head, its spine and legs stay the model's. `handOffsetCm` measures what is left: each
- * drawn wrist's distance from its newest reading.
+ * takes; the body is carried along the floor with the head, its spine and legs stay the model's.
+ * `handOffsetCm` measures what is left: each drawn wrist's distance from its newest reading.
  * Latency is measured from the reading that completed a pose's newest tracking frame to the
  * display frame that first draws that pose (both on the page's frame clock).
  */
