@@ -17,6 +17,6 @@ class RegressionModel(BoDiffusionDiT):
         return split_output(out)[0]
 
 
-def regression_loss(model, cond: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
-    """Per-sample mean squared error of the 6D rotations."""
-    return ((model(cond) - target) ** 2).mean(dim=tuple(range(1, target.dim())))
+def regression_loss(motion: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
+    """Per-sample mean squared error of the predicted 6D rotations."""
+    return ((motion - target) ** 2).mean(dim=tuple(range(1, target.dim())))

@@ -54,7 +54,7 @@ class TrainConfig:
     time_warp: float | None = None  # play each random window at a speed drawn log-uniformly in [1/x, x]
     prediction: str = "epsilon"  # what the diffusion network predicts: "epsilon" (the paper) or "x0"
     init: str | None = None  # a regression checkpoint to start a fresh x̂0-model from (`start_from_regression`)
-    position_weight: float = 0.0  # losses on x̂0 (x̂0-models): joint positions, m² (pose_losses.py)
+    position_weight: float = 0.0  # losses on x̂0 (x̂0-models) or the regression's motion: joint positions, m²
     velocity_weight: float = 0.0  # and their velocities, (m/s)²
     unroll_steps: int | None = None  # half of each batch as that many DDIM steps feed the network
     extra: dict = field(default_factory=dict)
@@ -292,21 +292,28 @@ def train(config: TrainConfig) -> Path:
         if rank == 0:
             print(f"started from the regression {config.init}")
     pose_losses = PoseLosses(skeleton, batches.cache.fps)
-    if (config.position_weight or config.velocity_weight or config.unroll_steps) and config.prediction != "x0":
-        raise ValueError("position, velocity and unrolled training are for x̂0-models (prediction: x0)")
+    x0_model = config.kind == "diffusion" and config.prediction == "x0"
+    if config.unroll_steps and not x0_model:
+        raise ValueError("unrolled training is for x̂0-models (prediction: x0)")
+    if (config.position_weight or config.velocity_weight) and config.kind == "diffusion" and not x0_model:
+        raise ValueError("position and velocity losses are for x̂0-models (prediction: x0) and the regression")
+
+    def with_pose_losses(losses, motion, target):
+        """`losses` plus the weighted geometric losses of the predicted motion (when configured)."""
+        if config.position_weight or config.velocity_weight:
+            geo = pose_losses(motion, target)
+            losses.update(geo)
+            losses["loss"] = losses["loss"] + config.position_weight * geo["pos"] + config.velocity_weight * geo["vel"]
+        return losses
 
     def diffusion_losses(module, cond, target, t=None, unroll=None):
         losses = diffusion.training_losses(module, target, cond, t, unroll)
-        if config.position_weight or config.velocity_weight:
-            geo = pose_losses(losses["x0"], target)
-            losses.update(geo)
-            losses["loss"] = losses["loss"] + config.position_weight * geo["pos"] + config.velocity_weight * geo["vel"]
-        del losses["x0"]
-        return losses
+        return with_pose_losses(losses, losses.pop("x0"), target)
 
     def loss_of(module, cond, target, generator_seed=None):
         if config.kind == "regression":
-            return {"loss": regression_loss(module, cond, target)}
+            motion = module(cond)
+            return with_pose_losses({"loss": regression_loss(motion, target)}, motion, target)
         if generator_seed is None:
             if not config.unroll_steps:
                 return diffusion_losses(module, cond, target)
