@@ -85,6 +85,28 @@ def cmd_train(args) -> int:
     return 0
 
 
+def cmd_spread(args) -> int:
+    import torch
+
+    from .data.dataset import WindowCache
+    from .evaluation.evaluate import write_json
+    from .evaluation.spread import print_spread_report, spread_report
+    from .synthesis.inference import DiffusionPredictor, load_predictor
+    if args.threads:
+        torch.set_num_threads(args.threads)
+    skeleton = Skeleton.load(args.skeleton)
+    spread = load_predictor(args.spread_model, args.steps)
+    if not isinstance(spread, DiffusionPredictor):
+        raise SystemExit(f"{args.spread_model} is not a diffusion model: it has no samples to spread")
+    report = spread_report(load_predictor(args.model, args.steps), spread,
+                           WindowCache(f"{args.cache}/{args.split}.npz", skeleton), skeleton, args.windows, args.samples)
+    report.update(model=args.model, spread_model=args.spread_model, split=args.split)
+    print_spread_report(report)
+    if args.json:
+        write_json(report, args.json)
+    return 0
+
+
 def cmd_slim(args) -> int:
     from .model.train import slim_checkpoint
     out = slim_checkpoint(args.checkpoint, args.out or args.checkpoint)
@@ -219,6 +241,20 @@ def build_parser() -> argparse.ArgumentParser:
     ev.add_argument("--skeleton", default=str(SKELETON_JSON))
     ev.add_argument("--threads", type=int)
     ev.set_defaults(func=cmd_evaluate)
+
+    sp = sub.add_parser("spread", help="does a diffusion model's sample spread tell where the shown body errs? "
+                                       "(the page's spread view), on a cache split's windows")
+    sp.add_argument("--model", required=True, help="the shown model: checkpoint or exported .onnx")
+    sp.add_argument("--spread-model", dest="spread_model", required=True, help="the diffusion model whose samples are drawn")
+    sp.add_argument("--cache", default="cache/data")
+    sp.add_argument("--split", choices=["train", "val"], default="val")
+    sp.add_argument("--windows", type=int, default=1024, help="random windows of the split (fixed draw)")
+    sp.add_argument("--samples", type=int, default=4)
+    sp.add_argument("--steps", type=int, default=5, help="DDIM steps of both models")
+    sp.add_argument("--json")
+    sp.add_argument("--skeleton", default=str(SKELETON_JSON))
+    sp.add_argument("--threads", type=int)
+    sp.set_defaults(func=cmd_spread)
 
     sl = sub.add_parser("slim", help="a checkpoint with its EMA weights alone (for committing; resumes from them)")
     sl.add_argument("--checkpoint", required=True)
