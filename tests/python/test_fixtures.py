@@ -1,5 +1,6 @@
 """The shared test vectors are what the Python code computes now (vitest checks the TypeScript)."""
 import json
+from dataclasses import asdict
 
 import numpy as np
 
@@ -7,7 +8,7 @@ from bodiffusion.browser.fixtures import FIXTURE_ONE_EURO, feature_vectors
 from bodiffusion.core.features import condition, window_sample
 from bodiffusion.core.skeleton import Skeleton
 from bodiffusion.model.noise import frame_noise
-from bodiffusion.synthesis.smoothing import OneEuroPoseFilter
+from bodiffusion.synthesis.smoothing import OneEuro, OneEuroPoseFilter
 
 from conftest import FIXTURES, MOCAP, needs_mocap
 
@@ -56,6 +57,9 @@ def test_feature_fixture_is_what_the_pipeline_makes_from_the_real_clip():
 
 def test_one_euro_vectors_match():
     fx = load("synthesis.json")["one_euro"]
+    # vitest holds the page's settings to these: a fixture written before a change of them is stale
+    assert fx["settings"] == asdict(FIXTURE_ONE_EURO), "run `bodiffusion fixtures` again"
+    assert fx["defaults"] == asdict(OneEuro()), "run `bodiffusion fixtures` again"
     f = OneEuroPoseFilter(fx["fps"], FIXTURE_ONE_EURO)
     out = [f.step(pose, frame) for pose, frame in zip(fx["input"], fx["frames"])]
     np.testing.assert_allclose(out, fx["output"], atol=1e-8)

@@ -79,6 +79,12 @@ describe('1€ pose filter', () => {
     });
   });
 
+  it('has the settings Python has: its defaults (OneEuro()) and the fixture\'s', () => {
+    const camel = (s: object) => Object.fromEntries(Object.entries(s).map(([k, v]) => [k.replace(/_(.)/g, (_, c) => c.toUpperCase()), v]));
+    expect(DEFAULT_ONE_EURO).toEqual(camel(synthesis.one_euro.defaults));
+    expect(FIXTURE_ONE_EURO).toEqual(camel(synthesis.one_euro.settings));
+  });
+
   it('refuses settings that are no filter', () => {
     expect(() => new OneEuroPoseFilter(30, { ...DEFAULT_ONE_EURO, minCutoff: 0 })).toThrow(/1€ filter/);
     expect(() => new OneEuroPoseFilter(30, { ...DEFAULT_ONE_EURO, beta: -1 })).toThrow(/1€ filter/);

@@ -8,11 +8,13 @@ sampler.json (+ tiny-denoiser.onnx/.json): DDIM through a small random-weight de
 noise, the respaced timesteps, and the values of the frame noise generator (model/noise.py).
 synthesis.json (+ tiny-regression.onnx/.json): offline and online sliding-window synthesis of the
 features clip's tracking (online also through the 1€ filter, both also with the head and wrists
-put at their tracking), and the 1€ filter alone.
+put at their tracking), and the 1€ filter alone, with its settings and its defaults (which the
+page's DEFAULT_ONE_EURO must equal).
 """
 from __future__ import annotations
 
 import json
+from dataclasses import asdict
 from pathlib import Path
 
 import numpy as np
@@ -187,7 +189,8 @@ def one_euro_vectors(rng: np.random.Generator) -> dict:
     poses = np.cumsum(rng.normal(0, 0.1, (len(frames), NUM_JOINTS, 6)), axis=0)
     f = OneEuroPoseFilter(FIXTURE_FPS, FIXTURE_ONE_EURO)
     out = [f.step(p, n) for p, n in zip(poses, frames)]
-    return {"fps": FIXTURE_FPS, "frames": frames, "input": _round(poses), "output": _round(out)}
+    return {"fps": FIXTURE_FPS, "frames": frames, "input": _round(poses), "output": _round(out),
+            "settings": asdict(FIXTURE_ONE_EURO), "defaults": asdict(OneEuro())}
 
 
 def write_fixtures(mocap: str | Path, out: str | Path) -> list[Path]:

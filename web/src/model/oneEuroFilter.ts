@@ -12,7 +12,7 @@ export interface OneEuro {
   dCutoff: number;
 }
 
-/** Chosen on training clips for the x̂0-model (export/bodiffusion/synthesis/smoothing.py says how). */
+/** Python's OneEuro() defaults (smoothing.py says how they were chosen); synthesis.test.ts holds them equal. */
 export const DEFAULT_ONE_EURO: OneEuro = { minCutoff: 2.0, beta: 0.5, dCutoff: 1.0 };
 /** The settings tests/fixtures/synthesis.json was written with (FIXTURE_ONE_EURO in browser/fixtures.py). */
 export const FIXTURE_ONE_EURO: OneEuro = { minCutoff: 1.0, beta: 0.5, dCutoff: 1.0 };
