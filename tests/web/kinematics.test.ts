@@ -5,8 +5,8 @@ import features from '../fixtures/features.json';
 import rotations from '../fixtures/rotations.json';
 import { condition, heading, poseFromPrediction, type TrackingFrame } from '../../web/src/kinematics/features';
 import {
-  type Mat3, axisAngleToMatrix, eulerToMatrix, fromRows, matrixTo6d, matrixToAxisAngle, matrixToQuat, multiply, quatSlerp,
-  quatToMatrix, rotationBetween, sixdToMatrix,
+  type Mat3, axisAngleToMatrix, eulerToMatrix, fromRows, lerp, matrixTo6d, matrixToAxisAngle, matrixToQuat, multiply, quatSlerp,
+  quatToMatrix, rotationBetween, sixdToMatrix, slerp, yawRotation,
 } from '../../web/src/kinematics/rotations';
 import { TRACKED, defaultSkeleton } from '../../web/src/kinematics/skeleton';
 
@@ -42,6 +42,14 @@ describe('rotations', () => {
     rotations.degenerate_sixd.forEach((d, i) => expectClose(sixdToMatrix(d), fromRows(rotations.degenerate_sixd_matrix[i])));
     const s = rotations.slerp;
     s.t.forEach((t, i) => expectClose(quatSlerp(s.q0[i], s.q1[i], t), s.out[i]));
+  });
+  it('slerp and lerp, the interpolation of the live path and recordings', () => {
+    const [a, b] = [yawRotation(0.2), yawRotation(1.0)];
+    expectClose(slerp(a, b, 0), a, 1e-12);
+    expectClose(slerp(a, b, 1), b, 1e-12);
+    expectClose(slerp(a, b, 0.25), yawRotation(0.4), 1e-12);
+    expectClose(slerp(yawRotation(3), yawRotation(-3), 0.5), yawRotation(Math.PI), 1e-12);  // the shorter arc, across ±π
+    expect(lerp([0, 1, 2], [4, 3, 2], 0.25)).toEqual([1, 1.5, 2]);
   });
 });
 

@@ -136,6 +136,13 @@ export function quatSlerp(q0: ArrayLike<number>, q1In: ArrayLike<number>, t: num
   return q.map((v) => v / n) as Quat;
 }
 
+/** The rotation `u` of the way from a to b (shortest path): what the live path and recordings interpolate. */
+export const slerp = (a: Mat3, b: Mat3, u: number): Mat3 => quatToMatrix(quatSlerp(matrixToQuat(a), matrixToQuat(b), u));
+
+/** The point `u` of the way from a to b, the positions' twin of slerp. */
+export const lerp = (a: ArrayLike<number>, b: ArrayLike<number>, u: number): Vec3 =>
+  [a[0] + (b[0] - a[0]) * u, a[1] + (b[1] - a[1]) * u, a[2] + (b[2] - a[2]) * u];
+
 /** Rotation vector (axis × angle in radians), angle in [0, π]. */
 export function matrixToAxisAngle(m: Mat3): Vec3 {
   const q = matrixToQuat(m);

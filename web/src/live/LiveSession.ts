@@ -13,7 +13,7 @@ import type { Engine } from '../app/Engine';
 import type { TrackingFrame } from '../kinematics/features';
 import { reachTracking } from '../kinematics/reach';
 import { defaultSkeleton, HEAD, TRACKED } from '../kinematics/skeleton';
-import { type Mat3, matrixToQuat, quatSlerp, quatToMatrix, type Vec3 } from '../kinematics/rotations';
+import { lerp, slerp, type Vec3 } from '../kinematics/rotations';
 import type { PoseFrame } from '../model/synthesis';
 import type { ModelName, Sampling, Timing } from '../worker/protocol';
 import { RollingStats } from './RollingStats';
@@ -32,10 +32,8 @@ export interface LiveSettings {
 const MAX_EASE_MS = 1000 / 30;
 const distance = (a: ArrayLike<number>, b: ArrayLike<number>) => Math.hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]);
 
-function blend(a: PoseFrame, b: PoseFrame, u: number): PoseFrame {
-  const localRot: Mat3[] = a.localRot.map((m, j) => quatToMatrix(quatSlerp(matrixToQuat(m), matrixToQuat(b.localRot[j]), u)));
-  return { localRot, rootPos: [0, 1, 2].map((i) => a.rootPos[i] + (b.rootPos[i] - a.rootPos[i]) * u) as PoseFrame['rootPos'] };
-}
+const blend = (a: PoseFrame, b: PoseFrame, u: number): PoseFrame =>
+  ({ localRot: a.localRot.map((m, j) => slerp(m, b.localRot[j], u)), rootPos: lerp(a.rootPos, b.rootPos, u) });
 
 export class LiveSession {
   readonly resampler = new TrackingResampler();

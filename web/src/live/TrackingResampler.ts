@@ -6,7 +6,7 @@
  * returns it is blended back over `recoverSeconds`. No output value is ever NaN.
  */
 import type { TrackingFrame } from '../kinematics/features';
-import { type Mat3, type Quat, type Vec3, apply, matrixToQuat, multiply, quatSlerp, quatToMatrix, yawRotation } from '../kinematics/rotations';
+import { type Mat3, type Quat, type Vec3, apply, lerp, matrixToQuat, multiply, quatSlerp, quatToMatrix, yawRotation } from '../kinematics/rotations';
 import { heading } from '../kinematics/features';
 import { eulerToMatrix } from '../kinematics/rotations';
 
@@ -45,9 +45,8 @@ function toPose(s: JointSample): Pose {
   return { q: matrixToQuat(s.rot), p: [s.pos[0], s.pos[1], s.pos[2]] };
 }
 
-function mix(a: Pose, b: Pose, t: number): Pose {
-  return { q: quatSlerp(a.q, b.q, t), p: [0, 1, 2].map((i) => a.p[i] + (b.p[i] - a.p[i]) * t) as Vec3 };
-}
+// On the quaternions the resampler keeps (slerp on matrices would convert them back and forth).
+const mix = (a: Pose, b: Pose, t: number): Pose => ({ q: quatSlerp(a.q, b.q, t), p: lerp(a.p, b.p, t) });
 
 const smooth = (t: number) => t * t * (3 - 2 * t);
 

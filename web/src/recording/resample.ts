@@ -6,14 +6,11 @@
  * readings with the same interpolation.
  */
 import type { TrackingFrame } from '../kinematics/features';
-import { type Mat3, type Vec3, matrixToQuat, quatSlerp, quatToMatrix } from '../kinematics/rotations';
+import { lerp, slerp } from '../kinematics/rotations';
 import { type BodyTrack, type Recording, RecordingError } from './recording';
 
 /** The shipped models' rate (their sidecars' fps), at which the page synthesises, compares and exports. */
 export const MODEL_FPS = 30;
-
-const lerp = (a: Vec3, b: Vec3, u: number): Vec3 => [a[0] + (b[0] - a[0]) * u, a[1] + (b[1] - a[1]) * u, a[2] + (b[2] - a[2]) * u];
-const slerp = (a: Mat3, b: Mat3, u: number): Mat3 => quatToMatrix(quatSlerp(matrixToQuat(a), matrixToQuat(b), u));
 
 /** Frame i and the fraction u toward frame i + 1, `t` frames in (the last frame held from there on). */
 function between(t: number, frames: number): { i: number; u: number } {
