@@ -29,7 +29,17 @@ def test_card_tables_come_from_the_reports_and_sidecars(tmp_path):
          "trained_steps": 1234, "trained_hours": 1.5, "weights": "model"}))
     card = tmp_path / "models/MODEL_CARD.md"
     card.write_text("# card\n<!-- training:start -->\nold\n<!-- training:end -->\n"
-                    "<!-- results:start -->\nold\n<!-- results:end -->\n<!-- recipes:start -->\nold\n<!-- recipes:end -->\ntail\n")
+                    "<!-- results:start -->\nold\n<!-- results:end -->\n<!-- recipes:start -->\nold\n<!-- recipes:end -->\n"
+                    "<!-- spread:start -->\nold\n<!-- spread:end -->\ntail\n")
+    (tmp_path / "models/spread.json").write_text(json.dumps(  # shipped as its int8 variant alone
+        {"kind": "diffusion", "model": {"depth": 3, "hidden": 256, "heads": 4}, "parameters": 4.0e6,
+         "trained_steps": 99, "trained_hours": 9.2, "wasm_variant": "spread.int8.onnx"}))
+    (evals / "spread").mkdir()
+    (evals / "spread/eps.json").write_text(json.dumps(
+        {"model": "models/bodiffusion.int8.onnx", "spread_model": "models/spread.int8.onnx", "steps": 5, "windows": 64,
+         "samples": 4, "spread_cm": {"all": 5.891, "lower_body": 9.2, "upper_body": 4.0},
+         "rank_correlation": {"joint_frames": 0.692, "within_joint": None, "windows": 0.565},
+         "shown_mpjpe_cm_most_uncertain_tenth": 8.66, "shown_mpjpe_cm_rest": 4.78}))
     (evals / "epsilon").mkdir()  # the paper's recipe, an earlier model: a table of its own
     (evals / "epsilon/diffusion.json").write_text(json.dumps({**report, "model": "models/bodiffusion.onnx", "steps": 50,
                                                                "samples": 1, "noise": "per-window"}))
@@ -46,6 +56,8 @@ def test_card_tables_come_from_the_reports_and_sidecars(tmp_path):
     assert "| BoDiffusion, the paper's recipe (ε), 50 DDIM steps |" in text
     assert f"| x0-fk | {o['mpjpe_cm']:.2f} | {o['jitter']:.2f} |" in text  # the screened recipe, offline first
     assert "| bodiffusion.onnx | diffusion | 3 × 256 (4) | 4.20 M | 1234 | 1.50 | model |" in text
+    assert "| spread.int8.onnx | diffusion | 3 × 256 (4) | 4.00 M | 99 | 9.20 | ema |" in text
+    assert "| spread.int8.onnx, 5 steps | bodiffusion.int8.onnx | 64 × 4 | 5.89 (9.20 / 4.00) | 0.69 | – | 0.56 | 8.66 / 4.78 |" in text
     mpjpe = f"{report['overall']['mpjpe_cm']:.2f}"
     assert f"| BoDiffusion (ours), 5 DDIM steps | " in text and mpjpe in text
     assert f"| BoDiffusion (ours), 10 DDIM steps, mean of 4 samples | " in text  # offline's own noise: not named
@@ -72,10 +84,11 @@ def test_the_live_goal_says_where_it_is_not_met(tmp_path):
     (evals / "regression_subset.json").write_text(json.dumps(subset))  # another scope: a table of its own
     card = tmp_path / "MODEL_CARD.md"
     card.write_text("<!-- training:start --><!-- training:end --><!-- results:start --><!-- results:end -->"
-                    "<!-- recipes:start --><!-- recipes:end -->")
+                    "<!-- recipes:start --><!-- recipes:end --><!-- spread:start --><!-- spread:end -->")
     update_card(card, evals)
     text = card.read_text()
     assert f"- MPJPE {mpjpe_of(worse)} against {mpjpe_of(report)}: NOT met (at or below)." in text
     assert "(+20.0 %): NOT met (at most +10 %)." in text and "(no screening reports)" in text
+    assert "(no spread reports)" in text
     assert text.count("**Online**") == 2 and ": the whole split)." in text and "the first 2 s of each" in text
     assert text.index(": the whole split") < text.index("the first 2 s of each")  # the whole split first

@@ -5,7 +5,9 @@ evaluation report in the evaluation folder, and the live-budget comparison with 
 Between `<!-- recipes:start -->` and `<!-- recipes:end -->`: the training recipes screened on the
 validation subset (`recipes/*.json` there, written by scripts/screen_recipes.sh). Between
 `<!-- training:start -->` and `<!-- training:end -->`: size, steps and hours of each shipped model,
-read from its sidecar. No number in them is copied by hand.
+read from its sidecar. Between `<!-- spread:start -->` and `<!-- spread:end -->`: how well each
+model's sample spread ranks the shown body's error (`spread/*.json`, written by `bodiffusion
+spread`). No number in them is copied by hand.
 """
 from __future__ import annotations
 
@@ -18,6 +20,7 @@ from ..synthesis.inference import default_noise
 START, END = "<!-- results:start -->", "<!-- results:end -->"
 RECIPES = ("<!-- recipes:start -->", "<!-- recipes:end -->")
 TRAINING = ("<!-- training:start -->", "<!-- training:end -->")
+SPREAD = ("<!-- spread:start -->", "<!-- spread:end -->")
 SOURCE_MARGIN = 0.10  # no source's MPJPE more than 10 % over the regression's
 COLUMNS = [("mpjre_deg", "MPJRE°"), ("mpjre_geodesic_deg", "geodesic°"), ("mpjpe_cm", "MPJPE"),
            ("mpjve_cm_s", "MPJVE"), ("jitter", "Jitter"), ("jitter_gt", "Jitter GT"), ("hand_pe_cm", "Hand PE"),
@@ -194,6 +197,29 @@ def results_section(eval_dir: str | Path) -> str:
     return "\n".join(lines)
 
 
+def spread_section(spread_dir: Path) -> str:
+    """Each `bodiffusion spread` report a row: which samples, their spread, how well it ranks the error."""
+    reports = [json.loads(p.read_text()) for p in sorted(spread_dir.glob("*.json"))]
+    if not reports:
+        return "\n".join([SPREAD[0], "", "(no spread reports)", "", SPREAD[1]])
+    rho = lambda v: "–" if v is None else f"{v:.2f}"  # noqa: E731
+    lines = [SPREAD[0], "", "| samples of | shown body | windows × samples | spread (lower / upper body) | "
+             "ρ joint-frames | ρ within joint | ρ windows | shown MPJPE: most uncertain tenth / rest |", "|---|" + "---|" * 7]
+    for r in reports:
+        s, c = r["spread_cm"], r["rank_correlation"]
+        lines.append(f"| {Path(r['spread_model']).name}, {r['steps']} steps | {Path(r['model']).name} | "
+                     f"{r['windows']} × {r['samples']} | {s['all']:.2f} ({s['lower_body']:.2f} / {s['upper_body']:.2f}) | "
+                     f"{rho(c['joint_frames'])} | {rho(c['within_joint'])} | {rho(c['windows'])} | "
+                     f"{r['shown_mpjpe_cm_most_uncertain_tenth']:.2f} / {r['shown_mpjpe_cm_rest']:.2f} |")
+    return "\n".join(lines + ["", SPREAD[1]])
+
+
+def _shipped_onnx(sidecar_path: Path, sidecar: dict) -> str:
+    """The graph a sidecar describes: its own .onnx, or its int8 variant alone where that is all that ships."""
+    own = sidecar_path.with_suffix(".onnx")
+    return own.name if own.exists() or "wasm_variant" not in sidecar else sidecar["wasm_variant"]
+
+
 def training_section(models_dir: Path) -> str:
     lines = [TRAINING[0], "", "| file | kind | blocks × hidden (heads) | parameters | steps | hours | weights |",
              "|---|---|---|---|---|---|---|"]
@@ -202,7 +228,7 @@ def training_section(models_dir: Path) -> str:
         if "trained_steps" not in side:
             continue
         m = side["model"]
-        lines.append(f"| {path.with_suffix('.onnx').name} | {side['kind']} | {m['depth']} × {m['hidden']} ({m['heads']}) | "
+        lines.append(f"| {_shipped_onnx(path, side)} | {side['kind']} | {m['depth']} × {m['hidden']} ({m['heads']}) | "
                      f"{side['parameters'] / 1e6:.2f} M | {side['trained_steps']} | {side['trained_hours']:.2f} | "
                      f"{side.get('weights', 'ema')} |")
     return "\n".join(lines + ["", TRAINING[1]])
@@ -219,4 +245,5 @@ def update_card(card: str | Path, eval_dir: str | Path) -> None:
     card = Path(card)
     text = _replace(card.read_text(), (START, END), results_section(eval_dir), card)
     text = _replace(text, RECIPES, recipes_section(Path(eval_dir) / "recipes"), card)
+    text = _replace(text, SPREAD, spread_section(Path(eval_dir) / "spread"), card)
     card.write_text(_replace(text, TRAINING, training_section(card.parent), card))
