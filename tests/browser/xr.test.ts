@@ -1,7 +1,7 @@
 // The WebXR path in headless Chromium with an emulated Quest 3 (iwer, through ?xr=emulate): enter
 // an immersive session, calibrate, move headset and controllers along a recorded trajectory, and
-// check that the avatar follows, that a dropped controller is held and eased, and that the
-// recorded session round-trips.
+// check that the avatar follows, that a dropped controller is held and eased, that the recorded
+// session round-trips, and that a platform body (a scripted XRBody: iwer has none) is compared with ours.
 import type { Browser, Page } from 'playwright-core';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import type { Vec3 } from '../../web/src/kinematics/rotations';
@@ -9,8 +9,10 @@ import { quatToMatrix } from '../../web/src/kinematics/rotations';
 import { defaultSkeleton as skeleton } from '../../web/src/kinematics/skeleton';
 import { parseRecording } from '../../web/src/recording/recording';
 import { standingHeadHeight } from '../../web/src/xr/calibration';
+import { PLATFORM_JOINTS } from '../../web/src/xr/platformBody';
 import { toJoint, VIEWER_TO_HEAD } from '../../web/src/xr/xrPoses';
 import { launch, type Logged, openPage, startPreview, waitFor } from './harness';
+import { installScriptedBody, uninstallScriptedBody } from './scriptedBody';
 
 declare const api: () => any;
 const USER_SCALE = 1.1;  // the emulated person is 10% taller than the model's body
@@ -54,6 +56,12 @@ describe('WebXR with an emulated headset', () => {
     await page.click('#VRButton');
     await waitFor(page, () => api().xr().active, 'the XR session', 20_000);
     expect(await page.evaluate(() => api().xr().source)).toBe('xr');
+  });
+
+  it('says where the browser offers no body tracking of its own', async () => {
+    const hud = await waitFor(page, () => document.querySelector('#hud')!.textContent!.match(/platform .*/)?.[0], 'the platform line', 20_000);
+    expect(hud).toBe('platform   body tracking not offered by this browser');
+    expect(await page.evaluate(() => api().platformBody())).toMatchObject({ offered: false, distanceCm: null, theirs: null, ghost: null });
   });
 
   it('calibrates the user\'s height from a trigger pull', async () => {
@@ -170,6 +178,36 @@ describe('WebXR with an emulated headset', () => {
     expect(await page.evaluate(() => api().status())).toMatch(/Saved \d+ frames/);
     await page.evaluate(() => api().emulator().device.activeSession.end());
     await waitFor(page, () => !api().xr().active, 'the session to end', 10_000);
+  });
+
+  it('compares the platform\'s own body with ours where the browser tracks one (a scripted XRBody)', async () => {
+    const offset: [number, number, number] = [0.06, 0, -0.08];  // 10 cm from ours at every joint
+    await page.evaluate(installScriptedBody, { joints: PLATFORM_JOINTS, offset });
+    await page.evaluate(() => api().holdRecording(0));
+    await page.click('#VRButton');
+    await waitFor(page, () => api().xr().active, 'the VR session', 20_000);
+    expect(await page.evaluate(() => api().emulator().device.activeSession.enabledFeatures)).toContain('body-tracking');
+    await waitFor(page, () => api().platformBody()?.ghost, 'the platform body', 60_000);
+    await page.waitForTimeout(2000);  // our body settles on the still pose (the scripted one follows it a frame late)
+    const seen = await page.evaluate(() => ({ ...api().platformBody(), scale: api().xr().scale, ours: api().avatarJoints(),
+      hud: document.querySelector('#hud')!.textContent }));
+    expect(seen.offered).toBe(true);
+    expect(Math.abs(seen.distanceCm - 10)).toBeLessThan(1);
+    expect(seen.hud).toMatch(/platform {3}body \d+\.\d cm from ours \(mean of 22 joints\)/);
+    // The ghost is drawn beside ours: its pelvis 1 m (in the model's units) and the 10 cm off ours.
+    for (const j of seen.ghost) for (const v of j) expect(Number.isFinite(v)).toBe(true);
+    const expected = Math.hypot(1 / seen.scale + offset[0], offset[1], offset[2]);
+    expect(Math.abs(distance(seen.ghost[0], seen.ours[0]) - expected)).toBeLessThan(0.02);
+    // A body that goes away for a while: the page says so and hides the ghost, then shows it again.
+    await page.evaluate(() => { (window as any).__scriptedBody.present = false; });
+    await page.waitForTimeout(300);
+    expect(await page.evaluate(() => api().platformBody())).toMatchObject({ offered: true, theirs: null, distanceCm: null, ghost: null });
+    expect(await page.evaluate(() => document.querySelector('#hud')!.textContent)).toContain('platform   body not tracked this frame');
+    await page.evaluate(() => { (window as any).__scriptedBody.present = true; });
+    await waitFor(page, () => api().platformBody()?.ghost, 'the platform body again', 10_000);
+    await page.evaluate(() => api().emulator().device.activeSession.end());
+    await waitFor(page, () => !api().xr().active, 'the session to end', 10_000);
+    await page.evaluate(uninstallScriptedBody);
   });
 
   it('enters AR with passthrough where the device offers immersive-ar, and leaves it', async () => {

@@ -5,6 +5,7 @@ import { eulerToMatrix, type Vec3 } from '../../web/src/kinematics/rotations';
 import { poseFromPositions } from '../../web/src/kinematics/poseFromPositions';
 import { defaultSkeleton as skeleton } from '../../web/src/kinematics/skeleton';
 import { type BodyFrame, meanJointDistance, offersBody, PLATFORM_JOINTS, readPlatformBody } from '../../web/src/xr/platformBody';
+import { PlatformComparison } from '../../web/src/xr/PlatformComparison';
 import { generator } from './seeded';
 
 // XRBodyJoint, as the module's IDL lists it (https://immersive-web.github.io/body-tracking/): 83 joints.
@@ -96,5 +97,32 @@ describe('a body from its joint positions', () => {
   it('stays finite where joints coincide', () => {
     const fitted = poseFromPositions(skeleton, skeleton.names.map(() => [0, 1, 0] as Vec3));
     for (const m of fitted.localRot) for (const v of m) expect(Number.isFinite(v)).toBe(true);
+  });
+});
+
+describe('the platform\'s body against ours, frame by frame', () => {
+  it('compares in the room at the user\'s size, follows a body that comes and goes, and says which', () => {
+    const scale = 0.9;  // the model's body is 0.9 × the user's
+    const localRot = skeleton.offsets.map(() => eulerToMatrix([0, 0, 0], 'XYZ'));
+    const ours = { localRot, rootPos: [0.1 * scale, 0.95 * scale, 0] as Vec3 };
+    const room = skeleton.forwardKinematics(localRot, ours.rootPos).globalPos.map((p) => p.map((v) => v / scale) as Vec3);
+    const moved = (name: string) => { const p = room[PLATFORM_JOINTS.indexOf(name)] ?? [0, 0, 0]; return [p[0], p[1] + 0.05, p[2]] as Vec3; };
+    const comparison = new PlatformComparison();
+    const granted = { enabledFeatures: ['body-tracking'] } as unknown as XRSession;
+    const frame = { ...scriptedFrame(moved), session: granted } as unknown as XRFrame;
+    const space = {} as XRReferenceSpace;
+    const drawn = comparison.update(frame, space, ours, scale);
+    expect(comparison.distanceCm).toBeCloseTo(5, 9);
+    expect(comparison.label).toBe('body 5.0 cm from ours (mean of 22 joints)');
+    // Drawn in the model's units, where ours is: its pelvis 5 cm × scale above ours.
+    expect(drawn!.rootPos[1]).toBeCloseTo(ours.rootPos[1] + 0.05 * scale, 9);
+    expect(comparison.update({ ...frame, body: null } as unknown as XRFrame, space, ours, scale)).toBeNull();
+    expect(comparison.label).toBe('body not tracked this frame');
+    expect(comparison.update(undefined, space, ours, scale)).toBeNull();  // no XR frame: still offered
+    expect(comparison.label).toBe('body not tracked this frame');
+    comparison.update({ ...scriptedFrame(moved), body: undefined } as unknown as XRFrame, space, ours, scale);
+    expect(comparison.label).toBe('body tracking not offered by this browser');
+    comparison.update(frame, space, null, scale);
+    expect(comparison.label).toBe('body tracked; ours not yet synthesised');
   });
 });

@@ -1,6 +1,7 @@
 /**
  * The body in the scene: the synthesised body on the mannequin (or on a loaded avatar), the ghost
- * beside it and the tracked points' markers, in one group that BodyView places in the room
+ * beside it (in XR, where the browser has body tracking, the platform's own body is a second one, in
+ * another colour, in the same place) and the tracked points' markers, in one group that BodyView places in the room
  * (mirrored or first person in XR). Draws each frame a source yields, error colours included, and
  * keeps the orbit camera on the body.
  */
@@ -23,6 +24,8 @@ export class BodyDisplay {
   avatar: GlbAvatar | null = null;
   readonly view: BodyView;
   private readonly ghost = new Mannequin(skeleton, { color: 0x8fb8ff, opacity: 0.35 });
+  /** The platform's own body (WebXR body tracking), for comparison. */
+  readonly platformGhost = new Mannequin(skeleton, { color: 0x7fe0a0, opacity: 0.35 });
   private readonly markers = new TrackerMarkers();
   private readonly root = new THREE.Group();
   // Recolouring touches every vertex: only when the shown pose or the switch changes, not every render frame.
@@ -30,7 +33,7 @@ export class BodyDisplay {
 
   constructor(private readonly stage: Stage) {
     // The body and its markers share one place in the room.
-    this.root.add(this.mannequin, this.ghost, this.markers);
+    this.root.add(this.mannequin, this.ghost, this.platformGhost, this.markers);
     stage.scene.add(this.root);
     this.view = new BodyView(this.root);
   }
@@ -46,6 +49,7 @@ export class BodyDisplay {
   /** In first person the head is hidden: it would fill the view. */
   setHeadVisible(visible: boolean): void {
     this.mannequin.setHeadVisible(visible);
+    this.platformGhost.setHeadVisible(visible);
     this.avatar?.setHeadVisible(visible);
   }
 
@@ -57,6 +61,11 @@ export class BodyDisplay {
     if (frame.ghost) {
       this.ghost.position.copy(offset);
       this.ghost.setPose(frame.ghost.localRot, frame.ghost.rootPos);
+    }
+    this.platformGhost.visible = !!frame.platform && settings.ghost !== 'hidden';
+    if (frame.platform) {
+      this.platformGhost.position.copy(offset);
+      this.platformGhost.setPose(frame.platform.localRot, frame.platform.rootPos);
     }
     const { pose } = frame;
     this.mannequin.visible = !!pose && !this.avatar;

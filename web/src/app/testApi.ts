@@ -5,6 +5,7 @@
  */
 import { writeBvh } from '../export/bvh';
 import { defaultSkeleton as skeleton } from '../kinematics/skeleton';
+import { XrSource } from '../sources/XrSource';
 import type { EmulatedHeadset } from '../xr/EmulatedHeadset';
 import type { XrPanel } from '../xr/XrPanel';
 import type { BodyDisplay } from './BodyDisplay';
@@ -55,6 +56,11 @@ export function installTestApi({ page, engine, stage, display, xrPanel, clock, e
       setSource: (source: SourceName) => { state.source = source; page.applySource(); },
       xr: () => ({ active: page.xr.active, scale: page.live?.body.scale ?? 1, view: state.view, source: state.source,
         passthrough: !stage.room.visible && !stage.scene.background, panel: xrPanel.visible ? xrPanel.lines : null }),
+      platformBody: () => {
+        const p = page.live instanceof XrSource ? page.live.platform : null;
+        return p && { offered: p.offered, distanceCm: p.distanceCm, theirs: p.theirs, ours: p.ours,
+          ghost: display.platformGhost.visible ? display.platformGhost.jointPositions() : null };
+      },
       latency: () => {
         const s = page.live?.body.session;
         return s ? { median: s.latency.percentile(50), p95: s.latency.percentile(95), count: s.latency.count,

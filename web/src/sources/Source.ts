@@ -20,6 +20,8 @@ export interface SourceFrame {
   pose: PoseFrame | null;
   /** Drawn beside the body: the recording's ground truth, or the body synthesised when it was recorded. */
   ghost: PoseFrame | null;
+  /** In XR, where the browser has body tracking: the platform's own body, drawn as a second ghost. */
+  platform?: PoseFrame | null;
   /** Each joint's error against the ground truth (the error colours); null: plain colours; absent
    * (a recording without ground truth): the colours as they are. */
   errors?: number[] | null;

@@ -3,6 +3,7 @@
  * body. At the session's first frame the mirror (and the XR panel beside it) is put in front of the
  * user; on a trigger pull (or pinch) the user's height is calibrated; A / X are polled (recording);
  * the view (mirror or first person) follows the settings, the avatar's head hidden in first person.
+ * Where the browser has body tracking, the platform's own body comes along for comparison.
  */
 import * as THREE from 'three';
 import type { BodyDisplay } from '../app/BodyDisplay';
@@ -12,11 +13,15 @@ import type { FullBody } from '../FullBody';
 import { defaultSkeleton as skeleton } from '../kinematics/skeleton';
 import { MIRROR_DISTANCE_M } from '../xr/BodyView';
 import { standingHeadHeight } from '../xr/calibration';
+import { PlatformComparison } from '../xr/PlatformComparison';
 import type { XrPanel } from '../xr/XrPanel';
 import type { XrSession } from '../xr/XrSession';
 import { LiveSource } from './LiveSource';
+import type { SourceFrame } from './Source';
 
 export class XrSource extends LiveSource {
+  /** The platform's own body against ours (the HUD's line, the second ghost, the tests). */
+  readonly platform = new PlatformComparison();
   private placeMirror = true;
   private calibrating = false;
 
@@ -28,6 +33,12 @@ export class XrSource extends LiveSource {
   /** Calibrates at the next frame that tracks the head. */
   calibrate(): void {
     this.calibrating = true;
+  }
+
+  frame(now: number, dt: number, xrFrame?: XRFrame): SourceFrame {
+    const shown = super.frame(now, dt, xrFrame);
+    const platform = this.platform.update(xrFrame, this.xr.space, shown.pose, this.body.scale);
+    return { ...shown, platform, hud: { ...shown.hud, platformBody: this.platform.label } };
   }
 
   protected read(now: number, frame?: XRFrame): void {

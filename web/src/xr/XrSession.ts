@@ -2,12 +2,13 @@
  * The page's WebXR side: three.js's VR button (and AR button where immersive-ar is offered), the
  * session's lifecycle, and the controller buttons — trigger (or pinch): calibrate; squeeze (grip):
  * switch mirror / first person; A or X: start / stop recording the session. FullBody reads the head
- * and wrists from each XR frame.
+ * and wrists from each XR frame; body tracking is asked for where it is offered (PlatformComparison).
  */
 import type * as THREE from 'three';
 import { ARButton } from 'three/examples/jsm/webxr/ARButton.js';
 import { VRButton } from 'three/examples/jsm/webxr/VRButton.js';
 import type { JointSample } from '../live/TrackingResampler';
+import { BODY_TRACKING } from './platformBody';
 import { readXrFrame } from './readXrFrame';
 
 export interface XrEvents {
@@ -18,7 +19,8 @@ export interface XrEvents {
   toggleRecording(): void;
 }
 
-const SESSION_INIT: XRSessionInit = { optionalFeatures: ['hand-tracking'] };
+// Body tracking where the browser has it (Meta Quest Browser): the platform's own body, for comparison.
+const SESSION_INIT: XRSessionInit = { optionalFeatures: ['hand-tracking', BODY_TRACKING] };
 // xr-standard gamepad mapping: button 4 is A on the right controller, X on the left.
 const RECORD_BUTTON = 4;
 
@@ -34,7 +36,7 @@ export class XrSession {
     this.buttons.push(vr);
     void navigator.xr?.isSessionSupported('immersive-ar').then((ok) => {
       if (!ok) return;
-      const ar = ARButton.createButton(renderer, { optionalFeatures: ['local-floor', 'hand-tracking'] });
+      const ar = ARButton.createButton(renderer, { optionalFeatures: ['local-floor', 'hand-tracking', BODY_TRACKING] });
       ar.style.marginLeft = '130px';
       container.append(ar);
       this.buttons.push(ar);
