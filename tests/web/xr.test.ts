@@ -7,6 +7,7 @@ import { RollingStats } from '../../web/src/live/RollingStats';
 import { SessionRecorder } from '../../web/src/live/SessionRecorder';
 import { parseRecording, RecordingError, writeRecording } from '../../web/src/recording/recording';
 import { BodyView, MIRROR_DISTANCE_M } from '../../web/src/xr/BodyView';
+import { XrPanel } from '../../web/src/xr/XrPanel';
 import { CalibrationError, calibrationScale, standingHeadHeight } from '../../web/src/xr/calibration';
 import { GRIP_TO_WRIST, HAND_WRIST_TO_WRIST, toJoint, toSource, VIEWER_TO_HEAD } from '../../web/src/xr/xrPoses';
 
@@ -84,6 +85,17 @@ describe('the body in the room', () => {
     view.toggle();
     view.update();
     expectVec(new THREE.Vector3(0.8, 0.8, 0.8).applyMatrix4(root.matrix).toArray(), [1, 1, 1], 1e-9);
+  });
+
+  it('the in-VR panel stands beside the mirror on the side away from the ghost, whichever way the user faces', () => {
+    const panel = new THREE.Object3D();  // the placing alone (the panel's canvas needs a DOM)
+    const ghost = new THREE.Vector3(1, 0, 0);
+    for (const z of [1, -1]) {
+      const mirror = new THREE.Vector3(0, 1.5, -1.3 * z);
+      XrPanel.prototype.place.call(panel as XrPanel, mirror, new THREE.Vector3(0, 1.5, 0), ghost);
+      expect(panel.position.x).toBeCloseTo(-0.75, 9);
+      expect(panel.position.z).toBeCloseTo(mirror.z, 9);
+    }
   });
 });
 

@@ -16,7 +16,8 @@ import { BodyView } from '../xr/BodyView';
 import type { Settings } from './settings';
 import type { Stage } from './Stage';
 
-const GHOST_OFFSET = new THREE.Vector3(1.0, 0, 0);
+/** Where a ghost stands beside the body (model metres, the room's axes). */
+export const GHOST_OFFSET = new THREE.Vector3(1.0, 0, 0);
 
 export class BodyDisplay {
   readonly mannequin = new Mannequin(skeleton);

@@ -6,7 +6,7 @@
  * Where the browser has body tracking, the platform's own body comes along for comparison.
  */
 import * as THREE from 'three';
-import type { BodyDisplay } from '../app/BodyDisplay';
+import { type BodyDisplay, GHOST_OFFSET } from '../app/BodyDisplay';
 import type { Settings } from '../app/settings';
 import type { StatusLine } from '../app/StatusLine';
 import type { FullBody } from '../FullBody';
@@ -48,7 +48,7 @@ export class XrSource extends LiveSource {
       const forward = new THREE.Vector3(head.rot[2], head.rot[5], head.rot[8]);  // the head joint faces its +Z
       const at = new THREE.Vector3(...head.pos);
       this.display.view.placeMirror(at, forward);
-      this.panel.place(at.clone().addScaledVector(forward.setY(0).normalize(), MIRROR_DISTANCE_M), at);
+      this.panel.place(at.clone().addScaledVector(forward.setY(0).normalize(), MIRROR_DISTANCE_M), at, GHOST_OFFSET);
       this.placeMirror = false;
     }
     if (head && this.calibrating) {

@@ -24,10 +24,13 @@ export class XrPanel extends THREE.Mesh<THREE.PlaneGeometry, THREE.MeshBasicMate
     this.visible = false;
   }
 
-  /** Puts the panel `side` metres beside `at` (room metres), turned towards `towards`. */
-  place(at: THREE.Vector3, towards: THREE.Vector3, side = 0.75): void {
+  /** Puts the panel `side` metres beside `at` (room metres), turned towards `towards`, on the side
+   * away from the direction `awayFrom` (where a ghost stands beside the body: not behind the panel). */
+  place(at: THREE.Vector3, towards: THREE.Vector3, awayFrom: THREE.Vector3, side = 0.75): void {
     const facing = new THREE.Vector3(towards.x - at.x, 0, towards.z - at.z).normalize();
-    this.position.copy(at).add(new THREE.Vector3(-facing.z, 0, facing.x).multiplyScalar(side));
+    const beside = new THREE.Vector3(-facing.z, 0, facing.x);
+    if (beside.dot(awayFrom) > 0) beside.negate();
+    this.position.copy(at).addScaledVector(beside, side);
     this.lookAt(towards.x, this.position.y, towards.z);
   }
 
