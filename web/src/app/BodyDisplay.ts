@@ -1,9 +1,9 @@
 /**
  * The body in the scene: the synthesised body on the mannequin (or on a loaded avatar), the ghost
- * beside it (in XR, where the browser has body tracking, the platform's own body is a second one, in
- * another colour, in the same place) and the tracked points' markers, in one group that BodyView places in the room
- * (mirrored or first person in XR). Draws each frame a source yields, error colours included, and
- * keeps the orbit camera on the body.
+ * beside it (in XR, where the browser has body tracking, the platform's own body is a second one,
+ * in another colour, in the same place) and the tracked points' markers, in one group that
+ * BodyView places in the room (mirrored or first person in XR). Draws each frame a source yields,
+ * error colours included, and keeps the orbit camera on the body.
  */
 import * as THREE from 'three';
 import type { GlbAvatar } from '../avatar/GlbAvatar';
