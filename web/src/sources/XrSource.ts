@@ -3,20 +3,25 @@
  * body. At the session's first frame the mirror (and the XR panel beside it) is put in front of the
  * user; on a trigger pull (or pinch) the user's height is calibrated; A / X are polled (recording);
  * the view (mirror or first person) follows the settings, the avatar's head hidden in first person.
+ * Where the browser has body tracking, the platform's own body comes along for comparison.
  */
 import * as THREE from 'three';
-import type { BodyDisplay } from '../app/BodyDisplay';
+import { type BodyDisplay, GHOST_OFFSET } from '../app/BodyDisplay';
 import type { Settings } from '../app/settings';
 import type { StatusLine } from '../app/StatusLine';
 import type { FullBody } from '../FullBody';
 import { defaultSkeleton as skeleton } from '../kinematics/skeleton';
 import { MIRROR_DISTANCE_M } from '../xr/BodyView';
 import { standingHeadHeight } from '../xr/calibration';
+import { PlatformComparison } from '../xr/PlatformComparison';
 import type { XrPanel } from '../xr/XrPanel';
 import type { XrSession } from '../xr/XrSession';
 import { LiveSource } from './LiveSource';
+import type { SourceFrame } from './Source';
 
 export class XrSource extends LiveSource {
+  /** The platform's own body against ours (the HUD's line, the second ghost, the tests). */
+  readonly platform = new PlatformComparison();
   private placeMirror = true;
   private calibrating = false;
 
@@ -30,6 +35,12 @@ export class XrSource extends LiveSource {
     this.calibrating = true;
   }
 
+  frame(now: number, dt: number, xrFrame?: XRFrame): SourceFrame {
+    const shown = super.frame(now, dt, xrFrame);
+    const platform = this.platform.update(xrFrame, this.xr.space, shown.pose, this.body.scale);
+    return { ...shown, platform, hud: { ...shown.hud, platformBody: this.platform.label } };
+  }
+
   protected read(now: number, frame?: XRFrame): void {
     // The unscaled head only when asked for: the body reads the frame once more below.
     const head = this.placeMirror || this.calibrating ? this.xr.head(frame) : null;
@@ -37,7 +48,7 @@ export class XrSource extends LiveSource {
       const forward = new THREE.Vector3(head.rot[2], head.rot[5], head.rot[8]);  // the head joint faces its +Z
       const at = new THREE.Vector3(...head.pos);
       this.display.view.placeMirror(at, forward);
-      this.panel.place(at.clone().addScaledVector(forward.setY(0).normalize(), MIRROR_DISTANCE_M), at);
+      this.panel.place(at.clone().addScaledVector(forward.setY(0).normalize(), MIRROR_DISTANCE_M), at, GHOST_OFFSET);
       this.placeMirror = false;
     }
     if (head && this.calibrating) {

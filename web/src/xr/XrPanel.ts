@@ -15,18 +15,22 @@ export class XrPanel extends THREE.Mesh<THREE.PlaneGeometry, THREE.MeshBasicMate
   lines: string[] = [];
 
   constructor() {
-    super(new THREE.PlaneGeometry(0.6, 0.375), new THREE.MeshBasicMaterial({ transparent: true }));
-    this.canvas.width = 512;
-    this.canvas.height = 320;  // ten lines: the live HUD and the recording's
+    super(new THREE.PlaneGeometry(0.9, 0.45), new THREE.MeshBasicMaterial({ transparent: true }));
+    // Twelve lines of up to 56 characters: the live HUD (the platform body's line the longest) and the recording's.
+    this.canvas.width = 768;
+    this.canvas.height = 384;
     this.texture = new THREE.CanvasTexture(this.canvas);
     this.material.map = this.texture;
     this.visible = false;
   }
 
-  /** Puts the panel `side` metres beside `at` (room metres), turned towards `towards`. */
-  place(at: THREE.Vector3, towards: THREE.Vector3, side = 0.75): void {
+  /** Puts the panel `side` metres beside `at` (room metres), turned towards `towards`, on the side
+   * away from the direction `awayFrom` (where a ghost stands beside the body: not behind the panel). */
+  place(at: THREE.Vector3, towards: THREE.Vector3, awayFrom: THREE.Vector3, side = 0.75): void {
     const facing = new THREE.Vector3(towards.x - at.x, 0, towards.z - at.z).normalize();
-    this.position.copy(at).add(new THREE.Vector3(-facing.z, 0, facing.x).multiplyScalar(side));
+    const beside = new THREE.Vector3(-facing.z, 0, facing.x);
+    if (beside.dot(awayFrom) > 0) beside.negate();
+    this.position.copy(at).addScaledVector(beside, side);
     this.lookAt(towards.x, this.position.y, towards.z);
   }
 
