@@ -54,5 +54,7 @@ export default defineConfig({
   test: {
     root: '.',
     include: ['tests/web/**/*.test.ts'],
+    // The avatar and fuzz suites take seconds on a quiet 2-core machine; on a busy one 5 s is not enough.
+    testTimeout: 30_000,
   },
 });
