@@ -4,7 +4,9 @@ which stay float32. On the validation subset at the live budget (5 steps, offlin
 (3.11 vs 3.12 cm) where quantising those too lost 70 % (5.30 cm); the activations' quantisation
 noise roughly doubles the jitter (0.72 → 1.42 offline), +10 % as the page runs live (1€ filter and
 IK: 0.92 → 1.01). The int8 forward on onnxruntime-web's WASM takes about half the float32 one
-(`npm run bench`)."""
+(`npm run bench`). Static int8 (QDQ, activations calibrated on the 5-step sampler's own inputs,
+MinMax or percentile) kept MPJPE too but doubled the jitter again (3.0–3.1 offline): fixed
+activation scales step where dynamic ones follow the input."""
 from __future__ import annotations
 
 import json
