@@ -69,6 +69,11 @@ export class Engine {
     return this.request({ type: 'online', id: 0, model, sampling, tracking: packTracking(recent), frames: recent.length, newest, smooth, reach });
   }
 
+  /** Each of `samples` samples' pose of the newest frame (the spread view's): no 1€ filter, no IK. */
+  samples(model: ModelName, samples: number, recent: TrackingFrame[], newest: number) {
+    return this.request({ type: 'samples', id: 0, model, samples, tracking: packTracking(recent), frames: recent.length, newest });
+  }
+
   /** Stops the worker for good: its requests are rejected, nothing is said. */
   close(): void {
     this.stop(new Error('the engine was closed'));

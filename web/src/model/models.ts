@@ -64,7 +64,16 @@ export class DiffusionModel implements MotionModel {
     this.samples = sidecar.diffusion!.default_samples ?? 1;
   }
 
+  /** Motions for `batch` windows: the mean of the samples. */
   async predict(cond: Float32Array, batch: number, starts: number[]): Promise<Float32Array> {
+    const all = await this.predictSamples(cond, batch, starts);
+    const mean = new Float32Array(all[0].length);
+    for (const sample of all) for (let i = 0; i < mean.length; i++) mean[i] += sample[i] / all.length;
+    return mean;
+  }
+
+  /** Each of the `samples` motions for `batch` windows, not averaged (the page's spread view draws them). */
+  async predictSamples(cond: Float32Array, batch: number, starts: number[]): Promise<Float32Array[]> {
     if (starts.length !== batch) throw new Error(`${batch} windows need ${batch} first-frame numbers, got ${starts.length}`);
     const k = this.samples;
     if (!Number.isInteger(k) || k < 1) throw new Error(`samples must be a whole number ≥ 1, got ${k}`);
@@ -74,9 +83,8 @@ export class DiffusionModel implements MotionModel {
     const repeated = concat(Array(k).fill(cond));
     const out = await ddimSample(onnxDenoiser(this.session, this.TensorClass, this.window), this.sidecar.diffusion!, repeated,
       k * batch, { steps: this.steps, eta: this.eta, noise: stacked(0), stepNoise: (step) => stacked(step + 1) });
-    const mean = new Float32Array(out.length / k);
-    for (let s = 0; s < k; s++) for (let i = 0; i < mean.length; i++) mean[i] += out[s * mean.length + i] / k;
-    return mean;
+    const size = out.length / k;
+    return Array.from({ length: k }, (_, s) => out.subarray(s * size, (s + 1) * size));
   }
 }
 

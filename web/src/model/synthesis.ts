@@ -115,10 +115,34 @@ export async function synthesizeOffline(model: MotionModel, skeleton: Skeleton, 
 export async function synthesizeLatest(model: MotionModel, skeleton: Skeleton, recent: TrackingFrame[],
   newest = recent.length - 1, { smoother, reach = false }: { smoother?: OneEuroPoseFilter; reach?: boolean } = {}): Promise<PoseFrame> {
   const w = model.window;
-  const frames = recent.length > w ? recent.slice(recent.length - w - 1) : padded(recent, w + 1 - recent.length);
+  const frames = latestWindow(recent, w);
   const [{ motion, offset, frame }] = await predictWindows(model, frames, [w], 1, () => newest - w + 1);
   const sixd = worldSixd(motion, offset + (w - 1) * POSE_DIM, frame);
   return poseFromSixd(skeleton, smoother ? smoother.step(sixd, newest) : sixd, frames[w], reach);
+}
+
+/** A diffusion model that can give its samples one by one (DiffusionModel). */
+export interface SampledModel extends MotionModel {
+  predictSamples(cond: Float32Array, batch: number, starts: number[]): Promise<Float32Array[]>;
+}
+
+/**
+ * Online, as synthesizeLatest, but every sample's pose of the newest frame rather than their mean:
+ * the spread view's bodies. Neither smoothed nor put on the tracking: the model's own spread.
+ */
+export async function sampleLatest(model: SampledModel, skeleton: Skeleton, recent: TrackingFrame[],
+  newest = recent.length - 1): Promise<PoseFrame[]> {
+  const w = model.window;
+  const frames = latestWindow(recent, w);
+  // The window, condition and frame numbers synthesizeLatest gives the model; only the samples are kept apart.
+  const { cond, frame } = windowCondition(frames, w, w, model.fps);
+  const samples = await model.predictSamples(cond, 1, [newest - w + 1]);
+  return samples.map((motion) => poseFromSixd(skeleton, worldSixd(motion, (w - 1) * POSE_DIM, frame), frames[w]));
+}
+
+/** The W + 1 tracking frames ending at the newest of `recent`, the first repeated where there are fewer. */
+function latestWindow(recent: TrackingFrame[], w: number): TrackingFrame[] {
+  return recent.length > w ? recent.slice(recent.length - w - 1) : padded(recent, w + 1 - recent.length);
 }
 
 /** Online over a whole recording, as live tracking would see it, batched for speed; `smoothing`: the 1€ filter. */

@@ -1,16 +1,16 @@
 /**
  * The inference worker: loads each ONNX model with progress (the first at start, the others at their
- * first request), runs onnxruntime-web on WebGPU or WASM, and answers synthesis requests, so that
- * the render loop is never blocked by the model.
+ * first request), runs onnxruntime-web on WebGPU or WASM, and answers synthesis requests (one at a
+ * time, in order; the spread view's samples among them), so that the render loop is never blocked by the model.
  */
 import * as ort from 'onnxruntime-web/webgpu';
 import { defaultSkeleton } from '../kinematics/skeleton';
 import { checkSidecar, DiffusionModel, RegressionModel, type Sidecar } from '../model/models';
 import { OneEuroPoseFilter } from '../model/oneEuroFilter';
 import { wasmThreads } from '../model/pageSampling';
-import { synthesizeLatest, synthesizeOffline, type MotionModel } from '../model/synthesis';
+import { type PoseFrame, sampleLatest, synthesizeLatest, synthesizeOffline, type MotionModel } from '../model/synthesis';
 import { chooseBackend, type GpuLike } from './chooseBackend';
-import { ALIVE_EVERY_MS, type Backend, type ModelFiles, type ModelName, type Reply, type Request, packPoses, unpackTracking } from './protocol';
+import { ALIVE_EVERY_MS, type Backend, type ModelFiles, type ModelName, type Reply, type Request, type Timing, packPoses, unpackTracking } from './protocol';
 
 const scope = self as unknown as { postMessage(m: Reply, transfer?: Transferable[]): void; onmessage: ((e: MessageEvent<Request>) => void) | null };
 const smoothers = new Map<ModelName, OneEuroPoseFilter>();  // one stream at a time per model
@@ -152,27 +152,46 @@ function smoother(model: ModelName, smooth: boolean, fps: number): OneEuroPoseFi
   return smoothers.get(model);
 }
 
+/** The K samples' poses at the newest frame, timed as one window (one denoiser call per step, K in its batch). */
+async function samples(entry: LoadedModel, req: Extract<Request, { type: 'samples' }>) {
+  const { model } = entry;
+  if (!(model instanceof DiffusionModel)) throw new Error(`model ${req.model} is not a diffusion model: it has no samples`);
+  model.samples = req.samples;
+  const start = performance.now();
+  const poses = await sampleLatest(model, defaultSkeleton, unpackTracking(req.tracking, req.frames), req.newest);
+  const ms = performance.now() - start;
+  return { poses, timing: { msPerWindow: ms, msPerForward: ms / model.steps, windows: 1 } };
+}
+
 async function handle(req: Request): Promise<void> {
   if (req.type === 'init') {
     scope.postMessage(await init(req.backend, req.models, req.baseUrl));
     return;
   }
   const entry = await loaded(req.model);
-  if (entry.model instanceof DiffusionModel) Object.assign(entry.model, req.sampling);
-  const tracking = unpackTracking(req.tracking, req.frames);
-  const { wrapped, timing } = timed(entry.model, req.sampling.steps);
-  const poses = req.type === 'offline'
-    ? await synthesizeOffline(wrapped, defaultSkeleton, tracking, { reach: req.reach })
-    : [await synthesizeLatest(wrapped, defaultSkeleton, tracking, req.newest,
-      { smoother: smoother(req.model, req.smooth, entry.model.fps), reach: req.reach })];
-  const packed = packPoses(poses);
-  scope.postMessage({ type: 'result', id: req.id, poses: packed, frames: poses.length, timing: timing() }, [packed.buffer]);
+  let result: { poses: PoseFrame[]; timing: Timing };
+  if (req.type === 'samples') result = await samples(entry, req);
+  else {
+    if (entry.model instanceof DiffusionModel) Object.assign(entry.model, req.sampling);
+    const tracking = unpackTracking(req.tracking, req.frames);
+    const { wrapped, timing } = timed(entry.model, req.sampling.steps);
+    const poses = req.type === 'offline'
+      ? await synthesizeOffline(wrapped, defaultSkeleton, tracking, { reach: req.reach })
+      : [await synthesizeLatest(wrapped, defaultSkeleton, tracking, req.newest,
+        { smoother: smoother(req.model, req.smooth, entry.model.fps), reach: req.reach })];
+    result = { poses, timing: timing() };
+  }
+  const packed = packPoses(result.poses);
+  scope.postMessage({ type: 'result', id: req.id, poses: packed, frames: result.poses.length, timing: result.timing }, [packed.buffer]);
 }
 
 setInterval(() => scope.postMessage({ type: 'alive' }), ALIVE_EVERY_MS);
 
+// One request at a time, in order: the spread view's requests come between the shown pose's, and
+// each model's session (and each timing) must be its own while it runs.
+let queue = Promise.resolve();
 scope.onmessage = (event) => {
-  handle(event.data).catch((err: Error) => {
+  queue = queue.then(() => handle(event.data).catch((err: Error) => {
     scope.postMessage({ type: 'error', id: 'id' in event.data ? event.data.id : undefined, message: err.message });
-  });
+  }));
 };

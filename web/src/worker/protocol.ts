@@ -7,7 +7,8 @@ import type { PoseFrame } from '../model/synthesis';
 export type Backend = 'webgpu' | 'wasm';
 
 export const ALIVE_EVERY_MS = 1000;
-export type ModelName = 'diffusion' | 'regression';
+/** 'spread': the paper-recipe ε-model whose samples the spread view draws (public/models/spread.json). */
+export type ModelName = 'diffusion' | 'regression' | 'spread';
 
 /** `int8: false`: on WASM too, the float32 model rather than the sidecar's int8 `wasm_variant`. */
 export interface ModelFiles { onnx: string; json: string; int8?: boolean }
@@ -23,7 +24,9 @@ export type Request =
    * `newest`: the stream's number of the last tracking frame (the noise belongs to frame numbers);
    * `smooth`: through the 1€ filter, which the worker keeps per model and restarts where numbers go back.
    */
-  | { type: 'online'; id: number; model: ModelName; sampling: Sampling; tracking: Float32Array; frames: number; newest: number; smooth: boolean; reach: boolean };
+  | { type: 'online'; id: number; model: ModelName; sampling: Sampling; tracking: Float32Array; frames: number; newest: number; smooth: boolean; reach: boolean }
+  /** As 'online', but each of `samples` samples' pose (the model's own steps), neither smoothed nor on the tracking. */
+  | { type: 'samples'; id: number; model: ModelName; samples: number; tracking: Float32Array; frames: number; newest: number };
 
 export interface Timing { msPerForward: number; msPerWindow: number; windows: number }
 
