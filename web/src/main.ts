@@ -12,6 +12,7 @@ import { FrameClock } from './app/FrameClock';
 import { Hud } from './app/Hud';
 import { PageState } from './app/PageState';
 import { Panel } from './app/Panel';
+import { SpreadView } from './app/SpreadView';
 import { readPageOptions } from './app/settings';
 import { Stage } from './app/Stage';
 import { StatusLine } from './app/StatusLine';
@@ -37,15 +38,18 @@ const clock = new FrameClock();
 // An emulated headset (iwer) must be installed before the VR button looks for WebXR.
 const emulator = options.emulateXr ? new (await import('./xr/EmulatedHeadset')).EmulatedHeadset() : null;
 const page = new PageState(options, { engine, stage, display, xrPanel, status, puppet });
+const spread = new SpreadView(engine, page, display.faint);
 
 stage.setFrameCallback((now, xrFrame) => {
   const dt = clock.tick(now);
   emulator?.update(now, xrFrame, page.xr.space);
-  const shown = page.source()?.frame(now, dt, xrFrame);
-  if (!shown) return;
+  const source = page.source();
+  const shown = source?.frame(now, dt, xrFrame);
+  if (!source || !shown) return;
   const inXr = page.live !== null && page.xr.active;  // the headset's view, not the orbit camera's
   display.show(shown, settings, !inXr);
-  hud.update({ renderFps: clock.fps, backend: page.backendLabel, model: page.modelLabel(), poseNote: page.guard.note(), ...shown.hud },
+  hud.update({ renderFps: clock.fps, backend: page.backendLabel, model: page.modelLabel(), poseNote: page.guard.note(),
+    spread: spread.frame(now, source, shown), ...shown.hud },
     shown.newFrame);
   const { recorder } = page;
   if (inXr) xrPanel.show(recorder.recording ? [...hud.lines, `REC ${(recorder.frames / 30).toFixed(1)} s (A / X: stop)`] : hud.lines, now);
@@ -53,6 +57,6 @@ stage.setFrameCallback((now, xrFrame) => {
 
 void Panel.shippedRecordings().then((recordings) => { page.panel = new Panel(settings, recordings, page); });
 onFileDrop((file) => void page.openFile(file));
-installTestApi({ page, engine, stage, display, xrPanel, clock, emulator });
+installTestApi({ page, engine, stage, display, xrPanel, clock, emulator, spread });
 page.applySource();
 void page.loadShippedRecording(settings.recording).then(() => page.startEngine());

@@ -1,11 +1,12 @@
 /**
  * The body in the scene: the synthesised body on the mannequin (or on a loaded avatar), the ghost
- * beside it and the tracked points' markers, in one group that BodyView places in the room
+ * beside it, the spread view's faint bodies around it and the tracked points' markers, in one group that BodyView places in the room
  * (mirrored or first person in XR). Draws each frame a source yields, error colours included, and
  * keeps the orbit camera on the body.
  */
 import * as THREE from 'three';
 import type { GlbAvatar } from '../avatar/GlbAvatar';
+import { FaintBodies } from '../avatar/FaintBodies';
 import { Mannequin } from '../avatar/Mannequin';
 import { TrackerMarkers } from '../avatar/TrackerMarkers';
 import { defaultSkeleton as skeleton } from '../kinematics/skeleton';
@@ -22,6 +23,8 @@ export class BodyDisplay {
   /** The avatar loaded in place of the mannequin, if any. */
   avatar: GlbAvatar | null = null;
   readonly view: BodyView;
+  /** The spread view's samples (SpreadView draws them). */
+  readonly faint = new FaintBodies();
   private readonly ghost = new Mannequin(skeleton, { color: 0x8fb8ff, opacity: 0.35 });
   private readonly markers = new TrackerMarkers();
   private readonly root = new THREE.Group();
@@ -30,7 +33,7 @@ export class BodyDisplay {
 
   constructor(private readonly stage: Stage) {
     // The body and its markers share one place in the room.
-    this.root.add(this.mannequin, this.ghost, this.markers);
+    this.root.add(this.mannequin, this.ghost, this.faint, this.markers);
     stage.scene.add(this.root);
     this.view = new BodyView(this.root);
   }

@@ -14,6 +14,8 @@ export interface HudValues {
   latencyMs?: [number, number];
   /** Said when non-finite poses were held back (PoseGuard). */
   poseNote?: string;
+  /** The spread view's lines (SpreadView), while it is on. */
+  spread?: string[];
 }
 
 export class Hud {
@@ -49,6 +51,7 @@ export class Hud {
       ...(v.tracking ? [`tracking   ${v.tracking}`] : []),
       ...(v.latencyMs ? [`latency    ${f(v.latencyMs[0], 0)} ms median, ${f(v.latencyMs[1], 0)} ms p95`] : []),
       ...(v.poseNote ? [`pose       ${v.poseNote}`] : []),
+      ...(v.spread ?? []).map((line, i) => `${i ? '' : 'spread'}`.padEnd(11) + line),
     ];
     this.text.textContent = this.lines.join('\n');
     if (pushSample && Number.isFinite(v.mpjpeCm)) {

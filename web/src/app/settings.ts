@@ -28,10 +28,15 @@ export interface Settings {
   time: number;
   ghost: 'beside' | 'overlaid' | 'hidden';
   errorColours: boolean;
+  /** The spread view: this many samples of the paper-recipe ε-model drawn around the body (0: off). */
+  spread: number;
   backend: Backend | 'auto';
   view: ViewMode;
   quality: Quality;
 }
+
+/** The spread view's samples: two at least (one has no spread); as many as `samples averaged` at most. */
+export const SPREAD_SAMPLES = { min: 2, max: 8 };
 
 export interface PageOptions {
   settings: Settings;
@@ -64,6 +69,7 @@ export function readPageOptions(search: string): PageOptions {
     time: 0,
     ghost: 'beside',
     errorColours: true,
+    spread: query.int('spread', SPREAD_SAMPLES.min, SPREAD_SAMPLES.max) ?? 0,
     backend: query.choice<Backend | 'auto'>('backend', ['auto', 'webgpu', 'wasm']),
     view: 'mirror',
     quality,

@@ -12,6 +12,7 @@ import type { Engine } from './Engine';
 import type { FrameClock } from './FrameClock';
 import type { PageState } from './PageState';
 import type { SourceName } from './settings';
+import type { SpreadView } from './SpreadView';
 import type { Stage } from './Stage';
 
 export interface TestedParts {
@@ -22,9 +23,10 @@ export interface TestedParts {
   xrPanel: XrPanel;
   clock: FrameClock;
   emulator: EmulatedHeadset | null;
+  spread: SpreadView;
 }
 
-export function installTestApi({ page, engine, stage, display, xrPanel, clock, emulator }: TestedParts): void {
+export function installTestApi({ page, engine, stage, display, xrPanel, clock, emulator, spread }: TestedParts): void {
   const { settings: state, playback, recorder } = page;
   const errors: string[] = [];
   window.addEventListener('error', (e) => errors.push(String(e.message)));
@@ -76,6 +78,7 @@ export function installTestApi({ page, engine, stage, display, xrPanel, clock, e
       holdRecording: (seconds: number) => { if (playback.recording) emulator?.holdAt(playback.recording, seconds); },
       recorder: { start: () => recorder.start(), stop: () => { recorder.stop(); return recorder.toJson('test session'); },
         frames: () => recorder.frames, recording: () => recorder.recording },
+      spread: () => spread.state(),
       errors,
     },
   });

@@ -15,6 +15,7 @@ import { reachTracking } from '../kinematics/reach';
 import { defaultSkeleton, HEAD, TRACKED } from '../kinematics/skeleton';
 import { type Mat3, matrixToQuat, quatSlerp, quatToMatrix, type Vec3 } from '../kinematics/rotations';
 import type { PoseFrame } from '../model/synthesis';
+import type { TrackingWindow } from '../sources/Source';
 import type { ModelName, Sampling, Timing } from '../worker/protocol';
 import { RollingStats } from './RollingStats';
 import { type LiveSample, TrackingResampler } from './TrackingResampler';
@@ -76,6 +77,11 @@ export class LiveSession {
   /** The newest 30 Hz tracking frame (for the markers). */
   newestTracking(): TrackingFrame | null {
     return this.frames[this.frames.length - 1] ?? null;
+  }
+
+  /** The newest window of tracking the model is given (the spread view samples it too); null before the first frame. */
+  trackingWindow(): TrackingWindow | null {
+    return this.frames.length ? { recent: [...this.frames], newest: this.frameCount - 1 } : null;
   }
 
   /** The newest synthesised pose, as the model gave it. */

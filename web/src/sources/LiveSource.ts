@@ -6,7 +6,7 @@
  */
 import type { FullBody } from '../FullBody';
 import type { PoseFrame } from '../model/synthesis';
-import type { Source, SourceFrame } from './Source';
+import type { Source, SourceFrame, TrackingWindow } from './Source';
 
 const JOINT_NAMES = ['head', 'left hand', 'right hand'];
 
@@ -28,6 +28,10 @@ export abstract class LiveSource implements Source {
         mpjpeCm: NaN, lowerPeCm: NaN, jitter: NaN, tracking: lost.length ? `LOST: ${lost.join(', ')}` : 'all tracked',
         latencyMs: [session.latency.percentile(50), session.latency.percentile(95)] },
     };
+  }
+
+  trackingWindow(): TrackingWindow | null {
+    return this.body.session.trackingWindow();
   }
 
   dispose(): void {

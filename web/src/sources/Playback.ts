@@ -14,7 +14,7 @@ import type { PoseGuard } from '../model/poseGuard';
 import type { PoseFrame } from '../model/synthesis';
 import type { Recording } from '../recording/recording';
 import type { Sampling, Timing } from '../worker/protocol';
-import type { Source, SourceFrame } from './Source';
+import type { Source, SourceFrame, TrackingWindow } from './Source';
 
 /** What playback reads of the page. */
 export interface PlaybackPage {
@@ -117,6 +117,16 @@ export class Playback implements Source {
     };
   }
 
+  trackingWindow(): TrackingWindow | null {
+    const frame = this.frameAt();
+    return frame < 0 ? null : { recent: this.windowAt(frame), newest: frame };
+  }
+
+  /** The causal window ending at `frame`: the model's W + 1 = 42 frames where the recording has them. */
+  private windowAt(frame: number) {
+    return this.recording!.tracking.slice(Math.max(0, frame - 41), frame + 1);
+  }
+
   private shownPose(frame: number): PoseFrame | null {
     if (this.page.settings.mode === 'offline') return this.offlinePoses?.[frame] ?? null;
     this.requestStreamFrame(frame);
@@ -128,8 +138,7 @@ export class Playback implements Source {
     if (!rec || !this.page.modelReady || this.streamBusy || this.streamPose?.frame === frame) return;
     this.streamBusy = true;
     const { settings } = this.page;
-    const recent = rec.tracking.slice(Math.max(0, frame - 41), frame + 1);
-    this.engine.online(settings.model, this.page.sampling(), recent, frame, settings.smoothing, settings.reach).then((result) => {
+    this.engine.online(settings.model, this.page.sampling(), this.windowAt(frame), frame, settings.smoothing, settings.reach).then((result) => {
       if (rec === this.recording && settings.mode === 'streaming') {
         this.streamPose = { frame, pose: result.poses[0] };
         this.streamCollected.push(result.poses[0]);

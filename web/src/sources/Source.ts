@@ -28,8 +28,16 @@ export interface SourceFrame {
   newFrame: boolean;
 }
 
+/** A causal window of tracking: up to W + 1 frames, the last numbered `newest` in its stream (the diffusion noise's frame numbers). */
+export interface TrackingWindow {
+  recent: TrackingFrame[];
+  newest: number;
+}
+
 export interface Source {
   /** This display frame: `now` in ms on the frame clock, `dt` the seconds since the last, the XR
    * frame inside a session; null when there is nothing to show (no recording yet). */
   frame(now: number, dt: number, xrFrame?: XRFrame): SourceFrame | null;
+  /** The window ending at the frame shown (the spread view samples it); null before there is one. */
+  trackingWindow(): TrackingWindow | null;
 }
