@@ -4,7 +4,8 @@
  * every frame has a full window (and a previous frame for velocities).
  * - offline: windows every 20 frames plus one ending at the last, blended with tent weights;
  * - online (causal): the window ending at each frame gives that frame, optionally through the 1€
- *   filter (oneEuroFilter.ts), the pelvis then hung under the tracked head as always.
+ *   filter (oneEuroFilter.ts), the pelvis then hung under the tracked head as always; for the
+ *   spread view, every sample's pose of that frame apart (sampleLatest).
  * Either can put the head and wrists at their tracking last (kinematics/reach.ts).
  * The diffusion model's noise belongs to frame numbers (export/bodiffusion/synthesis/inference.py says why):
  * online, frames are numbered from the first tracking frame (the padding gets −W … −1), so that
