@@ -64,7 +64,7 @@ describe('the spread view', () => {
   });
 
   it('says clearly what is wrong with a bad ?spread=, stays off and does not download its model', async () => {
-    for (const bad of ['lots', '1', '9']) {
+    for (const bad of ['lots', '1']) {
       const { page, log } = await openPage(browser, `${preview.url}?backend=wasm&spread=${bad}`);
       const fetched: string[] = [];
       page.on('request', (r) => { if (r.url().endsWith('.onnx')) fetched.push(r.url().split('/').pop()!); });

@@ -28,7 +28,8 @@ export interface SpreadPage {
   readonly status: StatusLine;
 }
 
-interface Samples { poses: PoseFrame[]; perJoint: number[]; head: Vec3; timing: Timing }
+/** The latest samples, of `source`'s window whose newest tracked head was `head`. */
+interface Samples { source: Source; poses: PoseFrame[]; perJoint: number[]; head: Vec3; timing: Timing }
 
 export class SpreadView {
   private readonly throttle = new Throttle(SPREAD_EVERY_MS);
@@ -41,9 +42,12 @@ export class SpreadView {
   /** This display frame: new samples when due, the latest drawn with the shown body; the HUD's lines (none while off). */
   frame(now: number, source: Source, shown: SourceFrame): string[] | undefined {
     const k = this.page.settings.spread;
-    if (!k) {
-      this.latest = this.asked = null;
+    if (this.latest && (!k || this.latest.source !== source)) {  // off, or another source's samples: none drawn
+      this.latest = null;
       this.bodies.hide();
+    }
+    if (!k) {
+      this.asked = null;
       return undefined;
     }
     const window = this.page.modelReady ? source.trackingWindow() : null;
@@ -52,7 +56,7 @@ export class SpreadView {
     if (window && !(a?.source === source && a.newest === window.newest && a.samples === k)) {
       this.throttle.run(now, () => {
         this.asked = { source, newest: window.newest, samples: k };
-        return this.request(window.recent, window.newest, k);
+        return this.request(source, window.recent, window.newest, k);
       });
     }
     const latest = this.latest;
@@ -68,14 +72,14 @@ export class SpreadView {
       legsCm: parts ? 100 * parts.legs : null, upperCm: parts ? 100 * parts.upper : null, ms: l?.timing.msPerWindow ?? null };
   }
 
-  private async request(recent: TrackingFrame[], newest: number, k: number): Promise<void> {
+  private async request(source: Source, recent: TrackingFrame[], newest: number, k: number): Promise<void> {
     try {
       const { poses, timing } = await this.engine.samples(MODEL, k, recent, newest);
       if (!this.page.settings.spread) return;  // turned off meanwhile
       const perJoint = jointSpread(skeleton, poses);
-      // Each sample's head is at the window's newest tracked head (the pelvis hangs under it).
       if (!this.latest) this.page.status.sayNotice();  // its model's first load said "Loading…" there
-      this.latest = { poses, perJoint, head: recent[recent.length - 1].pos[0], timing };
+      // Each sample's head is at the window's newest tracked head (the pelvis hangs under it).
+      this.latest = { source, poses, perJoint, head: recent[recent.length - 1].pos[0], timing };
       this.bodies.setPoses(poses, perJoint);
       this.updates++;
     } catch (err) {
