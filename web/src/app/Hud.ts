@@ -16,6 +16,8 @@ export interface HudValues {
   poseNote?: string;
   /** In XR: the platform's own body (WebXR body tracking) against ours, or that there is none. */
   platformBody?: string;
+  /** The spread view's lines (SpreadView), while it is on. */
+  spread?: string[];
 }
 
 export class Hud {
@@ -52,6 +54,7 @@ export class Hud {
       ...(v.latencyMs ? [`latency    ${f(v.latencyMs[0], 0)} ms median, ${f(v.latencyMs[1], 0)} ms p95`] : []),
       ...(v.poseNote ? [`pose       ${v.poseNote}`] : []),
       ...(v.platformBody ? [`platform   ${v.platformBody}`] : []),
+      ...(v.spread ?? []).map((line, i) => `${i ? '' : 'spread'}`.padEnd(11) + line),
     ];
     this.text.textContent = this.lines.join('\n');
     if (pushSample && Number.isFinite(v.mpjpeCm)) {
