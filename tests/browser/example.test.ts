@@ -162,6 +162,16 @@ describe('the minimal example, with an emulated headset', () => {
     expect(message).toMatch(/^FullBody\.loadAvatar: the file cannot be used as an avatar: ./);
   });
 
+  it('takes onnxruntime\'s files from the folder an app names (`runtime`), and refuses a runtime that is not a URL', async () => {
+    const said = await page.evaluate(async () => {
+      const { constructor: FullBody } = (window as any).body;
+      const other = await FullBody.create({ model: '/models/bodiffusion.onnx', runtime: '/lib/ort', backend: 'wasm' });
+      other.dispose();
+      return FullBody.create({ model: '/models/bodiffusion.onnx', runtime: 5 }).then(() => 'loaded', (e: Error) => e.message);
+    });
+    expect(said).toBe('FullBody.create: runtime must be the URL of onnxruntime-web\'s folder, got 5');
+  });
+
   it('logs no errors to the console', () => {
     expect(log.errors).toEqual([]);
   });
@@ -171,9 +181,11 @@ describe('the minimal example, with an emulated headset', () => {
     const messages = await page.evaluate(() => {
       const { constructor: FullBody } = (window as any).body;
       const said = (p: Promise<unknown>) => p.then(() => 'loaded', (e: Error) => e.message);
-      return Promise.all([said(FullBody.create({ model: '/models/missing.onnx' })), said(FullBody.loadAvatar('/models/missing.glb'))]);
+      return Promise.all([said(FullBody.create({ model: '/models/missing.onnx' })), said(FullBody.loadAvatar('/models/missing.glb')),
+        said(FullBody.create({ model: '/models/bodiffusion.onnx', runtime: '/nowhere/', backend: 'wasm' }))]);
     });
     expect(messages[0]).toMatch(/^FullBody could not load the model http:\/\/127\.0\.0\.1:\d+\/models\/missing\.onnx: http:\/\/127\.0\.0\.1:\d+\/models\/missing\.json: 404 Not Found$/);
     expect(messages[1]).toBe('FullBody.loadAvatar: /models/missing.glb: 404 Not Found');
+    expect(messages[2]).toMatch(/^FullBody could not load the model .*bodiffusion\.onnx: .*\/nowhere\//);
   });
 });

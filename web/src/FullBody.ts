@@ -27,6 +27,9 @@ export interface FullBodyOptions {
   model: string;
   /** Where the model runs: 'auto' (the default) takes WebGPU on a real GPU and WASM elsewhere. */
   backend?: Backend | 'auto';
+  /** URL of the folder with onnxruntime-web's .wasm and .mjs files: by default the `ort/` that
+   * `npm run build:lib` puts beside this module; give it where a bundler moves the module. */
+  runtime?: string;
 }
 
 /** A tracked joint in the reference space: metres, +Y up, the floor at y = 0. */
@@ -99,9 +102,9 @@ export class FullBody {
     const files = modelFiles(options?.model);
     const backend = options.backend ?? 'auto';
     if (!BACKENDS.includes(backend)) throw new TypeError(`FullBody.create: backend must be one of ${BACKENDS.join(', ')}, got ${JSON.stringify(backend)}`);
+    const runtime = runtimeFolder(options.runtime);
     const engine = new Engine();
-    // The library's build puts onnxruntime's runtime files in ort/ beside this module's file.
-    const start = () => engine.start(backend, { [MODEL]: files }, import.meta.url);
+    const start = () => engine.start(backend, { [MODEL]: files }, runtime);
     let ready: Ready;
     try {
       ready = await start();
@@ -249,6 +252,16 @@ function modelFiles(model: unknown): ModelFiles {
   const json = new URL(onnx.href);
   json.pathname = json.pathname.replace(/\.onnx$/, '.json');
   return { onnx: onnx.href, json: json.href };
+}
+
+/** The runtime folder's URL, ending in '/' (onnxruntime appends file names to it). */
+function runtimeFolder(runtime: unknown): string {
+  const here = import.meta.url;  // not `new URL(…, import.meta.url)`: vite would look for ort/ as an asset at build time
+  if (runtime === undefined) return new URL('ort/', here).href;  // where build:lib puts it
+  if (typeof runtime !== 'string' || !runtime) throw new TypeError(`FullBody.create: runtime must be the URL of onnxruntime-web's folder, got ${JSON.stringify(runtime)}`);
+  const url = new URL(runtime, document.baseURI);
+  if (!url.pathname.endsWith('/')) url.pathname += '/';
+  return url.href;
 }
 
 const shown = (v: unknown) => (v !== null && typeof v === 'object' && 'length' in v ? `[${Array.from(v as ArrayLike<unknown>).join(', ')}]` : String(v));

@@ -23,8 +23,9 @@ export class Engine {
   onLost: (reason: string) => void = () => {};
 
   /** (Re)starts the worker and loads the models on the backend asked for; the worker finds
-   * onnxruntime's runtime files under `ort/` at `baseUrl`. */
-  start(backend: Backend | 'auto', models: Partial<Record<ModelName, ModelFiles>>, baseUrl = document.baseURI): Promise<Ready> {
+   * onnxruntime's runtime files in the folder `runtime` (the site's ort/ by default). */
+  start(backend: Backend | 'auto', models: Partial<Record<ModelName, ModelFiles>>,
+    runtime = new URL('ort/', document.baseURI).href): Promise<Ready> {
     this.stop(new Error('the worker was restarted'));
     const worker = new Worker(new URL('../worker/inference.worker.ts', import.meta.url), { type: 'module' });
     this.worker = worker;
@@ -55,7 +56,7 @@ export class Engine {
           }
         }
       };
-      worker.postMessage({ type: 'init', backend, models, baseUrl } satisfies Request);
+      worker.postMessage({ type: 'init', backend, models, runtime } satisfies Request);
     });
   }
 

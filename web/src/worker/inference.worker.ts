@@ -45,7 +45,6 @@ async function createSession(bytes: Uint8Array, backend: Backend, file: string) 
 }
 
 let backend: Backend = 'wasm';
-let baseUrl = '';
 /** Every model the page offers: its files and checked sidecar, and its session once it is loaded. */
 const offered = new Map<ModelName, { files: ModelFiles; sidecar: Sidecar; loading?: Promise<LoadedModel> }>();
 type LoadedModel = { model: MotionModel; sidecar: Sidecar };
@@ -65,7 +64,7 @@ async function readSidecar(json: string): Promise<Sidecar> {
 
 /** The file to run on `on`: on WASM the sidecar's int8 variant, unless the page asked for float32. */
 function onnxFile(files: ModelFiles, sidecar: Sidecar, on: Backend): string {
-  return on === 'wasm' && files.int8 !== false && sidecar.wasm_variant ? new URL(sidecar.wasm_variant, new URL(files.json, baseUrl)).href : files.onnx;
+  return on === 'wasm' && files.int8 !== false && sidecar.wasm_variant ? new URL(sidecar.wasm_variant, files.json).href : files.onnx;
 }
 
 async function loadSession(name: ModelName): Promise<LoadedModel> {
@@ -88,10 +87,9 @@ function loaded(name: ModelName): Promise<LoadedModel> {
 }
 
 /** Chooses the backend, reads every sidecar and loads the first model (the page's default). */
-async function init(requested: Backend | 'auto', files: Partial<Record<ModelName, ModelFiles>>, pageUrl: string): Promise<Reply> {
-  baseUrl = pageUrl;
-  // The runtime as served under /ort/ (see vite.config.ts): its thread pool needs its own .mjs.
-  ort.env.wasm.wasmPaths = new URL('ort/', baseUrl).href;
+async function init(requested: Backend | 'auto', files: Partial<Record<ModelName, ModelFiles>>, runtime: string): Promise<Reply> {
+  // The runtime's own folder (the site's /ort/, see vite.config.ts): its thread pool needs its own .mjs.
+  ort.env.wasm.wasmPaths = runtime;
   // Under the dev server the runtime's thread workers go through vite's module pipeline and never
   // start (the session hangs), so `npm run dev` runs on one thread; built sites use up to four.
   const threaded = self.crossOriginIsolated && !import.meta.env.DEV;
@@ -165,7 +163,7 @@ async function samples(entry: LoadedModel, req: Extract<Request, { type: 'sample
 
 async function handle(req: Request): Promise<void> {
   if (req.type === 'init') {
-    scope.postMessage(await init(req.backend, req.models, req.baseUrl));
+    scope.postMessage(await init(req.backend, req.models, req.runtime));
     return;
   }
   const entry = await loaded(req.model);

@@ -17,7 +17,8 @@ export interface ModelFiles { onnx: string; json: string; int8?: boolean }
 export interface Sampling { steps: number; samples: number }
 
 export type Request =
-  | { type: 'init'; backend: Backend | 'auto'; models: Partial<Record<ModelName, ModelFiles>>; baseUrl: string }
+  /** `runtime`: the URL of the folder with onnxruntime-web's .wasm and .mjs files; model URLs are absolute. */
+  | { type: 'init'; backend: Backend | 'auto'; models: Partial<Record<ModelName, ModelFiles>>; runtime: string }
   /** `reach`: the head and wrists put at their tracking (kinematics/reach.ts). */
   | { type: 'offline'; id: number; model: ModelName; sampling: Sampling; tracking: Float32Array; frames: number; reach: boolean }
   /**
