@@ -372,6 +372,17 @@ describe('VRM avatars: their bones are those their humanoid map names', () => {
     }
   });
 
+  it('a humanoid map naming a node the file does not have is refused, naming the bone', async () => {
+    for (const version of ['1.0', '0.x'] as const) {
+      const { json, bin } = readGlb(asVrm(mixamoAvatar(), MIXAMO_BONES, version).bytes);
+      const bones = json.extensions[version === '1.0' ? 'VRMC_vrm' : 'VRM'].humanoid.humanBones;
+      (version === '1.0' ? bones.leftHand : bones[20]).node = 999;
+      await expect(load(writeGlb(json, bin)), `VRM ${version}`).rejects.toThrow(version === '1.0'
+        ? /^extensions\.VRMC_vrm\.humanoid\.humanBones\.leftHand\.node refers to nodes\[999\], which the file does not have$/
+        : /^extensions\.VRM\.humanoid\.humanBones\[20\]\.node refers to nodes\[999\], which the file does not have$/);
+    }
+  });
+
   it('a humanoid map without a bone VRM requires is refused, naming it', async () => {
     for (const version of ['1.0', '0.x'] as const) {
       await expect(load(asVrm(mixamoAvatar(), MIXAMO_BONES, version, ['leftHand']).bytes), `VRM ${version}`)

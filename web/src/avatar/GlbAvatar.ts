@@ -13,7 +13,7 @@ import { type GLTF, GLTFLoader } from 'three/examples/jsm/loaders/GLTFLoader.js'
 import { identity, type Mat3, type Vec3 } from '../kinematics/rotations';
 import { HEAD, NUM_JOINTS, type Skeleton } from '../kinematics/skeleton';
 import { readGltfFile } from './gltfFile';
-import { VrmRig } from './VrmRig';
+import type { VrmRig } from './VrmRig';
 
 /** Our joint → bone names used by common rigs, compared lower-case without separators or prefixes. */
 const ALIASES: Record<string, string[]> = {
@@ -104,6 +104,8 @@ export class GlbAvatar {
   /** Reads a user's avatar file; throws what is wrong with it, in words for the page's status line. */
   static async load(file: Blob, skeleton: Skeleton): Promise<GlbAvatar> {
     const data = await readGltfFile(file);
+    // The VRM library is loaded with the first avatar, not with the page.
+    const { VrmRig } = await import('./VrmRig');
     let gltf: GLTF;
     try {
       gltf = await new GLTFLoader().register(VrmRig.plugin).parseAsync(data, '');

@@ -38,6 +38,8 @@ const REFERENCES: [string, string, string][] = [
   ['animations', 'channels.[].target.node', 'nodes'], ['animations', 'samplers.[].input!', 'accessors'],
   ['animations', 'samplers.[].output!', 'accessors'],
 ];
+/** VRM's humanoid map names nodes by index too: [extension, path in it] (1.0: a map of bones; 0.x: a list). */
+const VRM_REFERENCES: [string, string][] = [['VRMC_vrm', 'humanoid.humanBones.{}.node!'], ['VRM', 'humanoid.humanBones.[].node!']];
 /** Node transforms and how many numbers each has. */
 const TRANSFORMS: Record<string, number> = { translation: 3, rotation: 4, scale: 3, matrix: 16 };
 
@@ -111,6 +113,10 @@ function checkJson(json: unknown, binBytes: number): void {
   if (json.scene !== undefined) ref(json.scene, 'scenes', 'its scene');
   for (const [collection, path, target] of REFERENCES) {
     list(json, collection).forEach((item, i) => visit(item, path.split('.'), `${collection}[${i}]`, (v, where) => ref(v, target, where)));
+  }
+  const extensions = isObject(json.extensions) ? json.extensions : {};
+  for (const [name, path] of VRM_REFERENCES) {
+    if (extensions[name] !== undefined) visit(extensions[name], path.split('.'), `extensions.${name}`, (v, where) => ref(v, 'nodes', where));
   }
   // The loader reads a texture's image from `source` unless an extension gives another.
   list(json, 'textures').forEach((t, i) => { if (t.source === undefined && t.extensions === undefined) fail(`textures[${i}] has no source`); });
