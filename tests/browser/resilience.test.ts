@@ -1,25 +1,14 @@
 // The page on its own: the backend it picks where WebGPU would run in software, and a worker that dies.
-import type { Browser } from 'playwright-core';
-import { afterAll, beforeAll, describe, expect, it } from 'vitest';
-import { launch, openPage, startPreview, waitFor } from './harness';
+import { describe, expect, it } from 'vitest';
+import { openPage, waitFor } from './harness';
+import { servedSite } from './servedSite';
 
 declare const api: () => any;
-let browser: Browser;
-let preview: { url: string; stop: () => void };
-
-beforeAll(async () => {
-  preview = await startPreview();
-  browser = await launch();
-});
-
-afterAll(async () => {
-  await browser?.close();
-  preview?.stop();
-});
+const site = servedSite();
 
 describe('the page on its own', () => {
   it('takes WASM by default where WebGPU runs in software (headless Chromium: SwiftShader) and says so', async () => {
-    const { page, log } = await openPage(browser, preview.url);
+    const { page, log } = await openPage(site.browser, site.url);
     await waitFor(page, () => api()?.ready(), 'the offline synthesis', 120_000);
     const backend = await page.evaluate(() => api().backend());
     expect(backend).toMatch(/^wasm — WebGPU runs in software here \(swiftshader\): using WASM/);
@@ -29,7 +18,7 @@ describe('the page on its own', () => {
   });
 
   it('downloads the regression baseline only when it is chosen', async () => {
-    const { page, log } = await openPage(browser, `${preview.url}?backend=wasm`);
+    const { page, log } = await openPage(site.browser, `${site.url}?backend=wasm`);
     const fetched: string[] = [];
     page.on('request', (r) => { if (r.url().endsWith('.onnx')) fetched.push(r.url().split('/').pop()!); });
     await waitFor(page, () => api()?.ready(), 'the offline synthesis', 120_000);
@@ -44,7 +33,7 @@ describe('the page on its own', () => {
   });
 
   it('says so when the inference worker dies, starts a new one, and the live body goes on', async () => {
-    const { page, log } = await openPage(browser, `${preview.url}?backend=wasm&source=stream&recording=salsa.json`);
+    const { page, log } = await openPage(site.browser, `${site.url}?backend=wasm&source=stream&recording=salsa.json`);
     await waitFor(page, () => api()?.live()?.pose, 'the first live pose', 120_000);
     await page.evaluate(() => api().crashWorker());
     const said = await waitFor(page, () => /inference worker stopped/.test(api().status()) && api().status(), 'the page to notice', 30_000);

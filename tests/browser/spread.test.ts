@@ -1,26 +1,15 @@
 // The spread view: K samples of the paper-recipe ε-model drawn around the shown body, their spread and cost in the HUD.
-import type { Browser } from 'playwright-core';
-import { afterAll, beforeAll, describe, expect, it } from 'vitest';
+import { describe, expect, it } from 'vitest';
 import { NUM_JOINTS } from '../../web/src/kinematics/skeleton';
-import { launch, openPage, startPreview, waitFor } from './harness';
+import { openPage, waitFor } from './harness';
+import { servedSite } from './servedSite';
 
 declare const api: () => any;
-let browser: Browser;
-let preview: { url: string; stop: () => void };
-
-beforeAll(async () => {
-  preview = await startPreview();
-  browser = await launch();
-});
-
-afterAll(async () => {
-  await browser?.close();
-  preview?.stop();
-});
+const site = servedSite();
 
 describe('the spread view', () => {
   it('draws ?spread=4 samples around the body over a recording, with their spread and cost in the HUD', async () => {
-    const { page, log } = await openPage(browser, `${preview.url}?backend=wasm&spread=4`);
+    const { page, log } = await openPage(site.browser, `${site.url}?backend=wasm&spread=4`);
     const fetched: string[] = [];
     page.on('request', (r) => { if (r.url().endsWith('.onnx')) fetched.push(r.url().split('/').pop()!); });
     await waitFor(page, () => api()?.ready(), 'the offline synthesis', 120_000);
@@ -51,7 +40,7 @@ describe('the spread view', () => {
   });
 
   it('samples the live path\'s newest window too (a recording replayed as a live stream)', async () => {
-    const { page, log } = await openPage(browser, `${preview.url}?backend=wasm&source=stream&spread=4`);
+    const { page, log } = await openPage(site.browser, `${site.url}?backend=wasm&source=stream&spread=4`);
     await waitFor(page, () => api()?.live()?.pose && api().spread().updates >= 2, 'two spread updates of the live stream', 120_000);
     const spread = await page.evaluate(() => api().spread());
     expect(spread.drawn).toBe(4);
@@ -65,7 +54,7 @@ describe('the spread view', () => {
 
   it('says clearly what is wrong with a bad ?spread=, stays off and does not download its model', async () => {
     for (const bad of ['lots', '1']) {
-      const { page, log } = await openPage(browser, `${preview.url}?backend=wasm&spread=${bad}`);
+      const { page, log } = await openPage(site.browser, `${site.url}?backend=wasm&spread=${bad}`);
       const fetched: string[] = [];
       page.on('request', (r) => { if (r.url().endsWith('.onnx')) fetched.push(r.url().split('/').pop()!); });
       await waitFor(page, () => api()?.ready(), 'the offline synthesis', 120_000);
