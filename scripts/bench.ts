@@ -5,7 +5,8 @@
  * per second of compute ÷ 30. Streaming runs what the built page runs on WASM on this machine
  * (web/src/model/pageSampling.ts): its threads and its steps and samples. Where the sidecar names a
  * WASM variant (int8 weights), it is measured beside the float32 model, alternating, two rounds.
- * Medians over repeats, both runtimes in one run.
+ * Then the spread view's update (web/src/app/SpreadView.ts): K samples of the spread model at the
+ * newest frame of a window, on WASM. Medians over repeats, both runtimes in one run.
  */
 import { readFileSync, writeFileSync } from 'node:fs';
 import { cpus } from 'node:os';
@@ -14,7 +15,7 @@ import * as ortWeb from 'onnxruntime-web';
 import { defaultSkeleton } from '../web/src/kinematics/skeleton';
 import { checkSidecar, DiffusionModel } from '../web/src/model/models';
 import { initialSampling, wasmThreads } from '../web/src/model/pageSampling';
-import { synthesizeLatest } from '../web/src/model/synthesis';
+import { sampleLatest, synthesizeLatest } from '../web/src/model/synthesis';
 import { parseRecording } from '../web/src/recording/recording';
 
 const STEPS = [5, 10, 20, 50];
@@ -74,13 +75,25 @@ for (let round = 0; round < 2; round++) {
 }
 const web = rounds[1].float32;
 const node = await run('node', ortWeb, await ortNode.InferenceSession.create(bytes, { intraOpNumThreads: threads }) as unknown as ortWeb.InferenceSession);
+// The spread view's update: what the worker runs for it (int8 on both backends: its sidecar's variant).
+const spreadSidecar = checkSidecar(JSON.parse(readFileSync('public/models/spread.json', 'utf8')));
+const spreadModel = new DiffusionModel(await ortWeb.InferenceSession.create(readFileSync(`public/models/${spreadSidecar.wasm_variant}`),
+  { executionProviders: ['wasm'] }), ortWeb.Tensor, spreadSidecar);
+const spreadWindow = recording.tracking.slice(0, spreadSidecar.window + 1);
+const spreadMs: Record<string, number> = {};
+for (const k of [2, 4, 8]) {
+  spreadModel.samples = k;
+  spreadMs[k] = await medianMs(() => sampleLatest(spreadModel, defaultSkeleton, spreadWindow), 7);
+}
+console.log(`spread view update (${spreadSidecar.wasm_variant}, ${spreadModel.steps} steps): ${Object.entries(spreadMs).map(([k, ms]) => `${k} samples ${ms.toFixed(0)} ms`).join(', ')}`);
 const ratio = (key: 'ms_per_forward') => rounds.map((r) => r.float32[key] / r.page![key]);
 const out = { default_steps: defaults.steps, default_samples: defaults.samples,
   streamed: { steps: streamed.steps, samples: streamed.samples },
   machine: `${cpus()[0]?.model ?? 'unknown CPU'} × ${cpus().length}, ${threads} thread(s)`,
   model: sidecar.model, wasm: web, node,
   ...(wasmBytes && { wasm_variant: { file: sidecar.wasm_variant, bytes: wasmBytes.length, float32_bytes: bytes.length, ...rounds[1].page!,
-    forward_speedup_per_round: ratio('ms_per_forward') } }) };
+    forward_speedup_per_round: ratio('ms_per_forward') } }),
+  spread_update_ms: { file: spreadSidecar.wasm_variant, steps: spreadModel.steps, by_samples: spreadMs } };
 if (wasmBytes) console.log(`int8 forward speed-up over float32 on WASM, per round: ${out.wasm_variant!.forward_speedup_per_round.map((x) => `${x.toFixed(2)}×`).join(', ')}`);
 if (jsonOut) writeFileSync(jsonOut, JSON.stringify(out, null, 1));
 console.log(`machine: ${out.machine}`);
