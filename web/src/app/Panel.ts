@@ -10,7 +10,7 @@ export interface PanelActions {
   /** Starts the source the settings name. */
   applySource(): void;
   loadShippedRecording(file: string): Promise<void>;
-  /** A recording (.json) or an avatar (.glb). */
+  /** A recording (.json) or an avatar (.glb, .vrm). */
   openFile(file: File): Promise<void>;
   /** The clock was moved by hand. */
   timeChanged(): void;
