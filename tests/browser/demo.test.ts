@@ -94,6 +94,19 @@ describe('demo page on WASM', () => {
     expect(hud).toMatch(/model\s+BoDiffusion, 5 steps × 1 sample, IK\n/);
   });
 
+  it('shows the synthesis\'s jitter over consecutive frames, though this page draws fewer than 30 a second', async () => {
+    // Jerk taken over the frames a slow page happens to show (every second, fourth, a loop) read as
+    // thousands; the clip's jitter is a few units (m/s³ ÷ 100, the ground truth's about 1).
+    const readings: number[] = [];
+    for (let i = 0; i < 20; i++) {
+      const m = (await page.locator('#hud pre').textContent())!.match(/jitter\s+([\d.]+) \(m\/s³ ÷ 100\)/);
+      if (m) readings.push(Number(m[1]));
+      await page.waitForTimeout(250);
+    }
+    expect(readings.length).toBeGreaterThan(10);
+    expect(Math.max(...readings)).toBeLessThan(30);
+  });
+
   it('synthesises what the Node-side reference synthesises (one sample per window on WASM)', async () => {
     // Where the model's default is several samples, the page says it takes one on WASM.
     const several = (checkSidecar(JSON.parse(readFileSync('public/models/bodiffusion.json', 'utf8'))).diffusion!.default_samples ?? 1) > 1;

@@ -12,6 +12,35 @@ export function mean(values: number[], subset?: number[]): number {
   return idx.reduce((s, i) => s + values[i], 0) / idx.length;
 }
 
+/**
+ * The jitter of a synthesis shown frame by frame: jerk needs four *consecutive* frames, and a slow
+ * page shows every second or fourth, a loop or a scrub jumps, and a streamed pose can be shown
+ * twice — each of which, taken as consecutive, reads as a jerk of thousands.
+ */
+export class JitterWindow {
+  private readonly frames: { frame: number; positions: Vec3[] }[] = [];
+
+  /** The newest frame held, or -1. */
+  get newest(): number {
+    return this.frames.at(-1)?.frame ?? -1;
+  }
+
+  /** Takes frame `frame`'s positions (a frame already held is ignored; a gap starts anew); the
+   * jitter of the last four, or NaN until four consecutive frames are held. */
+  push(frame: number, positions: Vec3[], fps: number): number {
+    if (frame !== this.newest) {
+      if (frame !== this.newest + 1) this.frames.length = 0;
+      this.frames.push({ frame, positions });
+      if (this.frames.length > 4) this.frames.shift();
+    }
+    return jitter(this.frames.map((f) => f.positions), fps);
+  }
+
+  clear(): void {
+    this.frames.length = 0;
+  }
+}
+
 /** Mean jerk (m/s³) over the joints of the last four frames of positions, oldest first. */
 export function jitter(last4: Vec3[][], fps: number): number {
   if (last4.length < 4) return NaN;

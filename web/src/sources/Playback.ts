@@ -5,7 +5,7 @@
  * body synthesised when it was recorded live), and against the ground truth the live metrics.
  */
 import type { Engine } from '../app/Engine';
-import { jitter, jointErrors, LOWER_BODY, mean } from '../app/liveMetrics';
+import { JitterWindow, jointErrors, LOWER_BODY, mean } from '../app/liveMetrics';
 import type { Settings } from '../app/settings';
 import type { StatusLine } from '../app/StatusLine';
 import type { Vec3 } from '../kinematics/rotations';
@@ -35,7 +35,7 @@ export class Playback implements Source {
   private streamBusy = false;
   private streamCollected: PoseFrame[] = [];  // every streamed pose shown (the BVH export of streaming)
   private computeToken = 0;
-  private readonly recentPositions: Vec3[][] = [];  // the jitter's last four frames
+  private readonly jitterWindow = new JitterWindow();
   private lastShownFrame = -1;
 
   constructor(private readonly engine: Engine, private readonly page: PlaybackPage, private readonly guard: PoseGuard) {}
@@ -68,7 +68,7 @@ export class Playback implements Source {
     this.offlinePoses = null;
     this.streamPose = null;
     this.streamCollected = [];
-    this.recentPositions.length = 0;
+    this.jitterWindow.clear();
     const { settings, status } = this.page;
     if (!this.recording || !this.page.modelReady || settings.mode !== 'offline') return;
     const token = ++this.computeToken;
@@ -101,13 +101,9 @@ export class Playback implements Source {
     let errors: number[] | undefined;
     if (pose) {
       const pred = skeleton.forwardKinematics(pose.localRot, pose.rootPos).globalPos;
-      if (newFrame) {
-        this.recentPositions.push(pred);
-        if (this.recentPositions.length > 4) this.recentPositions.shift();
-      }
       if (gt) {
         errors = jointErrors(pred, skeleton.forwardKinematics(gt.localRot[frame], gt.rootPos[frame]).globalPos);
-        metrics = { mpjpeCm: 100 * mean(errors), lowerPeCm: 100 * mean(errors, LOWER_BODY), jitter: jitter(this.recentPositions, rec.fps) };
+        metrics = { mpjpeCm: 100 * mean(errors), lowerPeCm: 100 * mean(errors, LOWER_BODY), jitter: this.jitter(frame, pred, rec.fps) };
       }
     }
     return {
@@ -115,6 +111,20 @@ export class Playback implements Source {
       ghost: beside ? { localRot: beside.localRot[frame], rootPos: beside.rootPos[frame] } : null,
       hud: { msPerForward: this.timing?.msPerForward ?? NaN, msPerWindow: this.timing?.msPerWindow ?? NaN, ...metrics },
     };
+  }
+
+  /** The shown synthesis's jitter at `frame` (shown at `positions`): offline over the clip's own
+   * frames before it, streaming over the streamed frames when shown in a row. */
+  private jitter(frame: number, positions: Vec3[], fps: number): number {
+    const offline = this.page.settings.mode === 'offline' ? this.offlinePoses : null;
+    if (!offline) return this.jitterWindow.push(this.streamPose?.frame ?? frame, positions, fps);
+    if (this.jitterWindow.newest !== frame - 1 && this.jitterWindow.newest !== frame) {
+      this.jitterWindow.clear();
+      for (let k = Math.max(0, frame - 3); k < frame; k++) {
+        this.jitterWindow.push(k, skeleton.forwardKinematics(offline[k].localRot, offline[k].rootPos).globalPos, fps);
+      }
+    }
+    return this.jitterWindow.push(frame, positions, fps);
   }
 
   trackingWindow(): TrackingWindow | null {
