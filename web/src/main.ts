@@ -55,7 +55,7 @@ stage.setFrameCallback((now, xrFrame) => {
   if (inXr) xrPanel.show(recorder.recording ? [...hud.lines, `REC ${(recorder.frames / 30).toFixed(1)} s (A / X: stop)`] : hud.lines, now);
 });
 
-void Panel.shippedRecordings().then((recordings) => { page.panel = new Panel(settings, recordings, page); });
+void Panel.shippedRecordings().then((recordings) => page.attachPanel(new Panel(settings, recordings, page)));
 onFileDrop((file) => void page.openFile(file));
 installTestApi({ page, engine, stage, display, xrPanel, clock, emulator, spread });
 page.applySource();

@@ -175,6 +175,13 @@ export class PageState implements PanelActions {
         : new StreamSource(body, () => this.playback.recording, this.droppedJoints, puppet);
   }
 
+  /** The panel, once built: a recording that loaded before it gives the time slider its end now. */
+  attachPanel(panel: Panel): void {
+    this.panel = panel;
+    const rec = this.playback.recording;
+    if (rec) panel.setDuration(rec.frames / rec.fps);
+  }
+
   async loadRecordingText(text: string, size: number, name: string): Promise<void> {
     try {
       const read = parseRecording(text, size);
