@@ -9,6 +9,8 @@ each joint (averaged: is this frame's knee more uncertain than that frame's knee
 """
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import torch
 
@@ -45,11 +47,9 @@ def spread_report(shown: Predictor, spread: DiffusionPredictor, cache: WindowCac
     losses = PoseLosses(skeleton, cache.fps)
     truth = _last_frame_positions(target, losses)
     error = np.linalg.norm(_last_frame_positions(shown.predict(cond, starts), losses) - truth, axis=-1)  # (N, 22)
-    drawn = []
-    for s in range(samples):  # independent samples: each its own seed
-        spread.seed, spread.samples = seed + s, 1
-        drawn.append(_last_frame_positions(spread.predict(cond, starts), losses))
-    drawn = np.stack(drawn)
+    # Independent samples, each its own seed (the caller's predictor is left as it was).
+    drawn = np.stack([_last_frame_positions(replace(spread, seed=seed + s, samples=1).predict(cond, starts), losses)
+                      for s in range(samples)])
     per_joint = np.linalg.norm(drawn.std(axis=0), axis=-1)  # (N, 22)
     per_window_spread, per_window_error = per_joint.mean(1), error.mean(1)
     uncertain = np.zeros(len(index), bool)
