@@ -117,17 +117,33 @@ def cmd_slim(args) -> int:
 def cmd_evaluate(args) -> int:
     import torch
 
-    from .evaluation.evaluate import evaluate, print_report, write_json
-    from .synthesis.inference import load_predictor
+    from .evaluation.evaluate import evaluate, print_report, shown_model, write_json
+    from .synthesis.feet import FootSettings
+    from .synthesis.inference import ContactEstimator, load_predictor
     from .synthesis.smoothing import OneEuro
     if args.threads:
         torch.set_num_threads(args.threads)
+    if args.shown:  # everything the page applies to a live pose
+        if args.mode != "online":
+            raise SystemExit("--shown is the live page's path: online mode (--mode online)")
+        args.model, args.smoothing, args.reach, args.feet = shown_model(args.model), "one-euro", True, "locked"
+    feet = FootSettings() if args.feet == "locked" else None
+    contact = ContactEstimator.load(args.contact) if feet is not None and args.contact != "none" else None
     predictor = load_predictor(args.model, args.steps, args.eta, args.seed, args.samples)
-    report = evaluate(predictor, args.mocap, Skeleton.load(args.skeleton), args.mode, args.split,
-                      args.clip_seconds, args.save_positions, args.max_clips, args.noise,
-                      OneEuro() if args.smoothing == "one-euro" else None, args.reach)
-    report["model"] = args.model
-    print_report(report)
+    skeleton = Skeleton.load(args.skeleton)
+
+    def evaluate_on(body=None):
+        return evaluate(predictor, args.mocap, skeleton, args.mode, args.split, args.clip_seconds,
+                        args.save_positions, args.max_clips, args.noise,
+                        OneEuro() if args.smoothing == "one-euro" else None, args.reach, feet, contact, body)
+    if args.proportions:
+        from .evaluation.proportions import print_proportions, proportions_report
+        report = proportions_report(evaluate_on, skeleton)
+        print_proportions(report)
+    else:
+        report = evaluate_on()
+        print_report(report)
+    report.update(model=args.model, shown=args.shown, contact_model=args.contact if contact else None)
     write_json(report, args.json)
     return 0
 
@@ -172,6 +188,23 @@ def cmd_recording(args) -> int:
                          true_fps=args.true_fps, licence=args.licence)
     write_recording(rec, args.out)
     print(f"wrote {args.out}: {rec['frames']} frames at {rec['fps']:g} Hz from {rec['source']}")
+    return 0
+
+
+def cmd_contact_train(args) -> int:
+    import torch
+
+    from .model.train_contact import train_contact
+    if args.threads:
+        torch.set_num_threads(args.threads)
+    print(f"wrote {train_contact(args.cache, args.out, args.minutes)}")
+    return 0
+
+
+def cmd_contact_export(args) -> int:
+    from .browser.export_onnx import export_contact
+    onnx_path, json_path, diff = export_contact(args.checkpoint, args.out)
+    print(f"wrote {onnx_path} and {json_path}; onnxruntime vs torch max |diff| = {diff:.2e}")
     return 0
 
 
@@ -233,6 +266,17 @@ def build_parser() -> argparse.ArgumentParser:
     ev.add_argument("--reach", action="store_true",
                     help="put the head and wrists at their tracking by IK on the arms, as the page does "
                          "(default off, the paper's protocol)")
+    ev.add_argument("--feet", choices=["free", "locked"], default="free",
+                    help="the page's foot stage after everything else: planted feet held, none under the floor "
+                         "(default free, the paper's protocol)")
+    ev.add_argument("--contact", default="public/models/contact.onnx",
+                    help="the foot stage's contact estimator (.onnx or checkpoint; 'none': the floor alone)")
+    ev.add_argument("--shown", action="store_true",
+                    help="the body as the live page shows it: online, the weights the page loads on WASM (the "
+                         "int8 variant its sidecar names), the 1€ filter, the arms' IK and the foot stage")
+    ev.add_argument("--proportions", action="store_true",
+                    help="on bodies of other proportions (arms ± 8 %%, legs ± 7 %%, …), calibrated by head height, "
+                         "side by side")
     ev.add_argument("--split", choices=["all", "train", "val"], default="all")
     ev.add_argument("--clip-seconds", dest="clip_seconds", type=float, help="use only the first S seconds of each clip")
     ev.add_argument("--max-clips", dest="max_clips", type=int, help="at most N clips per source, evenly spread")
@@ -241,6 +285,19 @@ def build_parser() -> argparse.ArgumentParser:
     ev.add_argument("--skeleton", default=str(SKELETON_JSON))
     ev.add_argument("--threads", type=int)
     ev.set_defaults(func=cmd_evaluate)
+
+    ct = sub.add_parser("contact", help="the foot-contact estimator of the foot stage").add_subparsers(
+        dest="contact_command", required=True)
+    ctt = ct.add_parser("train", help="train it on the window cache for a while (resumes from OUT)")
+    ctt.add_argument("--cache", default="cache/data")
+    ctt.add_argument("--out", default="runs/contact")
+    ctt.add_argument("--minutes", type=float, required=True, help="wall time of this run")
+    ctt.add_argument("--threads", type=int)
+    ctt.set_defaults(func=cmd_contact_train)
+    cte = ct.add_parser("export", help="a contact checkpoint → ONNX + sidecar, named in the body models' sidecars")
+    cte.add_argument("--checkpoint", required=True)
+    cte.add_argument("--out", default="public/models")
+    cte.set_defaults(func=cmd_contact_export)
 
     sp = sub.add_parser("spread", help="does a diffusion model's sample spread tell where the shown body errs? "
                                        "(the page's spread view), on a cache split's windows")

@@ -63,3 +63,17 @@ def test_one_euro_vectors_match():
     f = OneEuroPoseFilter(fx["fps"], FIXTURE_ONE_EURO)
     out = [f.step(pose, frame) for pose, frame in zip(fx["input"], fx["frames"])]
     np.testing.assert_allclose(out, fx["output"], atol=1e-8)
+
+
+def test_feet_vectors_match():
+    from bodiffusion.synthesis import feet
+    fx = load("feet.json")
+    # vitest holds the page's settings and floors to these: a fixture written before a change of them is stale
+    assert fx["settings"] == asdict(feet.FootSettings()), "run `bodiffusion fixtures` again"
+    assert fx["constants"] == {k: getattr(feet, k) for k in fx["constants"]}, "run `bodiffusion fixtures` again"
+    lock = feet.FootLock(SKELETON)
+    out = [lock.step(np.array(r), np.array(p), None if i == fx["no_contact_frame"] else np.array(c), dt)
+           for i, (r, p, c, dt) in enumerate(zip(fx["local_rot"], fx["root_pos"], fx["contact"], fx["dt"]))]
+    np.testing.assert_allclose(out, fx["output"], atol=1e-8)
+    _, pos = SKELETON.forward_kinematics(np.array(out), np.array(fx["root_pos"]))
+    assert pos[:, [7, 8], 1].min() >= feet.ANKLE_FLOOR - 1e-6  # the vectors hold what the stage promises (to their rounding)

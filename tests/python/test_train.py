@@ -154,3 +154,20 @@ def test_mirroring_flips_about_half_the_random_windows(cache):
     np.testing.assert_allclose(m_cond.numpy()[~same], expected_cond, atol=1e-5)
     fixed = np.arange(8)
     assert np.array_equal(mirrored.sample(0, fixed)[1].numpy(), plain.sample(0, fixed)[1].numpy())
+
+
+def test_proportions_change_the_condition_and_never_the_target(cache):
+    """Posed on random bodies, a random batch keeps its windows' targets; its conditions are those of
+    the calibrated tracking of other bodies; evaluation windows (given indices) stay on ours."""
+    from bodiffusion.data.dataset import WindowCache
+    from bodiffusion.core.skeleton import Skeleton
+    from bodiffusion.model.train import Batches
+    sk = Skeleton.load()
+    windows = WindowCache(Path(cache) / "train.npz", sk)
+    plain, varied = Batches(windows, sk, 5), Batches(windows, sk, 5, proportions=True)
+    (cond, target), (v_cond, v_target) = plain.sample(32), varied.sample(32)
+    np.testing.assert_array_equal(v_target.numpy(), target.numpy())
+    moved = np.abs(v_cond.numpy() - cond.numpy()).max(axis=(1, 2))
+    assert np.all(moved > 1e-3)
+    fixed = np.arange(8)
+    assert np.array_equal(varied.sample(0, fixed)[0].numpy(), plain.sample(0, fixed)[0].numpy())

@@ -123,3 +123,37 @@ def sidecar(meta: dict, name: str) -> dict:
         out["diffusion"] = {**schedule, "sampler": "ddim", "default_steps": DEFAULT_STEPS,
                             "default_samples": DEFAULT_SAMPLES[schedule["prediction"]], "eta": 0.0}
     return out
+
+
+def export_contact(checkpoint: str | Path, out_dir: str | Path, name: str = "contact",
+                   body_models: tuple[str, ...] = ("bodiffusion", "regression")) -> tuple[Path, Path, float]:
+    """The foot-contact estimator → `<name>.onnx` (cond (B, W, 54) → contact (B, 4), probabilities) and
+    its sidecar; the sidecars of `body_models` in `out_dir` then name it as their `contact_model`."""
+    from ..model.contact import CONTACT_HEIGHT_M, CONTACT_SPEED_M_S
+    from ..model.train_contact import load_contact
+
+    model = load_contact(checkpoint)
+    meta = json.loads((Path(checkpoint).parent / "meta.json").read_text())
+    probabilities = torch.nn.Sequential(model, torch.nn.Sigmoid()).eval()
+    out_dir = Path(out_dir)
+    onnx_path, json_path = out_dir / f"{name}.onnx", out_dir / f"{name}.json"
+    example = torch.from_numpy(random_inputs("regression", 2, meta["window"])["cond"])
+    with tempfile.TemporaryDirectory() as tmp:
+        tmp_path = Path(tmp) / "contact.onnx"
+        torch.onnx.export(probabilities, (example,), str(tmp_path), dynamo=True, opset_version=OPSET,
+                          input_names=["cond"], output_names=["contact"],
+                          dynamic_shapes=({0: torch.export.Dim("batch", min=1, max=4096)},), external_data=False)
+        diff = verify(probabilities, tmp_path, "regression", meta["window"])
+        onnx_path.write_bytes(tmp_path.read_bytes())
+    json_path.write_text(json.dumps({
+        "format": SIDECAR_FORMAT, "name": name, "kind": "contact", "fps": meta["fps"], "window": meta["window"],
+        "trained_steps": meta["step"], "inputs": ["cond"], "condition_dim": CONDITION_DIM,
+        "output": {"name": "contact", "joints": [JOINT_NAMES[j] for j in (7, 8, 10, 11)],
+                   "meaning": "probability that the joint is planted at the window's last frame"},
+        "planted": {"speed_below_m_s": CONTACT_SPEED_M_S, "height_below_m": CONTACT_HEIGHT_M.tolist()},
+        "validation": {k: round(meta[k], 2) for k in ("contact_fcacc", "contact_f1") if k in meta},
+    }, indent=1))
+    for body in (out_dir / f"{m}.json" for m in body_models):
+        if body.exists():
+            body.write_text(json.dumps({**json.loads(body.read_text()), "contact_model": onnx_path.name}, indent=1))
+    return onnx_path, json_path, diff

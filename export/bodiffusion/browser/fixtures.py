@@ -10,6 +10,9 @@ synthesis.json (+ tiny-regression.onnx/.json): offline and online sliding-window
 features clip's tracking (online also through the 1€ filter, both also with the head and wrists
 put at their tracking), and the 1€ filter alone, with its settings and its defaults (which the
 page's DEFAULT_ONE_EURO must equal).
+feet.json: the foot stage (synthesis/feet.py) on the features clip's walk, slid, lowered into the
+floor and crouched, with contact probabilities that plant and lift each foot, at uneven display
+steps; its settings and floors (which web/src/kinematics/feet.ts must equal).
 """
 from __future__ import annotations
 
@@ -25,6 +28,7 @@ from ..core.rotations import (axis_angle_to_matrix, euler_to_matrix, matrix_to_6
 from ..core.skeleton import NUM_JOINTS, Skeleton
 from ..data.catalog import list_clips
 from ..data.dataset import prepare_clip
+from ..synthesis import feet
 from ..synthesis.smoothing import OneEuro, OneEuroPoseFilter
 
 FIXTURE_CLIP = "02_01"
@@ -193,6 +197,24 @@ def one_euro_vectors(rng: np.random.Generator) -> dict:
             "settings": asdict(FIXTURE_ONE_EURO), "defaults": asdict(OneEuro())}
 
 
+def feet_vectors(skeleton: Skeleton, local_rot: np.ndarray, root_pos: np.ndarray, rng: np.random.Generator) -> dict:
+    """The foot stage frame by frame on a real walk made hard for it: the body slid along, sunk 8 cm into
+    the floor and dropped 30 cm more in its second half (a crouch on straight legs), each foot's contact
+    switching on and off, one frame with no estimate, at display steps of 8–40 ms."""
+    frames = len(local_rot)
+    root = np.array(root_pos, dtype=np.float64)
+    root[:, 0] += np.linspace(0.0, 0.2, frames)
+    root[:, 1] -= 0.08 + np.clip(np.linspace(-0.3, 0.3, frames), 0.0, None)
+    contact = np.clip(np.stack([np.sin(np.arange(frames) / 4 + k) for k in range(4)], axis=-1) + 0.5, 0, 1)
+    contact = np.round(contact * rng.uniform(0.6, 1.0, contact.shape), 6)
+    dt = np.round(rng.uniform(0.008, 0.04, frames), 6)
+    lock = feet.FootLock(skeleton)
+    out = [lock.step(local_rot[i], root[i], None if i == 7 else contact[i], float(dt[i])) for i in range(frames)]
+    constants = {k: getattr(feet, k) for k in ("ANKLE_FLOOR", "ANKLE_PLANTED", "TOE_FLOOR", "REACH_MARGIN", "OVERREACH")}
+    return {"local_rot": _round(local_rot), "root_pos": _round(root), "contact": contact.tolist(), "no_contact_frame": 7,
+            "dt": dt.tolist(), "output": _round(out), "settings": asdict(feet.FootSettings()), "constants": constants}
+
+
 def write_fixtures(mocap: str | Path, out: str | Path) -> list[Path]:
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -203,7 +225,8 @@ def write_fixtures(mocap: str | Path, out: str | Path) -> list[Path]:
              "features.json": features,
              "sampler.json": sampler_vectors(out, np.array(features["condition"])),
              "synthesis.json": synthesis_vectors(out, skeleton, np.array(features["track_rot"]),
-                                                 np.array(features["track_pos"]))}
+                                                 np.array(features["track_pos"])),
+             "feet.json": feet_vectors(skeleton, np.array(features["local_rot"]), np.array(features["root_pos"]), rng)}
     paths = []
     for name, data in files.items():
         path = out / name

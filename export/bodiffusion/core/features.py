@@ -58,12 +58,15 @@ def tracked_from_pose(skeleton: Skeleton, local_rot: np.ndarray, root_pos: np.nd
     return glob_r[..., TRACKED, :, :], glob_p[..., TRACKED, :]
 
 
-def window_sample(skeleton: Skeleton, local_rot: np.ndarray, root_pos: np.ndarray, fps: float) -> tuple[np.ndarray, np.ndarray]:
+def window_sample(skeleton: Skeleton, local_rot: np.ndarray, root_pos: np.ndarray, fps: float,
+                  tracking: tuple[np.ndarray, np.ndarray] | None = None) -> tuple[np.ndarray, np.ndarray]:
     """A training pair from W + 1 frames of pose: condition (…, W, 54), target (…, W, 22, 6).
 
     The target is the 6D local rotation of every joint, the root's taken in the canonical frame.
+    `tracking` (rotations, positions): the condition's own, where it is not this pose's on `skeleton`
+    (the pose on a body of other proportions, calibrated: data/proportions.py).
     """
-    track_rot, track_pos = tracked_from_pose(skeleton, local_rot, root_pos)
+    track_rot, track_pos = tracking if tracking is not None else tracked_from_pose(skeleton, local_rot, root_pos)
     cond, rot_c, _ = condition(track_rot, track_pos, fps)
     local = local_rot[..., 1:, :, :, :].copy()
     local[..., 0, :, :] = rot_c[..., None, :, :] @ local[..., 0, :, :]

@@ -50,7 +50,8 @@ MIRROR_JOINTS = [mirror_joint(j) for j in range(NUM_JOINTS)]  # each joint's mir
 
 @dataclass(frozen=True)
 class Skeleton:
-    offsets: np.ndarray  # (22, 3) metres, offset of each joint from its parent in the T-pose
+    offsets: np.ndarray  # (22, 3) metres, offset of each joint from its parent in the T-pose (or (..., 22, 3):
+    # a body per motion, for forward kinematics of motions posed on bodies of other proportions)
 
     @classmethod
     def load(cls, path: str | Path = SKELETON_JSON) -> "Skeleton":
@@ -99,7 +100,7 @@ class Skeleton:
                 glob_p[j] = root_pos
             else:
                 glob_r[j] = glob_r[p] @ local_rot[..., j, :, :]
-                glob_p[j] = glob_p[p] + np.einsum("...ij,j->...i", glob_r[p], self.offsets[j])
+                glob_p[j] = glob_p[p] + np.einsum("...ij,...j->...i", glob_r[p], self.offsets[..., j, :])
         return np.stack(glob_r, axis=-3), np.stack(glob_p, axis=-2)
 
     def leg_length(self) -> float:

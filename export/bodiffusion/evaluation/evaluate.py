@@ -12,8 +12,11 @@ from ..core.features import tracked_from_pose
 from ..core.skeleton import Skeleton
 from ..data.catalog import list_clips
 from ..data.dataset import prepare_clip
+from ..data.proportions import calibrated_tracking
 from ..data.source import MocapFormatError
-from ..synthesis.inference import DiffusionPredictor, Predictor, default_noise, synthesize
+from ..synthesis.feet import FootSettings
+from ..synthesis.inference import (ContactEstimator, DiffusionPredictor, Predictor, contact_estimates, default_noise,
+                                   synthesize)
 from ..synthesis.smoothing import OneEuro
 from .metrics import CONTACT_SPEED_M_S, METRIC_KEYS, clip_sums, summarise
 
@@ -21,13 +24,18 @@ from .metrics import CONTACT_SPEED_M_S, METRIC_KEYS, clip_sums, summarise
 def evaluate(predictor: Predictor, mocap: str | Path, skeleton: Skeleton, mode: str = "offline",
              split: str = "all", clip_seconds: float | None = None,
              save_positions: str | Path | None = None, max_clips: int | None = None,
-             noise: str | None = None, smoothing: OneEuro | None = None, reach: bool = False) -> dict:
+             noise: str | None = None, smoothing: OneEuro | None = None, reach: bool = False,
+             feet: FootSettings | None = None, contact: ContactEstimator | None = None,
+             body: Skeleton | None = None) -> dict:
+    """`body`: each clip posed on this body instead, its tracking calibrated to `skeleton`, against the
+    same motion on `skeleton` walking the calibrated path (data/proportions.py)."""
     entries = [e for e in list_clips(mocap) if split == "all" or e.split == split]
     if not entries:
         raise ValueError(f"{mocap}: no clips in split {split!r}")
     if max_clips:
         entries = _spread_subset(entries, max_clips)
     sums: dict[str, list[dict]] = {}
+    per_subject: dict[str, list[dict]] = {}  # by performer (Bandai: by style, which names no actor)
     failed, positions = [], {}
     for entry in tqdm(entries, desc=f"evaluate {mode}", unit="clip"):
         try:
@@ -39,11 +47,18 @@ def evaluate(predictor: Predictor, mocap: str | Path, skeleton: Skeleton, mode: 
         if clip_seconds:
             keep = max(int(round(clip_seconds * predictor.fps)), 4)
             gt_rot, gt_root = gt_rot[:keep], gt_root[:keep]
-        track_rot, track_pos = tracked_from_pose(skeleton, gt_rot, gt_root)
-        pred_rot, pred_root = synthesize(predictor, skeleton, track_rot, track_pos, mode, noise, smoothing, reach)
+        if body is None:
+            track_rot, track_pos = tracked_from_pose(skeleton, gt_rot, gt_root)
+        else:
+            track_rot, track_pos, gt_root = calibrated_tracking(skeleton, body, gt_rot, gt_root)
+        probs = contact_estimates(contact, track_rot, track_pos) if contact is not None else None
+        pred_rot, pred_root = synthesize(predictor, skeleton, track_rot, track_pos, mode, noise, smoothing, reach,
+                                         feet, probs)
         if not (np.all(np.isfinite(pred_rot)) and np.all(np.isfinite(pred_root))):
             raise RuntimeError(f"{entry.path}: the model produced a non-finite pose")
-        sums.setdefault(entry.source, []).append(clip_sums(skeleton, pred_rot, pred_root, gt_rot, gt_root, predictor.fps))
+        planted = None if probs is None else probs > feet.plant_above
+        sums.setdefault(entry.source, []).append(clip_sums(skeleton, pred_rot, pred_root, gt_rot, gt_root, predictor.fps, planted))
+        per_subject.setdefault(f"{entry.source}/{entry.subject}", []).append(sums[entry.source][-1])
         if save_positions is not None:
             _, p = skeleton.forward_kinematics(pred_rot, pred_root)
             _, g = skeleton.forward_kinematics(gt_rot, gt_root)
@@ -55,18 +70,30 @@ def evaluate(predictor: Predictor, mocap: str | Path, skeleton: Skeleton, mode: 
         "overall": summarise(every),
         "per_source": {src: {**summarise(group), "clips": len(group), "frames": int(sum(s["frames"] for s in group))}
                        for src, group in sorted(sums.items())},
+        "per_subject": {name: {**summarise(group), "clips": len(group), "frames": int(sum(s["frames"] for s in group))}
+                        for name, group in sorted(per_subject.items())},
         "steps": predictor.steps if isinstance(predictor, DiffusionPredictor) else None,
         "mode": mode, "noise": (noise or default_noise(mode)) if isinstance(predictor, DiffusionPredictor) else None,
         "samples": predictor.samples if isinstance(predictor, DiffusionPredictor) else None, "clips": len(every), "frames": int(sum(s["frames"] for s in every)),
         "split": split, "clip_seconds": clip_seconds, "max_clips_per_source": max_clips,
         "smoothing": None if smoothing is None else {"filter": "one-euro", **asdict(smoothing)},
         "reach": reach,
+        "feet": None if feet is None else asdict(feet),
         "fcacc_threshold_m_s": CONTACT_SPEED_M_S,
         "failed": failed,
     }
     if save_positions is not None:
         np.savez_compressed(save_positions, fps=np.float32(predictor.fps), **positions)
     return report
+
+
+def shown_model(model: str) -> str:
+    """The file the page runs on WASM for `model`: the variant its sidecar names (the int8 graph), or itself."""
+    if not model.endswith(".onnx"):
+        return model
+    sidecar = Path(model).with_suffix(".json")
+    variant = json.loads(sidecar.read_text()).get("wasm_variant") if sidecar.exists() else None
+    return str(Path(model).with_name(variant)) if variant else model
 
 
 def _spread_subset(entries: list, per_source: int) -> list:

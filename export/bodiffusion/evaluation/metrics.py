@@ -6,7 +6,13 @@ MPJRE [deg]: mean |Δ| of axis-angle components of local rotations, wrapped to [
 of foot-contact labels (speed under a threshold) of ankles and feet; foot skating [cm/s]: the mean
 horizontal speed of the predicted ankles and feet in the frames where the true ones are in contact
 (the same labels), the plausibility generative models claim over regression — with the ground
-truth's own beside it, which the contact threshold lets be above zero.
+truth's own beside it, which the contact threshold lets be above zero; floor penetration [cm]:
+the mean depth of the ankles and feet under the floor (y = 0), over all their frames; EgoEgo's foot
+sliding [mm per frame]: each frame, the horizontal displacement of each ankle and foot whose own
+height is under a threshold (ankle 8 cm, toe 4 cm), weighted by 2 − 2^(h/H), summed over the joints
+and averaged over the frames (contact from the motion's own heights, as EgoEgo and EgoAllo do). Each
+of these with the ground truth's beside it. With a contact estimate (the foot stage's), its
+balanced accuracy and F1 against the ground truth's planted labels (model/contact.py).
 """
 from __future__ import annotations
 
@@ -14,14 +20,32 @@ import numpy as np
 
 from ..core.rotations import geodesic_angle, matrix_to_axis_angle
 from ..core.skeleton import FOOT_JOINTS, HAND_JOINTS, LOWER_BODY, UPPER_BODY, Skeleton
+from ..model.contact import contact_counts, contact_labels, contact_scores
 
 CONTACT_SPEED_M_S = 0.3  # AvatarJLM's 0.005 m per frame at 60 Hz
 METRIC_KEYS = ("mpjre_deg", "mpjre_geodesic_deg", "mpjpe_cm", "mpjve_cm_s", "jitter", "jitter_gt", "hand_pe_cm",
-               "upper_pe_cm", "lower_pe_cm", "root_pe_cm", "fcacc", "foot_skate_cm_s", "foot_skate_gt_cm_s")
+               "upper_pe_cm", "lower_pe_cm", "root_pe_cm", "fcacc", "foot_skate_cm_s", "foot_skate_gt_cm_s", "floor_cm", "floor_gt_cm",
+               "foot_slide_mm", "foot_slide_gt_mm")
+CONTACT_KEYS = ("contact_fcacc", "contact_f1")  # where a contact estimate was given
+SLIDE_HEIGHT_M = np.array([0.08, 0.08, 0.04, 0.04])  # EgoEgo's thresholds: FOOT_JOINTS' ankles, toes
 
 
-def clip_sums(skeleton: Skeleton, pred_rot, pred_root, gt_rot, gt_root, fps: float) -> dict:
-    """Sums and counts of one clip, so that clips can be pooled frame-weighted."""
+def _under_floor(p: np.ndarray) -> float:
+    return float(np.maximum(-p[:, FOOT_JOINTS, 1], 0.0).sum())
+
+
+def _egoego_slide(p: np.ndarray) -> float:
+    """Sum over frames of the height-weighted horizontal displacement of the low foot joints, in mm."""
+    feet = p[:, FOOT_JOINTS]
+    h = feet[1:, :, 1]
+    step = np.linalg.norm(np.diff(feet[..., [0, 2]], axis=0), axis=-1)
+    weight = np.where(h < SLIDE_HEIGHT_M, 2 - np.power(2.0, np.clip(h, 0, None) / SLIDE_HEIGHT_M), 0.0)
+    return float((step * weight).sum() * 1000)
+
+
+def clip_sums(skeleton: Skeleton, pred_rot, pred_root, gt_rot, gt_root, fps: float, contact=None) -> dict:
+    """Sums and counts of one clip, so that clips can be pooled frame-weighted; `contact` (F, 4), the
+    planted estimate of FOOT_JOINTS (booleans), is scored against the ground truth's labels."""
     _, p = skeleton.forward_kinematics(pred_rot, pred_root)
     _, g = skeleton.forward_kinematics(gt_rot, gt_root)
     err = np.linalg.norm(p - g, axis=-1)
@@ -47,6 +71,9 @@ def clip_sums(skeleton: Skeleton, pred_rot, pred_root, gt_rot, gt_root, fps: flo
         "tp": np.sum(contact_p & contact_g), "pos": np.sum(contact_g),
         "tn": np.sum(~contact_p & ~contact_g), "neg": np.sum(~contact_g),
         "skate": slide(vel_p), "skate_gt": slide(vel_g),
+        "floor": _under_floor(p), "floor_gt": _under_floor(g), "floor_n": len(p) * len(FOOT_JOINTS),
+        "slide": _egoego_slide(p), "slide_gt": _egoego_slide(g), "slide_n": max(len(p) - 1, 0),
+        **({} if contact is None else contact_counts(contact[1:], contact_labels(skeleton, gt_rot, gt_root, fps))),
     }
 
 
@@ -70,4 +97,9 @@ def summarise(sums: list[dict]) -> dict:
         "fcacc": float(np.nanmean([tpr, tnr])) * 100,
         "foot_skate_cm_s": ratio("skate", "pos") * 100,
         "foot_skate_gt_cm_s": ratio("skate_gt", "pos") * 100,
+        "floor_cm": ratio("floor", "floor_n") * 100,
+        "floor_gt_cm": ratio("floor_gt", "floor_n") * 100,
+        "foot_slide_mm": ratio("slide", "slide_n"),
+        "foot_slide_gt_mm": ratio("slide_gt", "slide_n"),
+        **(contact_scores(total) if "c_tp" in total else {}),
     }

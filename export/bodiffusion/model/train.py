@@ -22,6 +22,7 @@ from tqdm import tqdm
 from ..core.features import window_sample
 from ..core.skeleton import Skeleton
 from ..data.dataset import WindowCache
+from ..data.proportions import calibrated_tracking, proportioned, random_scales
 from .diffusion import GaussianDiffusion
 from .dit import MODEL_CONFIGS, OUT_CHANNELS, POSE_DIM, BoDiffusionDiT, ModelConfig, parameter_count
 from .pose_losses import PoseLosses
@@ -52,6 +53,7 @@ class TrainConfig:
     seed: int = 0
     mirror: bool = False  # train on each window or, half the time, its mirror image (left ↔ right)
     time_warp: float | None = None  # play each random window at a speed drawn log-uniformly in [1/x, x]
+    proportions: bool = False  # pose each random window on a body of random proportions (data/proportions.py)
     prediction: str = "epsilon"  # what the diffusion network predicts: "epsilon" (the paper) or "x0"
     init: str | None = None  # a regression checkpoint to start a fresh x̂0-model from (`start_from_regression`)
     position_weight: float = 0.0  # losses on x̂0 (x̂0-models) or the regression's motion: joint positions, m²
@@ -86,11 +88,14 @@ def build_model(kind: str, config: ModelConfig) -> torch.nn.Module:
 class Batches:
     """Random training pairs (condition, target) cut from the window cache; with `mirror`, each
     random window is mirrored (left ↔ right) with probability ½, which doubles the motions seen;
-    with `time_warp` x, each is played at a speed in [1/x, x] (people move at their own tempo)."""
+    with `time_warp` x, each is played at a speed in [1/x, x] (people move at their own tempo); with
+    `proportions`, each is posed on a body of random proportions, the condition from that body's
+    calibrated tracking and the target unchanged (people have their own arms and legs)."""
 
     def __init__(self, cache: WindowCache, skeleton: Skeleton, seed: int, mirror: bool = False,
-                 time_warp: float | None = None):
+                 time_warp: float | None = None, proportions: bool = False):
         self.cache, self.skeleton, self.mirror, self.time_warp = cache, skeleton, mirror, time_warp
+        self.proportions = proportions
         self.rng = np.random.default_rng(seed)
 
     def sample(self, size: int, index: np.ndarray | None = None) -> tuple[torch.Tensor, torch.Tensor]:
@@ -104,7 +109,11 @@ class Batches:
         if random and self.mirror:
             flip = self.rng.random(len(index)) < 0.5
             rot[flip], root[flip] = self.skeleton.mirror(rot[flip], root[flip])
-        cond, target = window_sample(self.skeleton, rot, root, self.cache.fps)
+        tracking = None
+        if random and self.proportions:
+            body = proportioned(self.skeleton, random_scales(self.rng, len(index)))
+            tracking = calibrated_tracking(self.skeleton, body, rot, root)[:2]
+        cond, target = window_sample(self.skeleton, rot, root, self.cache.fps, tracking)
         return (torch.from_numpy(cond.astype(np.float32)),
                 torch.from_numpy(target.reshape(*target.shape[:-2], -1).astype(np.float32)))
 
@@ -273,7 +282,7 @@ def train(config: TrainConfig) -> Path:
 
     skeleton = Skeleton.load()
     batches = Batches(WindowCache(Path(config.cache) / "train.npz", skeleton), skeleton, config.seed + 1000 * rank + step,
-                      config.mirror, config.time_warp)
+                      config.mirror, config.time_warp, config.proportions)
     val_cache = WindowCache(Path(config.cache) / "val.npz", skeleton)
     val_index = np.random.default_rng(12345).integers(0, len(val_cache), 512)
     val_batch = Batches(val_cache, skeleton, 0).sample(0, val_index)

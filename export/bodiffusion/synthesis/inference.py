@@ -33,6 +33,7 @@ from ..core.skeleton import NUM_JOINTS, Skeleton
 from ..model.diffusion import GaussianDiffusion
 from ..model.dit import POSE_DIM
 from ..model.noise import frame_noise
+from .feet import FootSettings, place_feet
 from .reach import reach_tracking
 from .smoothing import OneEuro, smooth_sequence
 
@@ -138,6 +139,45 @@ class StandingPredictor(Predictor):
         return matrix_to_6d(local).reshape(cond.shape[:2] + (NUM_JOINTS * 6,)).astype(np.float32)
 
 
+@dataclass
+class ContactEstimator:
+    """The foot-contact estimator (model/contact.py) on torch or an ONNX session: conditions (N, W, 54)
+    → probabilities (N, 4) that the left and right ankle and toe are planted at each window's last frame."""
+
+    model: object
+    window: int = 41
+    fps: float = 30.0
+    batch: int = 1024
+
+    def predict(self, cond: np.ndarray) -> np.ndarray:
+        def run(c, _):
+            c = c.astype(np.float32)
+            if isinstance(self.model, torch.nn.Module):
+                return torch.sigmoid(self.model(torch.from_numpy(c))).numpy()
+            return self.model.run(["contact"], {"cond": c})[0]
+        with torch.no_grad():
+            return _batched(run, cond, np.zeros(len(cond), int), self.batch)
+
+    @classmethod
+    def load(cls, path: str) -> "ContactEstimator":
+        """A contact checkpoint (.safetensors) or its export (.onnx, with its .json sidecar)."""
+        if path.endswith(".onnx"):
+            import onnxruntime as ort
+            meta = json.loads(Path(path).with_suffix(".json").read_text())
+            opts = ort.SessionOptions()
+            opts.intra_op_num_threads = torch.get_num_threads()
+            return cls(ort.InferenceSession(path, opts, providers=["CPUExecutionProvider"]), meta["window"], meta["fps"])
+        from ..model.train_contact import load_contact
+        return cls(load_contact(path))
+
+
+def contact_estimates(estimator: ContactEstimator, track_rot: np.ndarray, track_pos: np.ndarray) -> np.ndarray:
+    """Tracking (F, 3, 3, 3), (F, 3, 3) → contact probabilities (F, 4), each from the causal window ending at its frame."""
+    rot, pos, pad = _front_padded(track_rot, track_pos, estimator.window)
+    cond, _ = _window_conditions(rot, pos, estimator.fps, np.arange(track_rot.shape[0]) + pad, estimator.window)
+    return estimator.predict(cond)
+
+
 def load_predictor(path: str, steps: int = 50, eta: float = 0.0, seed: int = 0, samples: int = 1) -> Predictor:
     """A checkpoint (.safetensors), an exported model (.onnx with its .json sidecar, or the int8
     variant its sidecar names) or 'standing'."""
@@ -172,6 +212,13 @@ def _sidecar_of(onnx_path: Path) -> Path:
     raise FileNotFoundError(f"{onnx_path}: no sidecar ({own.name}, or a {base.name} that names it as its variant)")
 
 
+def _front_padded(track_rot, track_pos, window):
+    """The tracking with its first frame repeated `window` times in front: every frame has a whole
+    window ending at it (and a frame before, for velocities)."""
+    return (np.concatenate([np.repeat(track_rot[:1], window, axis=0), track_rot]),
+            np.concatenate([np.repeat(track_pos[:1], window, axis=0), track_pos]), window)
+
+
 def _window_conditions(track_rot, track_pos, fps, ends, window):
     """Windows ending at `ends` of the front-padded tracking → conditions, canonical rotations."""
     idx = ends[:, None] + np.arange(-window, 1)  # W + 1 frames: one before, for velocities
@@ -198,20 +245,21 @@ def default_noise(mode: str) -> str:
 
 def synthesize(predictor: Predictor, skeleton: Skeleton, track_rot: np.ndarray, track_pos: np.ndarray,
                mode: str = "offline", noise: str | None = None,
-               smoothing: OneEuro | None = None, reach: bool = False) -> tuple[np.ndarray, np.ndarray]:
+               smoothing: OneEuro | None = None, reach: bool = False, feet: FootSettings | None = None,
+               contact: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Tracking (F, 3, 3, 3) rotations and (F, 3, 3) positions → local rotations (F, 22, 3, 3), root (F, 3).
     `noise`: "per-frame" or "per-window" (every window a draw of its own); by default the mode's own
     (`default_noise`). `smoothing` (online only): the 1€ filter on the poses, as the live page has it.
-    `reach`: the head and wrists put at their tracking last (reach.py), as the page has it."""
+    `reach`: the head and wrists put at their tracking (reach.py), as the page has it. `feet`: then the
+    foot stage (feet.py), frame by frame, with the contact probabilities `contact` (F, 4)
+    (`contact_estimates`; None: the floor alone)."""
     noise = noise or default_noise(mode)
     if noise not in NOISE_SCHEMES:
         raise ValueError(f"noise must be one of {', '.join(NOISE_SCHEMES)}, not {noise!r}")
     if smoothing is not None and mode != "online":
         raise ValueError("smoothing is for online synthesis (offline windows are blended already)")
     w, frames = predictor.window, track_rot.shape[0]
-    pad = w  # frame 0 repeated: every output frame has a full window (and a previous frame)
-    rot = np.concatenate([np.repeat(track_rot[:1], pad, axis=0), track_rot])
-    pos = np.concatenate([np.repeat(track_pos[:1], pad, axis=0), track_pos])
+    rot, pos, pad = _front_padded(track_rot, track_pos, w)
     if mode == "online":
         ends = np.arange(frames) + pad
     elif mode == "offline":
@@ -238,4 +286,8 @@ def synthesize(predictor: Predictor, skeleton: Skeleton, track_rot: np.ndarray, 
     local = sixd_to_matrix(six)
     glob, _ = skeleton.forward_kinematics(local, np.zeros((frames, 3)))
     root = track_pos[:, 0] + skeleton.head_to_pelvis(glob)
-    return (reach_tracking(skeleton, local, root, track_rot, track_pos) if reach else local), root
+    if reach:
+        local = reach_tracking(skeleton, local, root, track_rot, track_pos)
+    if feet is not None:
+        local = place_feet(skeleton, local, root, contact, predictor.fps, feet)
+    return local, root

@@ -1,0 +1,123 @@
+"""`bodiffusion contact train`: the foot-contact estimator (contact.py) on the window cache.
+
+Random windows of the train split, mirrored half the time (left and right feet swap), labelled at
+their last frame from the true motion; AdamW, binary cross-entropy, an EMA of the weights, a JSONL
+log, a safetensors checkpoint (EMA weights and the optimiser's state, so that it resumes) and the
+validation split's contact accuracy at every checkpoint.
+"""
+from __future__ import annotations
+
+import copy
+import json
+import time
+from pathlib import Path
+
+import numpy as np
+import torch
+from safetensors.torch import load_file, save_file
+from tqdm import tqdm
+
+from ..core.features import window_sample
+from ..core.skeleton import Skeleton
+from ..data.dataset import WindowCache
+from .contact import ContactNet, contact_counts, contact_labels, contact_scores
+
+
+class ContactBatches:
+    """(condition (N, W, 54), planted (N, 4) at the last frame) of windows of the cache."""
+
+    def __init__(self, cache: WindowCache, skeleton: Skeleton, seed: int, mirror: bool = True):
+        self.cache, self.skeleton, self.mirror = cache, skeleton, mirror
+        self.rng = np.random.default_rng(seed)
+
+    def sample(self, size: int, index: np.ndarray | None = None) -> tuple[torch.Tensor, torch.Tensor]:
+        random = index is None
+        if random:
+            index = self.rng.integers(0, len(self.cache), size)
+        rot, root = self.cache.poses(index)
+        if random and self.mirror:
+            flip = self.rng.random(len(index)) < 0.5
+            rot[flip], root[flip] = self.skeleton.mirror(rot[flip], root[flip])
+        cond, _ = window_sample(self.skeleton, rot, root, self.cache.fps)
+        planted = contact_labels(self.skeleton, rot[:, -2:], root[:, -2:], self.cache.fps)[:, -1]
+        return torch.from_numpy(cond.astype(np.float32)), torch.from_numpy(planted.astype(np.float32))
+
+
+def validate(model: ContactNet, batches: ContactBatches, windows: int = 8192) -> dict:
+    """Contact scores on a fixed, evenly spread draw of the split's windows (the same every call)."""
+    index = np.linspace(0, len(batches.cache) - 1, min(windows, len(batches.cache))).astype(int)
+    logits, truth = [], []
+    with torch.no_grad():
+        for i in range(0, len(index), 1024):
+            cond, planted = batches.sample(0, index[i:i + 1024])
+            logits.append(model(cond))
+            truth.append(planted)
+    return contact_scores(contact_counts(torch.cat(logits).numpy() > 0, torch.cat(truth).numpy() > 0.5))
+
+
+def _statistics(batches: ContactBatches) -> tuple[torch.Tensor, torch.Tensor]:
+    cond = torch.cat([batches.sample(1024, np.arange(k, len(batches.cache), max(1, len(batches.cache) // 1024))[:1024])[0]
+                      for k in range(4)]).flatten(0, 1)
+    return cond.mean(dim=0), cond.std(dim=0).clamp_min(1e-3)
+
+
+def train_contact(cache: str | Path, out: str | Path, minutes: float, batch_size: int = 256, lr: float = 1e-3,
+                  seed: int = 0, checkpoint_every: int = 200) -> Path:
+    skeleton = Skeleton.load()
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    batches = ContactBatches(WindowCache(f"{cache}/train.npz", skeleton), skeleton, seed)
+    val = ContactBatches(WindowCache(f"{cache}/val.npz", skeleton), skeleton, seed, mirror=False)
+    model = ContactNet()
+    ckpt, log = out / "checkpoint.safetensors", out / "log.jsonl"
+    opt = torch.optim.AdamW(model.parameters(), lr=lr, weight_decay=1e-4)
+    step = 0
+    if ckpt.exists():  # resume: the EMA weights carry on as the model's
+        tensors = load_file(ckpt)
+        model.load_state_dict({k[4:]: v for k, v in tensors.items() if k.startswith("ema.")})
+        opt_path = out / "optimizer.safetensors"
+        if opt_path.exists():
+            saved = load_file(opt_path)
+            state = opt.state_dict()
+            for i, p in enumerate(model.parameters()):
+                state["state"][i] = {"step": saved[f"{i}.step"], "exp_avg": saved[f"{i}.exp_avg"], "exp_avg_sq": saved[f"{i}.exp_avg_sq"]}
+            opt.load_state_dict(state)
+        step = json.loads((out / "meta.json").read_text())["step"]
+    else:
+        model.mean, model.std = _statistics(batches)
+    ema = copy.deepcopy(model).requires_grad_(False)
+    end = time.monotonic() + minutes * 60
+    bar = tqdm(desc="contact", unit="step", initial=step)
+    while time.monotonic() < end:
+        cond, planted = batches.sample(batch_size)
+        loss = nn_loss(model(cond), planted)
+        opt.zero_grad()
+        loss.backward()
+        opt.step()
+        with torch.no_grad():
+            for e, p in zip(ema.parameters(), model.parameters()):
+                e.lerp_(p, 1e-2 if step < 1000 else 2e-3)
+        step += 1
+        bar.update(1)
+        if step % checkpoint_every == 0 or time.monotonic() >= end:
+            scores = validate(ema, val)
+            with log.open("a") as f:
+                f.write(json.dumps({"step": step, "loss": float(loss.detach()), **{f"val_{k}": v for k, v in scores.items()}}) + "\n")
+            bar.set_postfix(loss=f"{float(loss):.3f}", val_fcacc=f"{scores['contact_fcacc']:.1f}")
+            save_file({f"ema.{k}": v.contiguous() for k, v in ema.state_dict().items()}, ckpt)
+            save_file({f"{i}.{k}": v for i, s in opt.state_dict()["state"].items() for k, v in s.items()},
+                      out / "optimizer.safetensors")
+            (out / "meta.json").write_text(json.dumps({"kind": "contact", "step": step, "window": val.cache.window,
+                                                       "fps": val.cache.fps, **scores}, indent=1))
+    return ckpt
+
+
+def nn_loss(logits: torch.Tensor, planted: torch.Tensor) -> torch.Tensor:
+    return torch.nn.functional.binary_cross_entropy_with_logits(logits, planted)
+
+
+def load_contact(path: str | Path) -> ContactNet:
+    model = ContactNet()
+    model.load_state_dict({k[4:]: v for k, v in load_file(path).items() if k.startswith("ema.")})
+    return model.eval()
+

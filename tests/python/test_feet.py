@@ -1,0 +1,92 @@
+import json
+
+import numpy as np
+import pytest
+
+from bodiffusion.core.skeleton import FOOT_JOINTS, Skeleton
+from bodiffusion.synthesis.feet import ANKLE_FLOOR, TOE_FLOOR, FootLock, FootSettings, place_feet
+
+from conftest import FIXTURES
+
+SKELETON = Skeleton.load()
+FPS = 30.0
+LEG_JOINTS = [1, 2, 4, 5, 7, 8]
+
+
+def real_clip():
+    fx = json.loads((FIXTURES / "features.json").read_text())
+    return np.array(fx["local_rot"]), np.array(fx["root_pos"])
+
+
+def standing(frames: int, height: float = 0.975) -> tuple[np.ndarray, np.ndarray]:
+    """A T-pose standing at `height` (its ankles 6.7 cm above the floor, toes 2.2 cm)."""
+    return np.broadcast_to(np.eye(3), (frames, 22, 3, 3)).copy(), np.tile([0.0, height, 0.0], (frames, 1))
+
+
+def positions(local, root):
+    return SKELETON.forward_kinematics(local, root)[1]
+
+
+def test_a_planted_foot_holds_while_the_body_slides_and_lets_go_without_a_jump():
+    frames = 60
+    local, root = standing(frames)
+    root[:, 0] = np.linspace(0.0, 0.15, frames)  # the model's body slides 15 cm sideways, feet along
+    contact = np.zeros((frames, 4))
+    contact[:40, [0, 2]] = 1.0  # the left foot planted for 40 frames, then lifted
+    out = place_feet(SKELETON, local, root, contact, FPS)
+    p = positions(out, root)
+    left = p[:, 7]
+    assert np.linalg.norm(left[:40, [0, 2]] - left[0, [0, 2]], axis=-1).max() < 0.01  # held within 1 cm
+    step = np.linalg.norm(np.diff(left, axis=0), axis=-1)
+    own = np.linalg.norm(np.diff(positions(local, root)[:, 7], axis=0), axis=-1).max()
+    assert step.max() < own + 0.15 / (0.2 * FPS) + 1e-6  # eased back over 0.2 s: no jump
+    assert np.allclose(p[-1, 7], positions(local, root)[-1, 7], atol=1e-6)  # back on the pose's own ankle
+    assert np.allclose(out[:, 8], local[:, 8]) and np.allclose(out[:, 5], local[:, 5])  # the right leg untouched
+    untouched = [j for j in range(22) if j not in LEG_JOINTS]
+    assert np.allclose(out[:, untouched], local[:, untouched])
+
+
+def test_a_crouch_never_puts_a_foot_joint_under_the_floor():
+    frames = 40
+    local, root = standing(frames)
+    root[:, 1] = np.concatenate([np.full(10, 0.975), np.linspace(0.975, 0.575, 10), np.full(20, 0.575)])  # a 40 cm drop, legs straight
+    for contact in (None, np.ones((frames, 4))):
+        out = place_feet(SKELETON, local, root, contact, FPS)
+        p = positions(out, root)
+        assert p[:, FOOT_JOINTS, 1].min() >= TOE_FLOOR - 1e-9
+        assert p[:, [7, 8], 1].min() >= ANKLE_FLOOR - 1e-9
+        # The legs bent: thigh and shin keep their lengths (rigid FK), the ankles came up to the floor.
+        assert p[-1, 7, 1] == pytest.approx(ANKLE_FLOOR, abs=0.02)
+
+
+def test_a_lock_out_of_reach_lets_go_rather_than_stretching_the_leg():
+    frames = 30
+    local, root = standing(frames)
+    root[:, 0] = np.linspace(0.0, 1.2, frames)  # the body walks off 1.2 m while the estimate says planted
+    out = place_feet(SKELETON, local, root, np.ones((frames, 4)), FPS)
+    p = positions(out, root)
+    reach = np.linalg.norm(p[:, 7] - p[:, 1], axis=-1)
+    assert reach.max() <= np.linalg.norm(SKELETON.offsets[4]) + np.linalg.norm(SKELETON.offsets[7]) + 1e-6
+    assert np.linalg.norm(p[-1, 7, [0, 2]] - p[0, 7, [0, 2]]) > 0.5  # it was let go and followed the body
+
+
+def test_a_pose_with_its_feet_on_the_floor_and_no_contact_is_left_as_it_is():
+    local, root = real_clip()
+    root = root - np.array([0.0, positions(local, root)[:, FOOT_JOINTS, 1].min() - ANKLE_FLOOR, 0.0])  # every foot joint above the floors
+    out = place_feet(SKELETON, local, root, np.zeros((len(local), 4)), FPS)
+    assert np.abs(out - local).max() < 1e-9
+
+
+def test_a_toe_under_the_floor_is_pitched_up_about_the_ankle():
+    local, root = standing(1)
+    pitch = np.array([[1.0, 0, 0], [0, np.cos(0.6), -np.sin(0.6)], [0, np.sin(0.6), np.cos(0.6)]])
+    local[0, 7] = pitch  # toe pointing down into the floor
+    out = FootLock(SKELETON).step(local[0], root[0], None, 1 / FPS)
+    p, before = positions(out, root[0]), positions(local[0], root[0])
+    assert before[10, 1] < 0 and p[10, 1] == pytest.approx(TOE_FLOOR, abs=1e-9)
+    assert np.allclose(p[7], before[7]) and np.linalg.norm(p[10] - p[7]) == pytest.approx(np.linalg.norm(before[10] - before[7]))
+
+
+def test_bad_settings_are_refused():
+    with pytest.raises(ValueError, match="release_below"):
+        FootSettings(plant_above=0.3, release_below=0.6)
