@@ -126,7 +126,8 @@ def cmd_evaluate(args) -> int:
     if args.shown:  # everything the page applies to a live pose
         if args.mode != "online":
             raise SystemExit("--shown is the live page's path: online mode (--mode online)")
-        args.model, args.smoothing, args.reach, args.feet = shown_model(args.model), "one-euro", True, "locked"
+        args.model, args.smoothing, args.reach = shown_model(args.model), "one-euro", True
+        args.feet = args.feet or "locked"
     feet = FootSettings() if args.feet == "locked" else None
     contact = ContactEstimator.load(args.contact) if feet is not None and args.contact != "none" else None
     predictor = load_predictor(args.model, args.steps, args.eta, args.seed, args.samples)
@@ -266,9 +267,9 @@ def build_parser() -> argparse.ArgumentParser:
     ev.add_argument("--reach", action="store_true",
                     help="put the head and wrists at their tracking by IK on the arms, as the page does "
                          "(default off, the paper's protocol)")
-    ev.add_argument("--feet", choices=["free", "locked"], default="free",
+    ev.add_argument("--feet", choices=["free", "locked"],
                     help="the page's foot stage after everything else: planted feet held, none under the floor "
-                         "(default free, the paper's protocol)")
+                         "(default free, the paper's protocol; locked with --shown, as the page)")
     ev.add_argument("--contact", default="public/models/contact.onnx",
                     help="the foot stage's contact estimator (.onnx or checkpoint; 'none': the floor alone)")
     ev.add_argument("--shown", action="store_true",

@@ -147,7 +147,8 @@ def export_contact(checkpoint: str | Path, out_dir: str | Path, name: str = "con
         onnx_path.write_bytes(tmp_path.read_bytes())
     json_path.write_text(json.dumps({
         "format": SIDECAR_FORMAT, "name": name, "kind": "contact", "fps": meta["fps"], "window": meta["window"],
-        "trained_steps": meta["step"], "inputs": ["cond"], "condition_dim": CONDITION_DIM,
+        "parameters": sum(p.numel() for p in model.parameters()), "trained_steps": meta["step"],
+        "trained_hours": round(meta["hours"], 3), "inputs": ["cond"], "condition_dim": CONDITION_DIM,
         "output": {"name": "contact", "joints": [JOINT_NAMES[j] for j in (7, 8, 10, 11)],
                    "meaning": "probability that the joint is planted at the window's last frame"},
         "planted": {"speed_below_m_s": CONTACT_SPEED_M_S, "height_below_m": CONTACT_HEIGHT_M.tolist()},

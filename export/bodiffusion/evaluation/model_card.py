@@ -7,7 +7,11 @@ validation subset (`recipes/*.json` there, written by scripts/screen_recipes.sh)
 `<!-- training:start -->` and `<!-- training:end -->`: size, steps and hours of each shipped model,
 read from its sidecar. Between `<!-- spread:start -->` and `<!-- spread:end -->`: how well each
 model's sample spread ranks the shown body's error (`spread/*.json`, written by `bodiffusion
-spread`). No number in them is copied by hand.
+spread`). Between `<!-- shown:start -->` and `<!-- shown:end -->`: the body as the live page shows
+it, feet free and locked (`shown/*.json`, written by `bodiffusion evaluate --shown`), with the foot
+stage's goals and the per-performer rows. Between `<!-- proportions:start -->` and
+`<!-- proportions:end -->`: bodies of other proportions (`proportions/*.json`, `evaluate --proportions`).
+No number in them is copied by hand.
 """
 from __future__ import annotations
 
@@ -21,6 +25,8 @@ START, END = "<!-- results:start -->", "<!-- results:end -->"
 RECIPES = ("<!-- recipes:start -->", "<!-- recipes:end -->")
 TRAINING = ("<!-- training:start -->", "<!-- training:end -->")
 SPREAD = ("<!-- spread:start -->", "<!-- spread:end -->")
+SHOWN = ("<!-- shown:start -->", "<!-- shown:end -->")
+PROPORTIONS = ("<!-- proportions:start -->", "<!-- proportions:end -->")
 SOURCE_MARGIN = 0.10  # no source's MPJPE more than 10 % over the regression's
 COLUMNS = [("mpjre_deg", "MPJRE°"), ("mpjre_geodesic_deg", "geodesic°"), ("mpjpe_cm", "MPJPE"),
            ("mpjve_cm_s", "MPJVE"), ("jitter", "Jitter"), ("jitter_gt", "Jitter GT"), ("hand_pe_cm", "Hand PE"),
@@ -227,11 +233,106 @@ def training_section(models_dir: Path) -> str:
         side = json.loads(path.read_text())
         if "trained_steps" not in side:
             continue
+        if side["kind"] == "contact":
+            lines.append(f"| {path.with_suffix('.onnx').name} | contact estimator | temporal convolutions | "
+                         f"{side['parameters'] / 1e6:.2f} M | {side['trained_steps']} | {side['trained_hours']:.2f} | ema |")
+            continue
         m = side["model"]
         lines.append(f"| {_shipped_onnx(path, side)} | {side['kind']} | {m['depth']} × {m['hidden']} ({m['heads']}) | "
                      f"{side['parameters'] / 1e6:.2f} M | {side['trained_steps']} | {side['trained_hours']:.2f} | "
                      f"{side.get('weights', 'ema')} |")
     return "\n".join(lines + ["", TRAINING[1]])
+
+
+# The foot stage's goals (issue 23), as shown, against the same body with its feet free.
+FEET_GOALS = {"skate_ratio": 2.0, "floor_cm": 0.3, "mpjpe_rise": 0.02, "jitter_rise": 0.05, "contact_fcacc": 90.0}
+
+
+def _shown_reports(shown_dir: Path) -> dict[tuple[str, str], dict]:
+    """(model, 'free' | 'locked') → its as-shown report."""
+    out = {}
+    for p in sorted(shown_dir.glob("*.json")):
+        r = json.loads(p.read_text())
+        out[(_model_of(r).split(".")[0], "locked" if r.get("feet") else "free")] = r
+    return out
+
+
+def _feet_cells(row: dict) -> list[str]:
+    skate = row["foot_skate_cm_s"] / row["foot_skate_gt_cm_s"]
+    contact = f"{row['contact_fcacc']:.1f} / {row['contact_f1']:.1f}" if "contact_fcacc" in row else "–"
+    return [f"{row['mpjpe_cm']:.2f}", f"{row['lower_pe_cm']:.2f}", f"{row['jitter']:.2f} ({row['jitter_gt']:.2f})",
+            f"{row['foot_skate_cm_s']:.1f} ({row['foot_skate_gt_cm_s']:.1f}, {skate:.1f}×)",
+            f"{row['floor_cm']:.2f} ({row['floor_gt_cm']:.2f})", f"{row['foot_slide_mm']:.2f} ({row['foot_slide_gt_mm']:.2f})",
+            f"{row['fcacc']:.1f}", contact]
+
+
+def _feet_goals(free: dict, locked: dict) -> list[str]:
+    verdict = lambda ok: "met" if ok else "NOT met"  # noqa: E731
+    o, f = locked["overall"], free["overall"]
+    rows = {"pooled": o, **locked["per_source"]}
+    lines = []
+    for name, r in rows.items():
+        ratio = r["foot_skate_cm_s"] / r["foot_skate_gt_cm_s"]
+        lines.append(f"- {name}: skating {ratio:.2f}× the ground truth's ({verdict(ratio <= FEET_GOALS['skate_ratio'])}, "
+                     f"at most {FEET_GOALS['skate_ratio']:g}×); floor {r['floor_cm']:.2f} cm "
+                     f"({verdict(r['floor_cm'] <= FEET_GOALS['floor_cm'])}, at most {FEET_GOALS['floor_cm']:g} cm)")
+    mpjpe, jitter = o["mpjpe_cm"] / f["mpjpe_cm"] - 1, o["jitter"] / f["jitter"] - 1
+    lines += [f"- MPJPE {o['mpjpe_cm']:.2f} against {f['mpjpe_cm']:.2f} with the feet free ({100 * mpjpe:+.1f} %: "
+              f"{verdict(mpjpe <= FEET_GOALS['mpjpe_rise'])}, at most +{100 * FEET_GOALS['mpjpe_rise']:g} %); jitter "
+              f"{o['jitter']:.2f} against {f['jitter']:.2f} ({100 * jitter:+.1f} %: {verdict(jitter <= FEET_GOALS['jitter_rise'])}, "
+              f"at most +{100 * FEET_GOALS['jitter_rise']:g} %)"]
+    if "contact_fcacc" in o:
+        lines.append(f"- contact estimate: balanced accuracy {o['contact_fcacc']:.1f} % "
+                     f"({verdict(o['contact_fcacc'] >= FEET_GOALS['contact_fcacc'])}, at least {FEET_GOALS['contact_fcacc']:g} %), "
+                     f"F1 {o['contact_f1']:.1f} %")
+    return lines
+
+
+def shown_section(shown_dir: Path) -> str:
+    reports = _shown_reports(shown_dir)
+    if not reports:
+        return "\n".join([SHOWN[0], "", "(no as-shown reports)", "", SHOWN[1]])
+    r0 = next(iter(reports.values()))
+    head = ["MPJPE", "Lower PE", "Jitter (GT)", "Skate cm/s (GT, ratio)", "Floor cm (GT)", "Slide mm/frame (GT)",
+            "FCAcc % (pose)", "contact FCAcc / F1 %"]
+    lines = [SHOWN[0], "", f"Online, as the live page shows the body ({r0['clips']} validation clips, {r0['frames']} frames: "
+             "the whole split; the weights the page loads on WASM, the 1€ filter, the arms' IK, then the feet free or "
+             "locked by the foot stage). In brackets the ground truth's own.", "",
+             "| model | feet | " + " | ".join(head) + " |", "|---|---|" + "---|" * len(head)]
+    for (model, feet), r in sorted(reports.items(), key=lambda kv: (kv[0][0] != "bodiffusion", kv[0][1] != "free")):
+        lines.append(f"| {NAMES.get(model, model)} | {feet} | " + " | ".join(_feet_cells(r["overall"])) + " |")
+    lines += ["", "Per source:", "", "| model | feet | source | " + " | ".join(head) + " |", "|---|---|---|" + "---|" * len(head)]
+    for (model, feet), r in sorted(reports.items(), key=lambda kv: (kv[0][0] != "bodiffusion", kv[0][1] != "free")):
+        for source, row in r["per_source"].items():
+            lines.append(f"| {NAMES.get(model, model)} | {feet} | {source} | " + " | ".join(_feet_cells(row)) + " |")
+    for model in ("bodiffusion", "regression"):
+        if (model, "free") in reports and (model, "locked") in reports:
+            lines += ["", f"The foot stage's goals, {NAMES[model]}:", ""] + _feet_goals(reports[(model, "free")], reports[(model, "locked")])
+    performers = [(m, r) for (m, feet), r in sorted(reports.items()) if feet == "locked" and "per_subject" in r]
+    if performers:
+        lines += ["", "Per performer (as shown, feet locked), MPJPE / Lower PE cm — Bandai names no actors, so its rows are styles:", "",
+                  "| performer | clips | frames | " + " | ".join(NAMES.get(m, m) for m, _ in performers) + " |",
+                  "|---|---|---|" + "---|" * len(performers)]
+        for name, row in performers[0][1]["per_subject"].items():
+            cells = [f"{r['per_subject'][name]['mpjpe_cm']:.2f} / {r['per_subject'][name]['lower_pe_cm']:.2f}" for _, r in performers]
+            lines.append(f"| {name} | {row['clips']} | {row['frames']} | " + " | ".join(cells) + " |")
+    return "\n".join(lines + ["", SHOWN[1]])
+
+
+def proportions_section(dir_: Path) -> str:
+    reports = [json.loads(p.read_text()) for p in sorted(dir_.glob("*.json"))]
+    if not reports:
+        return "\n".join([PROPORTIONS[0], "", "(no proportions reports)", "", PROPORTIONS[1]])
+    r0 = reports[0]
+    mode = f"{r0['mode']}, {r0['steps']} DDIM steps" if r0.get("steps") else r0["mode"]
+    lines = [PROPORTIONS[0], "", f"MPJPE cm (× the model's own skeleton) on bodies of other proportions, calibrated by head height "
+             f"as the page does ({r0['clips']} validation clips, {mode}{', as shown' if r0.get('shown') else ''}):", "",
+             "| body | " + " | ".join(NAMES.get(_model_of(r).split('.')[0], _model_of(r)) for r in reports) + " |",
+             "|---|" + "---|" * len(reports)]
+    for name in r0["variants"]:
+        cells = [f"{r['variants'][name]['overall']['mpjpe_cm']:.2f} ({r['variants'][name]['mpjpe_vs_ours']:.2f}×)" for r in reports]
+        lines.append(f"| {name} | " + " | ".join(cells) + " |")
+    return "\n".join(lines + ["", PROPORTIONS[1]])
 
 
 def _replace(text: str, markers: tuple[str, str], section: str, card: Path) -> str:
@@ -246,4 +347,6 @@ def update_card(card: str | Path, eval_dir: str | Path) -> None:
     text = _replace(card.read_text(), (START, END), results_section(eval_dir), card)
     text = _replace(text, RECIPES, recipes_section(Path(eval_dir) / "recipes"), card)
     text = _replace(text, SPREAD, spread_section(Path(eval_dir) / "spread"), card)
+    text = _replace(text, SHOWN, shown_section(Path(eval_dir) / "shown"), card)
+    text = _replace(text, PROPORTIONS, proportions_section(Path(eval_dir) / "proportions"), card)
     card.write_text(_replace(text, TRAINING, training_section(card.parent), card))

@@ -50,7 +50,7 @@ class ContactNet(nn.Module):
         self.register_buffer("std", torch.ones(CONDITION_DIM))
         self.inp = nn.Conv1d(CONDITION_DIM, width, 1)
         self.blocks = nn.ModuleList(_Block(width, d) for d in dilations)
-        self.out = nn.Sequential(nn.Linear(width, width), nn.GELU(), nn.Linear(width, len(FOOT_JOINTS)))
+        self.out = nn.Sequential(nn.Linear(width, width), nn.GELU(), nn.Dropout(0.1), nn.Linear(width, len(FOOT_JOINTS)))
 
     def forward(self, cond: torch.Tensor) -> torch.Tensor:
         h = self.inp(((cond - self.mean) / self.std).transpose(1, 2))

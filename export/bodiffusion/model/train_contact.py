@@ -1,7 +1,7 @@
 """`bodiffusion contact train`: the foot-contact estimator (contact.py) on the window cache.
 
-Random windows of the train split, mirrored half the time (left and right feet swap), labelled at
-their last frame from the true motion; AdamW, binary cross-entropy, an EMA of the weights, a JSONL
+Random windows of the train split, augmented (mirrored, time-warped, on bodies of other proportions),
+labelled at their last frame from the true motion; AdamW, binary cross-entropy, an EMA of the weights, a JSONL
 log, a safetensors checkpoint (EMA weights and the optimiser's state, so that it resumes) and the
 validation split's contact accuracy at every checkpoint.
 """
@@ -20,25 +20,37 @@ from tqdm import tqdm
 from ..core.features import window_sample
 from ..core.skeleton import Skeleton
 from ..data.dataset import WindowCache
+from ..data.proportions import calibrated_tracking, proportioned, random_scales
 from .contact import ContactNet, contact_counts, contact_labels, contact_scores
 
 
 class ContactBatches:
-    """(condition (N, W, 54), planted (N, 4) at the last frame) of windows of the cache."""
+    """(condition (N, W, 54), planted (N, 4) at the last frame) of windows of the cache. Random windows
+    are augmented as the body models' (model/train.py): mirrored half the time, played at a speed in
+    [1/TIME_WARP, TIME_WARP] and posed on a body of random proportions (the labels from that body's
+    own feet: a longer leg steps further)."""
 
-    def __init__(self, cache: WindowCache, skeleton: Skeleton, seed: int, mirror: bool = True):
-        self.cache, self.skeleton, self.mirror = cache, skeleton, mirror
+    TIME_WARP = 1.25
+
+    def __init__(self, cache: WindowCache, skeleton: Skeleton, seed: int, augment: bool = True):
+        self.cache, self.skeleton, self.augment = cache, skeleton, augment
         self.rng = np.random.default_rng(seed)
 
     def sample(self, size: int, index: np.ndarray | None = None) -> tuple[torch.Tensor, torch.Tensor]:
-        random = index is None
-        if random:
+        augment = index is None and self.augment
+        if index is None:
             index = self.rng.integers(0, len(self.cache), size)
-        rot, root = self.cache.poses(index)
-        if random and self.mirror:
+        speed = np.exp(self.rng.uniform(-1, 1, len(index)) * np.log(self.TIME_WARP)) if augment else None
+        rot, root = self.cache.poses(index, speed)
+        tracking = None
+        if augment:
             flip = self.rng.random(len(index)) < 0.5
             rot[flip], root[flip] = self.skeleton.mirror(rot[flip], root[flip])
-        cond, _ = window_sample(self.skeleton, rot, root, self.cache.fps)
+            body = proportioned(self.skeleton, random_scales(self.rng, len(index)))
+            track_rot, track_pos, root = calibrated_tracking(self.skeleton, body, rot, root)
+            tracking = track_rot, track_pos
+        cond, _ = window_sample(self.skeleton, rot, root, self.cache.fps, tracking)
+        # The feet of the motion as calibrated: on our skeleton, walking the calibrated path.
         planted = contact_labels(self.skeleton, rot[:, -2:], root[:, -2:], self.cache.fps)[:, -1]
         return torch.from_numpy(cond.astype(np.float32)), torch.from_numpy(planted.astype(np.float32))
 
@@ -67,11 +79,11 @@ def train_contact(cache: str | Path, out: str | Path, minutes: float, batch_size
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     batches = ContactBatches(WindowCache(f"{cache}/train.npz", skeleton), skeleton, seed)
-    val = ContactBatches(WindowCache(f"{cache}/val.npz", skeleton), skeleton, seed, mirror=False)
+    val = ContactBatches(WindowCache(f"{cache}/val.npz", skeleton), skeleton, seed, augment=False)
     model = ContactNet()
     ckpt, log = out / "checkpoint.safetensors", out / "log.jsonl"
-    opt = torch.optim.AdamW(model.parameters(), lr=lr, weight_decay=1e-4)
-    step = 0
+    opt = torch.optim.AdamW(model.parameters(), lr=lr, weight_decay=1e-2)
+    step, hours = 0, 0.0
     if ckpt.exists():  # resume: the EMA weights carry on as the model's
         tensors = load_file(ckpt)
         model.load_state_dict({k[4:]: v for k, v in tensors.items() if k.startswith("ema.")})
@@ -82,11 +94,13 @@ def train_contact(cache: str | Path, out: str | Path, minutes: float, batch_size
             for i, p in enumerate(model.parameters()):
                 state["state"][i] = {"step": saved[f"{i}.step"], "exp_avg": saved[f"{i}.exp_avg"], "exp_avg_sq": saved[f"{i}.exp_avg_sq"]}
             opt.load_state_dict(state)
-        step = json.loads((out / "meta.json").read_text())["step"]
+        done = json.loads((out / "meta.json").read_text())
+        step, hours = done["step"], done.get("hours", 0.0)
     else:
         model.mean, model.std = _statistics(batches)
-    ema = copy.deepcopy(model).requires_grad_(False)
-    end = time.monotonic() + minutes * 60
+    ema = copy.deepcopy(model).requires_grad_(False).eval()  # (no dropout in what is validated and saved)
+    start = time.monotonic()
+    end = start + minutes * 60
     bar = tqdm(desc="contact", unit="step", initial=step)
     while time.monotonic() < end:
         cond, planted = batches.sample(batch_size)
@@ -108,6 +122,7 @@ def train_contact(cache: str | Path, out: str | Path, minutes: float, batch_size
             save_file({f"{i}.{k}": v for i, s in opt.state_dict()["state"].items() for k, v in s.items()},
                       out / "optimizer.safetensors")
             (out / "meta.json").write_text(json.dumps({"kind": "contact", "step": step, "window": val.cache.window,
+                                                       "hours": hours + (time.monotonic() - start) / 3600,
                                                        "fps": val.cache.fps, **scores}, indent=1))
     return ckpt
 
