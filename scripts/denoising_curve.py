@@ -11,7 +11,7 @@ import torch
 
 from bodiffusion.core.skeleton import Skeleton
 from bodiffusion.data.dataset import WindowCache
-from bodiffusion.model.diffusion import CLIP_DEVIATIONS, GaussianDiffusion, split_output
+from bodiffusion.model.diffusion import GaussianDiffusion, split_output
 from bodiffusion.model.pose_losses import PoseLosses
 from bodiffusion.model.train import Batches, load_weights
 
@@ -43,7 +43,7 @@ for path in args.checkpoints:
             ts = torch.full((len(index),), t)
             x_t = diffusion.q_sample(x0, ts, noise)
             x0_hat = diffusion.predicted_x0(x_t, ts, split_output(model(x_t, ts.float(), cond))[0])
-            motion = diffusion.denormalize(x0_hat.clamp(-CLIP_DEVIATIONS, CLIP_DEVIATIONS))
+            motion = diffusion.denormalize(diffusion.clip_x0(x0_hat))
             curve[t] = 100 * float((losses.head_relative_positions(motion) - truth).norm(dim=-1).mean())
     report[path] = {"prediction": diffusion.prediction, "mpjpe_cm_at_t": curve}
     print(f"{path} ({diffusion.prediction}): " + "  ".join(f"t={t} {cm:.2f}" for t, cm in curve.items()))

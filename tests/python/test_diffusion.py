@@ -3,6 +3,8 @@ import pytest
 import torch
 
 from bodiffusion.model.diffusion import CLIP_DEVIATIONS, GaussianDiffusion, ddim_timesteps, split_output
+
+EPS_CLIP = CLIP_DEVIATIONS["epsilon"]
 from bodiffusion.model.dit import MODEL_CONFIGS, OUT_CHANNELS, BoDiffusionDiT, parameter_count
 
 DIFFUSION = GaussianDiffusion()
@@ -39,8 +41,23 @@ def test_the_standardised_diffusion_returns_raw_motion_and_clips_in_deviations()
     assert torch.allclose(out, x0, atol=1e-4)
     far = diffusion.ddim_sample(oracle(x0 * 40, diffusion), torch.zeros(2, 41, 54), 5, generator=torch.Generator().manual_seed(3))
     # x̂0 clipped to ±8 deviations of each channel, and reaching that bound
-    assert torch.allclose(far, torch.minimum(x0 * 40, mean + CLIP_DEVIATIONS * std).maximum(mean - CLIP_DEVIATIONS * std), atol=1e-4)
-    assert bool((far.sub(mean + CLIP_DEVIATIONS * std).abs() < 1e-4).any())
+    assert torch.allclose(far, torch.minimum(x0 * 40, mean + EPS_CLIP * std).maximum(mean - EPS_CLIP * std), atol=1e-4)
+    assert bool((far.sub(mean + EPS_CLIP * std).abs() < 1e-4).any())
+
+
+def test_an_x0_model_is_sampled_unclipped():
+    """A body lying on the floor is far from the training mean: an x̂0-model's estimate is used as it is."""
+    channels = torch.arange(132.0)
+    mean, std = 0.3 * torch.sin(channels), 0.05 + 0.1 * (1 + torch.cos(channels))
+    diffusion = GaussianDiffusion(data_mean=mean, data_std=std, prediction="x0")
+    far = mean + 20 * std * torch.sign(torch.randn(1, 41, 132))  # 20 deviations out
+
+    def knows(x, t, cond):
+        out = torch.zeros(*x.shape[:2], 22, OUT_CHANNELS)
+        out[..., :6] = diffusion.normalize(far).reshape(*x.shape[:2], 22, 6)
+        return out.reshape(*x.shape[:2], -1)
+    assert torch.allclose(diffusion.ddim_sample(knows, torch.zeros(1, 41, 54), 5, noise=torch.randn(1, 41, 132)), far, atol=1e-4)
+    assert diffusion.schedule()["clip_x0_deviations"] is None and DIFFUSION.schedule()["clip_x0_deviations"] == EPS_CLIP
 
 
 def test_a_standardisation_must_fit_the_motion():
@@ -57,7 +74,7 @@ def test_ddim_is_deterministic_at_eta_zero():
     cond, noise = torch.randn(2, 41, 54), torch.randn(2, 41, 132)
     a = DIFFUSION.ddim_sample(model, cond, 10, 0.0, noise=noise.clone())
     b = DIFFUSION.ddim_sample(model, cond, 10, 0.0, noise=noise.clone())
-    assert torch.equal(a, b) and a.abs().max() <= CLIP_DEVIATIONS + 1e-6  # identity standardisation
+    assert torch.equal(a, b) and a.abs().max() <= EPS_CLIP + 1e-6  # identity standardisation
 
 
 def test_respaced_timesteps():

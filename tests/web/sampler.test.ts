@@ -52,7 +52,9 @@ describe('DDIM sampler', () => {
     const zero = { ...sidecar, diffusion: { ...sidecar.diffusion, data_std: sidecar.diffusion.data_std.map(() => 0) } };
     expect(() => checkSidecar(zero)).toThrow(/positive deviations/);
     const noClip = { ...sidecar, diffusion: { ...sidecar.diffusion, clip_x0_deviations: undefined } };
-    expect(() => checkSidecar(noClip)).toThrow(/x̂0 clip must be a positive number of deviations/);
+    expect(() => checkSidecar(noClip)).toThrow(/x̂0 clip must be a positive number of deviations, or null for none/);
+    // An x̂0-model is sampled unclipped (its sidecar says null).
+    expect(checkSidecar({ ...sidecar, diffusion: { ...sidecar.diffusion, clip_x0_deviations: null } }).diffusion?.clip_x0_deviations).toBeNull();
     const badPrediction = { ...sidecar, diffusion: { ...sidecar.diffusion, prediction: 'v' } };
     expect(() => checkSidecar(badPrediction)).toThrow(/prediction must be epsilon or x0, got "v"/);
     const badSamples = { ...sidecar, diffusion: { ...sidecar.diffusion, default_samples: 0.5 } };

@@ -51,18 +51,22 @@ def _normal_kl(mean1, logvar1, mean2, logvar2):
     return 0.5 * (-1.0 + logvar2 - logvar1 + torch.exp(logvar1 - logvar2) + (mean1 - mean2) ** 2 * torch.exp(-logvar2))
 
 
-CLIP_DEVIATIONS = 8.0
 PREDICTIONS = ("epsilon", "x0")
+# The sampler's x̂0 clip (standardised deviations) per prediction: an ε-model's x̂0 needs it, an x̂0-model's
+# does not (the clip cut off bodies lying on the floor: HDM05's lieDownFloor 20–21 cm off against 7–11 cm
+# unclipped; whole validation split offline, 5 steps, HDM05 9.83 → 7.79 cm, pooled 5.01 → 4.94).
+CLIP_DEVIATIONS = {"epsilon": 8.0, "x0": None}
 
 
 class GaussianDiffusion:
     """`data_mean`, `data_std` (132 each): the standardisation; None for the identity.
 
-    Sampling clips each x̂0 to ±CLIP_DEVIATIONS training deviations per channel: x̂0 from ε at the
-    top step is poor, and on a channel that hardly moves it would wander hundreds of deviations
-    off. Chosen on training clips (offline, 10 steps): ±8 and ±12 gave the best MPJPE and jitter;
-    ±3 was worse, the 6D range [−1, 1] worse still, alone or on top of ±8 (clipping channels that
-    live near ±1 bends the ε that DDIM carries on with)."""
+    Sampling an ε-model clips each x̂0 to ±CLIP_DEVIATIONS["epsilon"] training deviations per channel:
+    x̂0 from ε at the top step is poor, and on a channel that hardly moves it would wander hundreds of
+    deviations off; an x̂0-model's estimate is used as it is. Chosen on training clips (offline, 10
+    steps): ±8 and ±12 gave the best MPJPE and jitter; ±3 was worse, the 6D range [−1, 1] worse
+    still, alone or on top of ±8 (clipping channels that live near ±1 bends the ε that DDIM carries
+    on with)."""
 
     def __init__(self, steps: int = 1000, vlb_weight: float = 1.0, data_mean=None, data_std=None,
                  prediction: str = "epsilon"):
@@ -122,6 +126,11 @@ class GaussianDiffusion:
     def _posterior_mean(self, x0, x_t, t):
         return self._at(self._post_c0, t, x_t) * x0 + self._at(self._post_ct, t, x_t) * x_t
 
+    def clip_x0(self, x0: torch.Tensor) -> torch.Tensor:
+        """The sampler's x̂0 (standardised), clipped as this prediction needs (CLIP_DEVIATIONS)."""
+        clip = CLIP_DEVIATIONS[self.prediction]
+        return x0 if clip is None else x0.clamp(-clip, clip)
+
     def predicted_x0(self, x_t: torch.Tensor, t: torch.Tensor, prediction: torch.Tensor) -> torch.Tensor:
         """x̂0 (standardised) from the network's prediction at x_t, t (B,)."""
         return prediction if self.prediction == "x0" else self._x0_from_eps(x_t, t, prediction)
@@ -140,7 +149,7 @@ class GaussianDiffusion:
         x_prev = self.q_sample(x0, t_prev, noise)
         with torch.no_grad():
             x0_hat = self.predicted_x0(x_prev, t_prev, split_output(model(x_prev, t_prev.float(), cond))[0])
-            x0_hat = x0_hat.clamp(-CLIP_DEVIATIONS, CLIP_DEVIATIONS)
+            x0_hat = x0_hat.clamp(-CLIP_DEVIATIONS["epsilon"], CLIP_DEVIATIONS["epsilon"])  # as the shipped model was trained
         eps_hat = (x_prev - self._at(self._sqrt_ac, t_prev, x0) * x0_hat) / self._at(self._sqrt_1m_ac, t_prev, x0)
         stepped = self._at(self._sqrt_ac, t, x0) * x0_hat + self._at(self._sqrt_1m_ac, t, x0) * eps_hat
         return torch.where((k == 0).reshape(-1, *([1] * (x0.dim() - 1))).to(x0.device), x_prev, stepped), t
@@ -185,7 +194,7 @@ class GaussianDiffusion:
                     step_noise: list[torch.Tensor] | None = None) -> torch.Tensor:
         """DDIM from x_T = `noise` (B, W, 132) down to x_0, returned as raw 6D motion. With η > 0,
         fresh noise per step (`step_noise[k]` if given, so that another implementation can be fed
-        the same). Each x̂0 is clipped to ±CLIP_DEVIATIONS (standardised units)."""
+        the same). An ε-model's x̂0 is clipped to ±CLIP_DEVIATIONS["epsilon"] (standardised units)."""
         shape = (cond.shape[0], cond.shape[1], POSE_DIM)
         x = noise if noise is not None else torch.randn(shape, generator=generator)
         ts = ddim_timesteps(steps, self.num_timesteps)[::-1]
@@ -195,7 +204,7 @@ class GaussianDiffusion:
             a_t, a_prev = ac[t], (ac[t_prev] if t_prev >= 0 else 1.0)
             prediction, _ = split_output(model(x, torch.full((shape[0],), float(t)), cond))
             x0 = (prediction if self.prediction == "x0" else (x - math.sqrt(1 - a_t) * prediction) / math.sqrt(a_t))
-            x0 = x0.clamp(-CLIP_DEVIATIONS, CLIP_DEVIATIONS)
+            x0 = self.clip_x0(x0)
             eps = (x - math.sqrt(a_t) * x0) / math.sqrt(1 - a_t)  # consistent with the clipped x0
             sigma = eta * math.sqrt((1 - a_prev) / (1 - a_t)) * math.sqrt(1 - a_t / a_prev)
             x = math.sqrt(a_prev) * x0 + math.sqrt(max(1 - a_prev - sigma ** 2, 0.0)) * eps
@@ -210,4 +219,5 @@ class GaussianDiffusion:
         listed = lambda v: [float(a) for a in v]  # noqa: E731
         return {"num_timesteps": self.num_timesteps, "beta_schedule": "linear",
                 "alphas_cumprod": listed(self.alphas_cumprod), "data_mean": listed(self._mean),
-                "data_std": listed(self._std), "prediction": self.prediction, "clip_x0_deviations": CLIP_DEVIATIONS}
+                "data_std": listed(self._std), "prediction": self.prediction,
+                "clip_x0_deviations": CLIP_DEVIATIONS[self.prediction]}

@@ -14,8 +14,8 @@ export interface Schedule {
   /** Per 6D channel (132): the training motion's mean and standard deviation. */
   data_mean: number[];
   data_std: number[];
-  /** Each x̂0 is clipped to ± this many deviations. */
-  clip_x0_deviations: number;
+  /** Each x̂0 is clipped to ± this many deviations (an ε-model's); null: not clipped (an x̂0-model's). */
+  clip_x0_deviations: number | null;
   /** What the network's first 6 channels per joint are: the noise ε (the paper's) or x̂0 itself. Absent: ε. */
   prediction?: Prediction;
 }
@@ -51,7 +51,8 @@ export async function ddimSample(denoise: Denoiser, schedule: Schedule, cond: Fl
   const eta = opts.eta ?? 0;
   const ac = schedule.alphas_cumprod;
   const ts = ddimTimesteps(opts.steps, schedule.num_timesteps).reverse();
-  const { data_mean: mean, data_std: std, clip_x0_deviations: clip } = schedule;
+  const { data_mean: mean, data_std: std } = schedule;
+  const clip = schedule.clip_x0_deviations ?? Infinity;
   const predictsX0 = (schedule.prediction ?? 'epsilon') === 'x0';
   let x = Float32Array.from(opts.noise);
   const frames = x.length / POSE_DIM;
