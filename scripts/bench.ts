@@ -6,16 +6,24 @@
  * (web/src/model/pageSampling.ts): its threads and its steps and samples. Where the sidecar names a
  * WASM variant (int8 weights), it is measured beside the float32 model, alternating, two rounds.
  * Then the spread view's update (web/src/app/SpreadView.ts): K samples of the spread model at the
- * newest frame of a window, on WASM. Medians over repeats, both runtimes in one run.
+ * newest frame of a window, on WASM; and the foot-contact estimator's (the sidecar's contact_model): one
+ * online window, and a whole clip's frames batched as offline. Medians over repeats, both runtimes in one run. First, what the
+ * page adds per display frame on its own thread: the foot stage (web/src/kinematics/feet.ts) and the
+ * arms' IK (reach.ts), per call over a real clip's poses (tests/fixtures/features.json; the foot stage
+ * also over tests/fixtures/feet.json's, the same walk sunk into the floor: both legs' IK every frame).
  */
 import { readFileSync, writeFileSync } from 'node:fs';
 import { cpus } from 'node:os';
 import * as ortNode from 'onnxruntime-node';
 import * as ortWeb from 'onnxruntime-web';
+import { FootLock } from '../web/src/kinematics/feet';
+import { fromRows, type Mat3, type Vec3 } from '../web/src/kinematics/rotations';
+import { reachTracking } from '../web/src/kinematics/reach';
+import type { TrackingFrame } from '../web/src/kinematics/features';
 import { defaultSkeleton } from '../web/src/kinematics/skeleton';
-import { checkSidecar, DiffusionModel } from '../web/src/model/models';
+import { checkContactSidecar, checkSidecar, ContactModel, DiffusionModel } from '../web/src/model/models';
 import { initialSampling, wasmThreads } from '../web/src/model/pageSampling';
-import { sampleLatest, synthesizeLatest } from '../web/src/model/synthesis';
+import { contactsPerFrame, latestContact, sampleLatest, synthesizeLatest } from '../web/src/model/synthesis';
 import { parseRecording } from '../web/src/recording/recording';
 
 const STEPS = [5, 10, 20, 50];
@@ -39,6 +47,42 @@ async function medianMs(fn: () => Promise<unknown>, repeats: number): Promise<nu
   times.sort((a, b) => a - b);
   return times[Math.floor(times.length / 2)];
 }
+
+/** Median µs of `fn(frame)` per call, over `passes` passes of `frames` frames (the first pass warms up). */
+function medianMicros(frames: number, passes: number, fn: (frame: number) => unknown): number {
+  const times: number[] = [];
+  for (let pass = 0; pass <= passes; pass++) {
+    for (let f = 0; f < frames; f++) {
+      const start = performance.now();
+      fn(f);
+      if (pass) times.push(1000 * (performance.now() - start));
+    }
+  }
+  times.sort((a, b) => a - b);
+  return times[Math.floor(times.length / 2)];
+}
+
+/** The foot stage's and the arms' IK's cost per display frame, µs. */
+function displayStages() {
+  type Clip = { local_rot: number[][][][]; root_pos: number[][] };
+  const read = (file: string) => JSON.parse(readFileSync(`tests/fixtures/${file}`, 'utf8'));
+  const features = read('features.json');
+  const feet = read('feet.json');
+  const poses = (clip: Clip) => clip.local_rot.map((rows) => rows.map((m) => fromRows(m))) as Mat3[][];
+  const [real, sunk] = [poses(features), poses(feet)];
+  const tracking: TrackingFrame[] = features.track_rot.map((rot: number[][][], f: number) => ({
+    rot: rot.map((m) => fromRows(m)) as TrackingFrame['rot'], pos: features.track_pos[f] }));
+  const stage = (local: Mat3[][], root: number[][]) => {
+    const lock = new FootLock(defaultSkeleton);
+    return medianMicros(local.length, 200, (f) => lock.step(local[f], root[f] as Vec3, feet.contact[f], feet.dt[f]));
+  };
+  const out = { feet_us: stage(real, features.root_pos), feet_sunk_us: stage(sunk, feet.root_pos),
+    reach_us: medianMicros(real.length, 200, (f) => reachTracking(defaultSkeleton, real[f], features.root_pos[f], tracking[f])) };
+  console.log(`per display frame: foot stage ${out.feet_us.toFixed(1)} µs (${out.feet_sunk_us.toFixed(1)} µs with both legs' IK every frame), arms' IK ${out.reach_us.toFixed(1)} µs (medians, ${real.length}-frame clip)`);
+  return out;
+}
+
+const display = displayStages();
 
 async function run(name: string, ort: typeof ortWeb, session: ortWeb.InferenceSession) {
   const model = new DiffusionModel(session, ort.Tensor, sidecar);
@@ -86,6 +130,17 @@ for (const k of [2, 4, 8]) {
   spreadMs[k] = await medianMs(() => sampleLatest(spreadModel, defaultSkeleton, spreadWindow), 7);
 }
 console.log(`spread view update (${spreadSidecar.wasm_variant}, ${spreadModel.steps} steps): ${Object.entries(spreadMs).map(([k, ms]) => `${k} samples ${ms.toFixed(0)} ms`).join(', ')}`);
+// The foot-contact estimator the worker runs beside the model: per online request, and per frame of an offline clip.
+let contactMs: { file: string; online_ms: number; offline_ms_per_frame: number } | null = null;
+if (sidecar.contact_model) {
+  const file = `public/models/${sidecar.contact_model}`;
+  const contact = new ContactModel(await ortWeb.InferenceSession.create(readFileSync(file), { executionProviders: ['wasm'] }), ortWeb.Tensor,
+    checkContactSidecar(JSON.parse(readFileSync(file.replace(/\.onnx$/, '.json'), 'utf8'))));
+  const online = await medianMs(() => latestContact(contact, recording.tracking.slice(0, contact.window + 1)), 15);
+  const offline = await medianMs(() => contactsPerFrame(contact, recording.tracking), 3) / recording.frames;
+  contactMs = { file: sidecar.contact_model, online_ms: online, offline_ms_per_frame: offline };
+  console.log(`contact model (${sidecar.contact_model}, WASM): ${online.toFixed(1)} ms per online window, ${offline.toFixed(2)} ms per frame offline (batched)`);
+}
 const ratio = (key: 'ms_per_forward') => rounds.map((r) => r.float32[key] / r.page![key]);
 const out = { default_steps: defaults.steps, default_samples: defaults.samples,
   streamed: { steps: streamed.steps, samples: streamed.samples },
@@ -93,7 +148,8 @@ const out = { default_steps: defaults.steps, default_samples: defaults.samples,
   model: sidecar.model, wasm: web, node,
   ...(wasmBytes && { wasm_variant: { file: sidecar.wasm_variant, bytes: wasmBytes.length, float32_bytes: bytes.length, ...rounds[1].page!,
     forward_speedup_per_round: ratio('ms_per_forward') } }),
-  spread_update_ms: { file: spreadSidecar.wasm_variant, steps: spreadModel.steps, by_samples: spreadMs } };
+  spread_update_ms: { file: spreadSidecar.wasm_variant, steps: spreadModel.steps, by_samples: spreadMs },
+  display_stage_us: display, contact_model: contactMs };
 if (wasmBytes) console.log(`int8 forward speed-up over float32 on WASM, per round: ${out.wasm_variant!.forward_speedup_per_round.map((x) => `${x.toFixed(2)}×`).join(', ')}`);
 if (jsonOut) writeFileSync(jsonOut, JSON.stringify(out, null, 1));
 console.log(`machine: ${out.machine}`);

@@ -1,4 +1,5 @@
-// The built demo in headless Chromium: WASM and WebGPU, against the Node-side reference.
+// The built demo in headless Chromium: WASM and WebGPU, against the Node-side reference (the model's
+// poses: with the foot stage off, `?feet=free`; feet.test.ts holds the stage to Node's).
 import { existsSync, readFileSync } from 'node:fs';
 import { cpus } from 'node:os';
 import * as ort from 'onnxruntime-web';
@@ -78,7 +79,7 @@ describe('demo page on WASM', () => {
 
   beforeAll(async () => {
     // float32 on WASM too, so that the page's numbers can be held to the Node-side reference's.
-    ({ page, log } = await openPage(browser, `${preview.url}?backend=wasm&weights=float32`));
+    ({ page, log } = await openPage(browser, `${preview.url}?backend=wasm&weights=float32&feet=free`));
     await waitFor(page, () => api()?.ready(), 'the offline synthesis');
   });
 
@@ -199,7 +200,7 @@ describe('demo page on WASM', () => {
 
 describe('demo page sampling from the query', () => {
   it('takes the sampling from the query, and says what it ignored', async () => {
-    const { page: asked, log: askedLog } = await openPage(browser, `${preview.url}?backend=wasm&weights=float32&samples=4&steps=lots&model=bodiffusion&smoothing=maybe`);
+    const { page: asked, log: askedLog } = await openPage(browser, `${preview.url}?backend=wasm&weights=float32&samples=4&steps=lots&model=bodiffusion&smoothing=maybe&feet=free`);
     await waitFor(asked, () => api()?.ready(), 'the offline synthesis with 4 samples');
     const status = await asked.evaluate(() => api().status());
     expect(status).toMatch(/Ignored steps=lots: it must be a whole number from 1 to 50/);
@@ -258,7 +259,7 @@ describe('demo page without a usable model', () => {
 
 describe('demo page on WASM, int8 weights (the default there)', () => {
   it('loads the int8 variant, says so, and synthesises what Node synthesises with it', async () => {
-    const { page, log } = await openPage(browser, `${preview.url}?backend=wasm`);
+    const { page, log } = await openPage(browser, `${preview.url}?backend=wasm&feet=free`);
     await waitFor(page, () => api()?.ready(), 'the offline synthesis');
     expect(await page.evaluate(() => api().backend())).toMatch(/^wasm .*diffusion: int8 weights/);
     // Chromium's int8 products are not bit-equal to Node's (measured per frame: median 0.011, max
@@ -279,7 +280,7 @@ describe('demo page on WASM, int8 weights (the default there)', () => {
 
 describe('demo page on WebGPU', () => {
   it('runs the model on WebGPU and agrees with WASM', async () => {
-    const { page, log } = await openPage(browser, `${preview.url}?backend=webgpu`);
+    const { page, log } = await openPage(browser, `${preview.url}?backend=webgpu&feet=free`);
     await waitFor(page, () => api()?.ready(), 'the offline synthesis on WebGPU', 230_000);
     expect(await page.evaluate(() => api().backend())).toMatch(/^webgpu/);
     const poses = await page.evaluate(() => api().offlinePoses());

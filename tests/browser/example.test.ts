@@ -6,6 +6,7 @@
 import { existsSync, readFileSync } from 'node:fs';
 import type { Browser, Page } from 'playwright-core';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
+import { ANKLE_FLOOR, TOE_FLOOR } from '../../web/src/kinematics/feet';
 import { matrixToQuat, quatToMatrix, type Vec3 } from '../../web/src/kinematics/rotations';
 import { parseRecording } from '../../web/src/recording/recording';
 import { GRIP_TO_WRIST, toJoint, toSource, VIEWER_TO_HEAD } from '../../web/src/xr/xrPoses';
@@ -107,6 +108,21 @@ describe('the minimal example, with an emulated headset', () => {
     console.log('model size: wrists off by (m)', wristOffsets(s), 'feet at (m)', footHeights(s));
     for (const d of wristOffsets(s)) expect(d).toBeLessThan(0.01);
     expectOnTheFloor(footHeights(s));
+    // The foot stage ('locked', the default): never under its floors (1 mm for float32 bones).
+    const [leftAnkle, rightAnkle, leftToe, rightToe] = footHeights(s);
+    expect(Math.min(leftAnkle, rightAnkle)).toBeGreaterThanOrEqual(ANKLE_FLOOR - 1e-3);
+    expect(Math.min(leftToe, rightToe)).toBeGreaterThanOrEqual(TOE_FLOOR - 1e-3);
+  });
+
+  it('says which feet are planted, and refuses a `feet` that is neither locked nor free', async () => {
+    const said = await page.evaluate(async () => {
+      const { body } = window as any;
+      const bad = await body.constructor.create({ model: '/models/bodiffusion.onnx', feet: 'stuck' }).then(() => 'loaded', (e: Error) => `${e.name}: ${e.message}`);
+      return { feet: body.feet, bad };
+    });
+    expect(said.bad).toBe('TypeError: FullBody.create: feet must be one of locked, free, got "stuck"');
+    expect(Object.keys(said.feet).sort()).toEqual(['left', 'right']);
+    expect(Object.values(said.feet).every((v) => typeof v === 'boolean')).toBe(true);
   });
 
   it('follows a raised controller', async () => {

@@ -1,5 +1,6 @@
 // The library's class on the live path with a stand-in worker: bad readings are refused by name,
-// a non-finite model pose never comes out, calibration scales tracking in and the body back out.
+// a non-finite model pose never comes out, calibration scales tracking in and the body back out,
+// and it says which feet are planted.
 import { readFileSync } from 'node:fs';
 import * as THREE from 'three';
 import { describe, expect, it } from 'vitest';
@@ -27,7 +28,7 @@ function engineGiving(...poses: PoseFrame[]): Engine {
 function body(engine = engineGiving(STANDING), guard = new PoseGuard()): FullBody {
   const view = new BodyView(new THREE.Group());
   view.mode = 'first-person';
-  return FullBody.attach(engine, view, () => ({ model: 'diffusion', sampling: { steps: 5, samples: 1 }, window: 41, smooth: false, reach: true }), guard);
+  return FullBody.attach(engine, view, () => ({ model: 'diffusion', sampling: { steps: 5, samples: 1 }, window: 41, smooth: false, reach: true, feet: true }), guard);
 }
 
 /** The recording's first frame as a reading, positions `size` times the model's. */
@@ -96,6 +97,18 @@ describe('FullBody.update', () => {
     b.applyTo({ setPose: (_localRot, rootPos) => { drawn.rootPos = rootPos; } });
     expect(drawn.rootPos).toEqual(pose.positions[0]);
     expect(() => b.applyTo({} as never)).toThrow('FullBody.applyTo needs an avatar: a Mannequin, or one from FullBody.loadAvatar');
+  });
+});
+
+describe('FullBody.feet', () => {
+  it('says which feet the foot stage holds planted, from the model\'s contact estimates', async () => {
+    const timing = { msPerForward: 1, msPerWindow: 1, windows: 1 };
+    const b = body({ online: async () => ({ poses: [STANDING], contacts: [[0.9, 0.1, 0.2, 0.3]], timing }) } as unknown as Engine);
+    expect(b.feet).toEqual({ left: false, right: false });
+    await stand(b, 0.3);
+    expect(b.feet).toEqual({ left: true, right: false });
+    const { positions } = b.update()!;
+    for (const j of [7, 8]) expect(positions[j][1]).toBeGreaterThanOrEqual(0.06 - 1e-9);  // ANKLE_FLOOR
   });
 });
 

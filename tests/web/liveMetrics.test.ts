@@ -1,6 +1,6 @@
-// The HUD's live jitter: only over four consecutive frames of the synthesis.
+// The HUD's live jitter: only over four consecutive frames of the synthesis; its foot skating and floor penetration.
 import { describe, expect, it } from 'vitest';
-import { jitter, JitterWindow } from '../../web/src/app/liveMetrics';
+import { FootMetrics, jitter, JitterWindow } from '../../web/src/app/liveMetrics';
 import type { Vec3 } from '../../web/src/kinematics/rotations';
 
 const FPS = 30;
@@ -27,5 +27,33 @@ describe('JitterWindow', () => {
     expect(w.push(0, at(0), FPS)).toBeNaN();          // the loop back to the start
     w.clear();
     expect(w.newest).toBe(-1);
+  });
+});
+
+describe('FootMetrics', () => {
+  /** 22 joints at the origin, the ankles and toes at `feet` (x, y). */
+  const body = (feet: [number, number]): Vec3[] => Array.from({ length: 22 }, (_, j) => ([7, 8, 10, 11].includes(j) ? [feet[0], feet[1], 0] : [0, 1, 0]));
+
+  it('gives the shown feet\'s horizontal speed where the true ones are planted, and their depth under the floor, with the truth\'s', () => {
+    const m = new FootMetrics();
+    expect(m.values().skatingCmS.every(Number.isNaN)).toBe(true);
+    // Frames 0–2: the truth stands, the shown feet slide 1 cm a frame, 2 cm under the floor.
+    for (let f = 0; f <= 2; f++) m.push(f, body([0.01 * f, -0.02]), body([0, 0.05]), FPS);
+    expect(m.values().skatingCmS[0]).toBeCloseTo(30, 9);  // 1 cm × 30 Hz
+    expect(m.values().skatingCmS[1]).toBeCloseTo(0, 9);
+    expect(m.values().floorCm[0]).toBeCloseTo(2, 9);
+    expect(m.values().floorCm[1]).toBe(0);
+    m.push(2, body([0.5, -0.02]), body([0, 0.05]), FPS);  // the same frame again (paused): counted once
+    expect(m.values().floorCm[0]).toBeCloseTo(2, 9);
+    // Frame 3: the true feet swing (1 m/s): no pair counts; a shown frame two on (a slow page) does.
+    m.push(3, body([0.03, 0.1]), body([1 / FPS, 0.05]), FPS);
+    m.push(5, body([0.07, 0.1]), body([1 / FPS, 0.05]), FPS);
+    expect(m.values().skatingCmS[0]).toBeCloseTo((8 * 30 + 4 * 60) / 12, 9);  // 4 cm over 2 frames: 60 cm/s
+    m.push(9, body([1, 0.1]), body([1 / FPS, 0.05]), FPS);  // four frames on: a scrub, no pair
+    expect(m.values().skatingCmS[0]).toBeCloseTo(40, 9);
+    expect(m.newest).toBe(9);
+    m.clear();
+    expect(m.newest).toBe(-1);
+    expect(m.values().floorCm.every(Number.isNaN)).toBe(true);
   });
 });

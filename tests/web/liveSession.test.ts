@@ -1,10 +1,13 @@
-// The live path draws the head and wrists at the newest tracking, whatever pose the model last gave.
+// The live path draws the head and wrists at the newest tracking, whatever pose the model last gave,
+// and its feet on the floor (the foot stage at the display rate, with the newest pose's contacts).
 import { readFileSync } from 'node:fs';
 import { describe, expect, it } from 'vitest';
 import type { Engine } from '../../web/src/app/Engine';
+import { ANKLE_FLOOR, TOE_FLOOR } from '../../web/src/kinematics/feet';
 import { type Vec3 } from '../../web/src/kinematics/rotations';
 import { defaultSkeleton } from '../../web/src/kinematics/skeleton';
 import { LiveSession } from '../../web/src/live/LiveSession';
+import type { Contact, PoseFrame } from '../../web/src/model/synthesis';
 import type { LiveSample } from '../../web/src/live/TrackingResampler';
 import { parseRecording } from '../../web/src/recording/recording';
 
@@ -19,7 +22,7 @@ const engine = { online: async () => ({ poses: [modelPose], timing: { msPerForwa
 /** Readings at 90 Hz with the controllers raised by RAISED, moving at `speed` (m/s) forwards up to there;
  * the last one at 31/90 s, between two 30 Hz frames. */
 async function drawnWrists(reach: boolean, speed = 0) {
-  const live = new LiveSession(engine, () => ({ model: 'diffusion', sampling: { steps: 5, samples: 1 }, window: 41, smooth: false, reach }));
+  const live = new LiveSession(engine, () => ({ model: 'diffusion', sampling: { steps: 5, samples: 1 }, window: 41, smooth: false, reach, feet: false }));
   const frame = walk.tracking[0];
   let reading: Vec3[] = [];
   for (let i = 0; i <= 31; i++) {
@@ -53,7 +56,7 @@ describe('live session', () => {
 
   it('carries the stale body along the floor with the head, so that the hands stay within reach', async () => {
     // The person walked 40 cm on (head and controllers) since the pose the model last gave.
-    const live = new LiveSession(engine, () => ({ model: 'diffusion', sampling: { steps: 5, samples: 1 }, window: 41, smooth: false, reach: true }));
+    const live = new LiveSession(engine, () => ({ model: 'diffusion', sampling: { steps: 5, samples: 1 }, window: 41, smooth: false, reach: true, feet: false }));
     const frame = walk.tracking[0];
     const walked = (p: number[]) => [p[0], p[1], p[2] + 0.4] as Vec3;
     for (let i = 0; i <= 30; i++) {
@@ -82,7 +85,7 @@ describe('live easing', () => {
     const poses = [modelPose, { localRot: gt.localRot[40], rootPos: gt.rootPos[40] }];
     let answered = 0;
     const slow = { online: () => new Promise((r) => setTimeout(() => r({ poses: [poses[Math.min(answered++, 1)]], timing: { msPerForward: 1, msPerWindow: 5, windows: 1 } }), 150)) } as unknown as Engine;
-    const live = new LiveSession(slow, () => ({ model: 'diffusion', sampling: { steps: 5, samples: 1 }, window: 41, smooth: false, reach: false }));
+    const live = new LiveSession(slow, () => ({ model: 'diffusion', sampling: { steps: 5, samples: 1 }, window: 41, smooth: false, reach: false, feet: false }));
     const frame = walk.tracking[0];
     const joints = frame.rot.map((rot, k) => ({ rot, pos: frame.pos[k] })) as LiveSample['joints'];
     for (let i = 0; i < 60 && answered < 2; i++) {
@@ -92,5 +95,76 @@ describe('live easing', () => {
     while (live.latestPose() !== poses[1]) await new Promise((r) => setTimeout(r, 5));
     const shown = live.pose(performance.now() + 34)!;  // results came 150 ms apart
     shown.localRot.forEach((m, j) => m.forEach((v, i) => expect(v).toBeCloseTo(poses[1].localRot[j][i], 9)));
+  });
+});
+
+describe('live foot stage', () => {
+  /** A live session whose worker answers with `answer()`'s pose and contacts; readings of the standing walker at 30 Hz. */
+  function session(answer: () => { pose: PoseFrame; contact: Contact | null }, feet = true) {
+    const engine = { online: async () => {
+      const { pose, contact } = answer();
+      return { poses: [pose], contacts: contact && [contact], timing: { msPerForward: 1, msPerWindow: 5, windows: 1 } };
+    } } as unknown as Engine;
+    const settings = { model: 'diffusion' as const, sampling: { steps: 5, samples: 1 }, window: 41, smooth: false, reach: false, feet };
+    const live = new LiveSession(engine, () => settings);
+    const frame = walk.tracking[0];
+    const joints = frame.rot.map((rot, k) => ({ rot, pos: frame.pos[k] })) as LiveSample['joints'];
+    // The display clock runs ahead of the real one (as performance.now(): the results' arrival times), a frame per call.
+    let time = performance.now();
+    /** One reading, the worker's answer, then the pose drawn `ms` later. */
+    const next = async (ms = 1000 / 30) => {
+      time += ms;
+      live.push({ time: time / 1000, joints });
+      await new Promise((r) => setTimeout(r, 0));
+      const pose = live.pose(time)!;
+      return defaultSkeleton.forwardKinematics(pose.localRot, pose.rootPos).globalPos;
+    };
+    return { live, settings, next };
+  }
+  const sunk = (by: number): PoseFrame => ({ localRot: modelPose.localRot, rootPos: [modelPose.rootPos[0], modelPose.rootPos[1] - by, modelPose.rootPos[2]] });
+
+  it('keeps the drawn feet above their floors, and says which are planted', async () => {
+    const { live, settings, next } = session(() => ({ pose: sunk(0.1), contact: [1, 0, 1, 0] }));
+    let p = await next();
+    for (let i = 0; i < 5; i++) p = await next();
+    expect(Math.min(p[7][1], p[8][1])).toBeGreaterThanOrEqual(ANKLE_FLOOR - 1e-9);
+    expect(Math.min(p[10][1], p[11][1])).toBeGreaterThanOrEqual(TOE_FLOOR - 1e-9);
+    expect(live.plantedFeet()).toEqual({ left: true, right: false });
+    expect(live.hasContacts()).toBe(true);
+    settings.feet = false;
+    p = await next();
+    expect(Math.min(p[7][1], p[8][1])).toBeLessThan(0);  // the model's own: 10 cm into the floor
+    expect(live.plantedFeet()).toBeNull();
+  });
+
+  it('holds a planted foot while the model\'s body slides, and eases it back at most 0.1 s a frame after a stall', async () => {
+    let slid = 0;
+    let contact: Contact = [1, 1, 1, 1];
+    const { next } = session(() => {
+      slid += 0.01;  // each answer 1 cm further along x
+      return { pose: { localRot: modelPose.localRot, rootPos: [modelPose.rootPos[0] + slid, modelPose.rootPos[1], modelPose.rootPos[2]] }, contact };
+    });
+    const first = await next();
+    let p = first;
+    for (let i = 0; i < 15; i++) p = await next();
+    expect(slid).toBeGreaterThan(0.14);
+    for (const j of [7, 8]) expect(Math.hypot(p[j][0] - first[j][0], p[j][2] - first[j][2])).toBeLessThan(0.01);
+    contact = [0, 0, 0, 0];
+    const held = p[7];
+    await next(0);  // the release is asked for; the foot has not moved yet (no time passed)
+    p = await next(10_000);  // a tab in the background for 10 s: one 0.1 s step of the 0.2 s ease
+    const own = defaultSkeleton.forwardKinematics(modelPose.localRot, [modelPose.rootPos[0] + slid, modelPose.rootPos[1], modelPose.rootPos[2]]).globalPos[7];
+    const along = (p[7][0] - held[0]) / (own[0] - held[0]);
+    expect(along).toBeGreaterThan(0.4);
+    expect(along).toBeLessThan(0.6);
+  });
+
+  it('keeps feet above the floor without contact estimates (a model description without a contact model)', async () => {
+    const { live, next } = session(() => ({ pose: sunk(0.1), contact: null }));
+    let p = await next();
+    p = await next();
+    expect(Math.min(p[7][1], p[8][1])).toBeGreaterThanOrEqual(ANKLE_FLOOR - 1e-9);
+    expect(live.plantedFeet()).toEqual({ left: false, right: false });
+    expect(live.hasContacts()).toBe(false);
   });
 });

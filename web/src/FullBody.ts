@@ -2,8 +2,9 @@
  * The library in one class: a whole body, legs included, from the three points a VR headset tracks
  * (head and both hands), for an app's own three.js scene. Readings (WebXR frames, or any other
  * source) go through the demo's live path (LiveSession: resampled to the model's 30 Hz, the causal
- * model in a worker, the newest pose eased in, its head and wrists put at the newest reading by IK),
- * and a pose that is not finite is never given out (PoseGuard): the last good one is held.
+ * model in a worker, the newest pose eased in, its head and wrists put at the newest reading by IK,
+ * its feet held where they were planted and above the floor by IK on the legs), and a pose that is
+ * not finite is never given out (PoseGuard): the last good one is held.
  */
 import * as THREE from 'three';
 import { Engine, type Ready } from './app/Engine';
@@ -11,7 +12,7 @@ import { GlbAvatar } from './avatar/GlbAvatar';
 import type { TrackingFrame } from './kinematics/features';
 import { type Mat3, type Quat, quatToMatrix, type Vec3 } from './kinematics/rotations';
 import { defaultSkeleton } from './kinematics/skeleton';
-import { LiveSession, type LiveSettings } from './live/LiveSession';
+import { LiveSession, type LiveSettings, type PlantedFeet } from './live/LiveSession';
 import type { JointSample, LiveSample } from './live/TrackingResampler';
 import { initialSampling } from './model/pageSampling';
 import { PoseGuard } from './model/poseGuard';
@@ -30,6 +31,12 @@ export interface FullBodyOptions {
   /** URL of the folder with onnxruntime-web's .wasm and .mjs files: by default the `ort/` that
    * `npm run build:lib` puts beside this module; give it where a bundler moves the module. */
   runtime?: string;
+  /**
+   * 'locked' (the default): a foot the model's contact estimate says is planted is held where it was
+   * put down, and no ankle or toe goes under the floor (y = 0), by IK on the legs at every `update`;
+   * 'free': the legs as the model gives them (its feet slide and can sink into the floor).
+   */
+  feet?: 'locked' | 'free';
 }
 
 /** A tracked joint in the reference space: metres, +Y up, the floor at y = 0. */
@@ -70,6 +77,7 @@ export interface Avatar {
 // or a regression model.
 const MODEL: ModelName = 'diffusion';
 const BACKENDS = ['auto', 'webgpu', 'wasm'];
+const FEET = ['locked', 'free'];
 const JOINT_KEYS = ['head', 'leftWrist', 'rightWrist'] as const;
 
 export class FullBody {
@@ -102,6 +110,8 @@ export class FullBody {
     const files = modelFiles(options?.model);
     const backend = options.backend ?? 'auto';
     if (!BACKENDS.includes(backend)) throw new TypeError(`FullBody.create: backend must be one of ${BACKENDS.join(', ')}, got ${JSON.stringify(backend)}`);
+    const feet = options.feet ?? 'locked';
+    if (!FEET.includes(feet)) throw new TypeError(`FullBody.create: feet must be one of ${FEET.join(', ')}, got ${JSON.stringify(feet)}`);
     const runtime = runtimeFolder(options.runtime);
     const engine = new Engine();
     const start = () => engine.start(backend, { [MODEL]: files }, runtime);
@@ -113,7 +123,8 @@ export class FullBody {
       throw new Error(`FullBody could not load the model ${files.onnx}: ${(err as Error).message}`);
     }
     const { steps, samples } = initialSampling(ready.defaultSampling, ready.backend, { steps: null, samples: null });
-    const settings: LiveSettings = { model: MODEL, sampling: { steps, samples }, window: ready.window, smooth: true, reach: true };
+    const settings: LiveSettings = { model: MODEL, sampling: { steps, samples }, window: ready.window, smooth: true, reach: true,
+      feet: feet === 'locked' };
     const view = new BodyView(new THREE.Group());
     view.mode = 'first-person';
     const body = new FullBody(engine, view, () => settings, new PoseGuard(), true);
@@ -152,6 +163,12 @@ export class FullBody {
   /** The body at the latest `update` (or `updateFromXRFrame`); null until the model's first pose. */
   get pose(): BodyPose | null {
     return this.shown;
+  }
+
+  /** Which feet are held planted at the latest `update` (both false with `feet: 'free'`, and while
+   * the model's description names no contact model: then the feet are only kept above the floor). */
+  get feet(): PlantedFeet {
+    return this.live.plantedFeet() ?? { left: false, right: false };
   }
 
   /** Tracking is multiplied by this before the model: the model's head height over the user's (1 until calibrated). */

@@ -8,3 +8,4 @@ export { Mannequin, type MannequinOptions } from './avatar/Mannequin';
 export type { GlbAvatar } from './avatar/GlbAvatar';
 export { CalibrationError } from './xr/calibration';
 export type { Mat3, Quat, Vec3 } from './kinematics/rotations';
+export type { PlantedFeet } from './live/LiveSession';

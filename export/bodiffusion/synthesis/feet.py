@@ -10,7 +10,8 @@ rate and evaluation at the model's 30 Hz. Per leg:
   `plant_above`, the ankle's anchor is where the ankle was last shown, horizontally, and at a
   planted height (between ANKLE_FLOOR and ANKLE_PLANTED); below `release_below` it lets go;
 - easing: the ankle's target is the pose's own ankle moved towards the anchor by a weight that
-  rises over `plant_s` and falls over `release_s`, so that neither planting nor letting go jumps;
+  rises over `plant_s` and falls over `release_s` (through a smoothstep, so that the foot starts and
+  stops moving gently), so that neither planting nor letting go jumps;
 - the floor: the target is never lower than ANKLE_FLOOR, and an anchor more than OVERREACH beyond
   the leg's reach is let go rather than stretching the leg (the leg points at it meanwhile);
 - the leg: the knee bends in the plane of the predicted leg (the model's knee direction), the hip
@@ -21,7 +22,6 @@ tests/fixtures/feet.json pins both.
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -55,7 +55,7 @@ class FootSettings:
 
 
 def _unit(v: np.ndarray) -> np.ndarray:
-    return v / max(float(np.linalg.norm(v)), 1e-12)
+    return v / np.maximum(np.linalg.norm(v, axis=-1, keepdims=True), 1e-12)
 
 
 def _ramp(weight: float, goal: float, dt: float, seconds: float) -> float:
@@ -65,8 +65,20 @@ def _ramp(weight: float, goal: float, dt: float, seconds: float) -> float:
     return min(goal, weight + step) if goal > weight else max(goal, weight - step)
 
 
+def _bone_lengths(skeleton: Skeleton, knee: int, ankle: int) -> tuple[float, float]:
+    return float(np.linalg.norm(skeleton.offsets[knee])), float(np.linalg.norm(skeleton.offsets[ankle]))
+
+
+def _reach(skeleton: Skeleton, knee: int, ankle: int, distance: np.ndarray) -> np.ndarray:
+    """How far from the hip the leg puts its ankle when asked for `distance`: within what it can bend to."""
+    upper, lower = _bone_lengths(skeleton, knee, ankle)
+    return np.clip(distance, abs(upper - lower) + REACH_MARGIN, upper + lower - REACH_MARGIN)
+
+
 class FootLock:
-    """Shown poses in, the same with the legs on their anchors and the floor, one frame at a time."""
+    """Shown poses in, the same with the legs on their anchors and the floor, one frame at a time.
+    `step` for a stream (the page's twin); `targets` alone is the state, so that a whole sequence's
+    legs can be placed at once (`place_feet`)."""
 
     def __init__(self, skeleton: Skeleton, settings: FootSettings = FootSettings()):
         self.skeleton, self.settings = skeleton, settings
@@ -75,17 +87,15 @@ class FootLock:
         self.anchor = [np.zeros(3), np.zeros(3)]
         self.shown: list[np.ndarray | None] = [None, None]  # each ankle where it was last drawn
 
-    def step(self, local_rot: np.ndarray, root_pos: np.ndarray, contact: np.ndarray | None, dt: float) -> np.ndarray:
-        """Local rotations (22, 3, 3) at root (3,), contact probabilities (4,) of the left and right
-        ankle and toe (None: no estimate, the floor only), `dt` seconds since the last frame → the
-        pose's local rotations with its legs placed."""
-        local = np.array(local_rot, dtype=np.float64)
-        glob, pos = self.skeleton.forward_kinematics(local, np.asarray(root_pos, dtype=np.float64))
+    def targets(self, pos: np.ndarray, contact: np.ndarray | None, dt: float) -> np.ndarray:
+        """Joint positions (22, 3) of a frame's pose, its contact probabilities (4,) of the left and
+        right ankle and toe (None: no estimate, the floor only) and `dt` seconds since the last frame
+        → where each ankle goes (2, 3); the state moves on to this frame."""
         s = self.settings
-        for leg, (hip, knee, ankle, toe, hinge) in enumerate(LEGS):
+        out = np.empty((2, 3))
+        for leg, (hip, knee, ankle, _, _) in enumerate(LEGS):
             p = 0.0 if contact is None else max(float(contact[leg]), float(contact[leg + 2]))
-            upper, lower = np.linalg.norm(self.skeleton.offsets[knee]), np.linalg.norm(self.skeleton.offsets[ankle])
-            longest = upper + lower + OVERREACH
+            longest = sum(_bone_lengths(self.skeleton, knee, ankle)) + OVERREACH
             if not self.planted[leg] and p > s.plant_above and self.shown[leg] is not None:
                 self.planted[leg] = True
                 where = self.shown[leg]
@@ -94,53 +104,83 @@ class FootLock:
                 self.planted[leg] = False
             self.weight[leg] = _ramp(self.weight[leg], 1.0 if self.planted[leg] else 0.0, dt,
                                      s.plant_s if self.planted[leg] else s.release_s)
-            target = pos[ankle] + self.weight[leg] * (self.anchor[leg] - pos[ankle])
+            w = self.weight[leg]
+            target = pos[ankle] + w * w * (3 - 2 * w) * (self.anchor[leg] - pos[ankle])  # smoothstep: no kick at either end
             target[1] = max(target[1], ANKLE_FLOOR)
-            if np.any(target != pos[ankle]):  # (a free foot above the floor keeps its leg as it is)
-                self._place_leg(local, glob, pos, hip, knee, ankle, hinge, target, upper, lower)
-            placed_rot, placed = self.skeleton.forward_kinematics(local, np.asarray(root_pos, dtype=np.float64))
-            _lift_toe(local, placed_rot, placed, knee, ankle, toe)
-            self.shown[leg] = placed[ankle]
-        return local
+            out[leg] = target
+            # Where the leg will put it (on the ray from the hip, as far as it reaches): the next anchor.
+            to = target - pos[hip]
+            self.shown[leg] = pos[hip] + _unit(to) * _reach(self.skeleton, knee, ankle, np.linalg.norm(to))
+        return out
 
-    def _place_leg(self, local, glob, pos, hip, knee, ankle, hinge, target, upper, lower) -> None:
-        """Two-bone IK: the ankle onto `target` (or as near as the leg reaches), its world rotation kept."""
-        h, k, a = pos[hip], pos[knee], pos[ankle]
-        reach = min(max(np.linalg.norm(target - h), abs(upper - lower) + REACH_MARGIN), upper + lower - REACH_MARGIN)
+    def step(self, local_rot: np.ndarray, root_pos: np.ndarray, contact: np.ndarray | None, dt: float) -> np.ndarray:
+        """Local rotations (22, 3, 3) at root (3,), contact probabilities (4,) (or None), `dt` seconds
+        since the last frame → the pose's local rotations with its legs placed."""
+        local = np.array(local_rot, dtype=np.float64)[None]
+        glob, pos = self.skeleton.forward_kinematics(local, np.asarray(root_pos, dtype=np.float64)[None])
+        place_legs(self.skeleton, local, glob, pos, self.targets(pos[0], contact, dt)[None])
+        return local[0]
+
+
+def place_legs(skeleton: Skeleton, local: np.ndarray, glob: np.ndarray, pos: np.ndarray, targets: np.ndarray) -> None:
+    """Frames' local rotations (F, 22, 3, 3), in place: each leg's ankle onto its target (F, 2, 3) by
+    two-bone IK (or as near as the leg reaches), its world rotation kept, then its toe lifted onto
+    TOE_FLOOR where it would be under it; `glob`, `pos` the frames' forward kinematics before."""
+    for leg, (hip, knee, ankle, toe, hinge) in enumerate(LEGS):
+        target = targets[:, leg]
+        h, k, a = pos[:, hip], pos[:, knee], pos[:, ankle]
+        moved = np.any(target != a, axis=-1)  # a free foot above the floor keeps its leg as it is
+        upper, lower = _bone_lengths(skeleton, knee, ankle)
+        reach = _reach(skeleton, knee, ankle, np.linalg.norm(target - h, axis=-1))
         to_h, to_a = _unit(h - k), _unit(a - k)
-        now = math.acos(min(1.0, max(-1.0, float(to_h @ to_a))))
-        wanted = math.acos(min(1.0, max(-1.0, (upper ** 2 + lower ** 2 - reach ** 2) / (2 * upper * lower))))
+        now = np.arccos(np.clip(np.sum(to_h * to_a, axis=-1), -1.0, 1.0))
+        wanted = np.arccos(np.clip((upper ** 2 + lower ** 2 - reach ** 2) / (2 * upper * lower), -1.0, 1.0))
         normal = np.cross(to_h, to_a)
-        if np.linalg.norm(normal) < 1e-6:
-            normal = glob[knee] @ hinge
-        bend = axis_angle_to_matrix(_unit(normal) * (wanted - now))
-        bent_ankle = k + bend @ (a - k)
+        straight = np.linalg.norm(normal, axis=-1) < 1e-6
+        normal = np.where(straight[:, None], glob[:, knee] @ hinge, normal)
+        bend = axis_angle_to_matrix(_unit(normal) * (wanted - now)[:, None])
+        bent_ankle = k + np.einsum("fij,fj->fi", bend, a - k)
         swing = rotation_between(bent_ankle - h, target - h)
-        hip_glob, knee_glob = swing @ glob[hip], swing @ bend @ glob[knee]
-        local[hip] = glob[PARENTS[hip]].T @ hip_glob
-        local[knee] = hip_glob.T @ knee_glob
-        local[ankle] = knee_glob.T @ glob[ankle]
+        hip_glob = np.where(moved[:, None, None], swing @ glob[:, hip], glob[:, hip])
+        knee_glob = np.where(moved[:, None, None], swing @ bend @ glob[:, knee], glob[:, knee])
+        ankle_pos = np.where(moved[:, None], h + _unit(target - h) * reach[:, None], a)
+        ankle_glob, lifted = _lifted(glob[:, ankle], ankle_pos, skeleton.offsets[toe])
+        m, changed = moved[:, None, None], (moved | lifted)[:, None, None]  # the rest keeps its rotations exactly
+        local[:, hip] = np.where(m, _t(glob[:, PARENTS[hip]]) @ hip_glob, local[:, hip])
+        local[:, knee] = np.where(m, _t(hip_glob) @ knee_glob, local[:, knee])
+        local[:, ankle] = np.where(changed, _t(knee_glob) @ ankle_glob, local[:, ankle])
 
 
-def _lift_toe(local, glob, pos, knee, ankle, toe) -> None:
-    """Pitches the foot up about the ankle (the smallest turn, keeping its heading) where its toe is under TOE_FLOOR."""
-    foot = pos[toe] - pos[ankle]
-    if pos[toe][1] >= TOE_FLOOR:
-        return
-    drop = TOE_FLOOR - pos[ankle][1]  # the toe's height under the ankle once lifted (negative: the ankle is above)
-    length = float(np.linalg.norm(foot))
-    flat = np.array([foot[0], 0.0, foot[2]])
-    if np.linalg.norm(flat) < 1e-6:  # pointing straight down: lift it towards where the foot's +Z faces
-        flat = glob[ankle] @ np.array([0.0, 0.0, 1.0])
-        flat[1] = 0.0
-    lifted = _unit(flat) * math.sqrt(max(length ** 2 - drop ** 2, 0.0)) + np.array([0.0, drop, 0.0])
-    local[ankle] = glob[knee].T @ rotation_between(foot, lifted) @ glob[ankle]
+def _t(m: np.ndarray) -> np.ndarray:
+    return np.swapaxes(m, -1, -2)
+
+
+def _lifted(ankle_glob: np.ndarray, ankle_pos: np.ndarray, toe_offset: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The ankles' world rotations (F, 3, 3), pitched up about the ankle (the smallest turn, keeping the
+    foot's heading) where the toe would be under TOE_FLOOR, and which were (F,)."""
+    foot = np.einsum("fij,j->fi", ankle_glob, toe_offset)
+    under = ankle_pos[:, 1] + foot[:, 1] < TOE_FLOOR
+    if not under.any():
+        return ankle_glob, under
+    drop = TOE_FLOOR - ankle_pos[:, 1]  # the toe's height under the ankle once lifted (negative: the ankle is above)
+    flat = foot * np.array([1.0, 0.0, 1.0])
+    down = np.linalg.norm(flat, axis=-1) < 1e-6  # pointing straight down: lift it towards the foot's +Z
+    flat = np.where(down[:, None], ankle_glob[:, :, 2] * np.array([1.0, 0.0, 1.0]), flat)
+    length = np.linalg.norm(toe_offset)
+    lifted = _unit(flat) * np.sqrt(np.maximum(length ** 2 - drop ** 2, 0.0))[:, None] + drop[:, None] * np.array([0.0, 1.0, 0.0])
+    return np.where(under[:, None, None], rotation_between(foot, lifted) @ ankle_glob, ankle_glob), under
 
 
 def place_feet(skeleton: Skeleton, local_rot: np.ndarray, root_pos: np.ndarray, contact: np.ndarray | None,
                fps: float, settings: FootSettings = FootSettings()) -> np.ndarray:
     """Consecutive frames (F, 22, 3, 3) at roots (F, 3), contact probabilities (F, 4) or None → the
-    frames' local rotations through a fresh FootLock at `fps`."""
+    frames' local rotations through a fresh FootLock at `fps` (the same as stepping it frame by frame:
+    the state needs only each frame's own pose, so the legs are placed all at once)."""
+    local = np.array(local_rot, dtype=np.float64)
+    if not len(local):
+        return local
+    glob, pos = skeleton.forward_kinematics(local, np.asarray(root_pos, dtype=np.float64))
     lock = FootLock(skeleton, settings)
-    return np.stack([lock.step(r, p, None if contact is None else contact[i], 1.0 / fps)
-                     for i, (r, p) in enumerate(zip(local_rot, root_pos))]) if len(local_rot) else np.asarray(local_rot)
+    targets = np.stack([lock.targets(p, None if contact is None else contact[i], 1.0 / fps) for i, p in enumerate(pos)])
+    place_legs(skeleton, local, glob, pos, targets)
+    return local

@@ -4,17 +4,21 @@
  * dead: its requests are rejected and `onLost` says why, so that the page can start a new one.
  */
 import type { TrackingFrame } from '../kinematics/features';
-import type { PoseFrame } from '../model/synthesis';
-import { ALIVE_EVERY_MS, type Backend, type ModelFiles, type ModelName, type Reply, type Request, type Sampling, type Timing, packTracking, unpackPoses } from '../worker/protocol';
+import type { Contact, PoseFrame } from '../model/synthesis';
+import { ALIVE_EVERY_MS, type Backend, type ModelFiles, type ModelName, type Reply, type Request, type Sampling, type Timing, packTracking,
+  unpackContacts, unpackPoses } from '../worker/protocol';
 
 export type Ready = Extract<Reply, { type: 'ready' }>;
+
+/** A request's poses, each pose's foot-contact probabilities (null: the model has no contact model), and the timings. */
+export interface Synthesised { poses: PoseFrame[]; contacts: Contact[] | null; timing: Timing }
 
 const SILENT_MS = 10 * ALIVE_EVERY_MS;
 
 export class Engine {
   private worker: Worker | null = null;
   private nextId = 1;
-  private readonly pending = new Map<number, { resolve: (r: { poses: PoseFrame[]; timing: Timing }) => void; reject: (e: Error) => void }>();
+  private readonly pending = new Map<number, { resolve: (r: Synthesised) => void; reject: (e: Error) => void }>();
   private lastHeard = 0;
   private watchdog: ReturnType<typeof setInterval> | undefined;
   private failStart: ((e: Error) => void) | null = null;
@@ -44,7 +48,8 @@ export class Engine {
           this.failStart = null;
           resolve(msg);
         } else if (msg.type === 'result') {
-          this.pending.get(msg.id)?.resolve({ poses: unpackPoses(msg.poses, msg.frames), timing: msg.timing });
+          this.pending.get(msg.id)?.resolve({ poses: unpackPoses(msg.poses, msg.frames),
+            contacts: msg.contacts && unpackContacts(msg.contacts, msg.frames), timing: msg.timing });
           this.pending.delete(msg.id);
         } else if (msg.type === 'error') {
           if (msg.id === undefined) {  // the start failed: a later death is news again
@@ -60,14 +65,15 @@ export class Engine {
     });
   }
 
-  /** The whole recording's poses; with `reach`, the head and wrists put at their tracking. */
+  /** The whole recording's poses; with `reach`, the head and wrists put at their tracking; each frame's contacts from the causal window ending there. */
   offline(model: ModelName, sampling: Sampling, tracking: TrackingFrame[], reach: boolean) {
     return this.request({ type: 'offline', id: 0, model, sampling, tracking: packTracking(tracking), frames: tracking.length, reach });
   }
 
-  /** The newest frame's pose (number `newest` of its stream) from the window of tracking ending there (causal), 1€-filtered if `smooth`. */
-  online(model: ModelName, sampling: Sampling, recent: TrackingFrame[], newest: number, smooth: boolean, reach: boolean) {
-    return this.request({ type: 'online', id: 0, model, sampling, tracking: packTracking(recent), frames: recent.length, newest, smooth, reach });
+  /** The newest frame's pose (number `newest` of its stream) from the window of tracking ending there (causal), 1€-filtered if
+   * `smooth`; with `contacts`, that frame's contact estimates. */
+  online(model: ModelName, sampling: Sampling, recent: TrackingFrame[], newest: number, smooth: boolean, reach: boolean, contacts: boolean) {
+    return this.request({ type: 'online', id: 0, model, sampling, tracking: packTracking(recent), frames: recent.length, newest, smooth, reach, contacts });
   }
 
   /** Each of `samples` samples' pose of the newest frame (the spread view's): no 1€ filter, no IK. */
@@ -85,7 +91,7 @@ export class Engine {
     this.worker?.terminate();
   }
 
-  private request(req: Extract<Request, { id: number }>): Promise<{ poses: PoseFrame[]; timing: Timing }> {
+  private request(req: Extract<Request, { id: number }>): Promise<Synthesised> {
     if (!this.worker) return Promise.reject(new Error('no model is loaded'));
     const id = this.nextId++;
     return new Promise((resolve, reject) => {

@@ -3,12 +3,19 @@ export interface HudValues {
   renderFps: number;
   msPerForward: number;
   msPerWindow: number;
+  /** What the foot-contact estimates took per request (ms), where they came. */
+  msContacts?: number;
   backend: string;
   /** Which model runs, and for the diffusion model its sampling. */
   model: string;
   mpjpeCm: number;
   lowerPeCm: number;
   jitter: number;
+  /** Playback against a ground truth: foot skating (cm/s) and floor penetration (cm), the shown body's and the truth's, over the frames shown so far. */
+  footSkatingCmS?: [number, number];
+  floorCm?: [number, number];
+  /** Live: which feet the foot stage holds planted, or that it is off. */
+  feet?: string;
   tracking?: string;
   /** Live: tracking-to-pose latency, median and 95th percentile (ms). */
   latencyMs?: [number, number];
@@ -44,12 +51,15 @@ export class Hud {
     this.lines = [
       `render     ${f(v.renderFps, 0)} fps`,
       `denoiser   ${f(v.msPerForward, 2)} ms / call`,
-      `window     ${f(v.msPerWindow, 1)} ms`,
+      `window     ${f(v.msPerWindow, 1)} ms${v.msContacts !== undefined ? ` (+ contacts ${f(v.msContacts, 1)} ms)` : ''}`,
       `backend    ${v.backend}`,
       `model      ${v.model}`,
       `MPJPE      ${f(v.mpjpeCm)} cm`,
       `Lower PE   ${f(v.lowerPeCm)} cm`,
       `jitter     ${f(v.jitter / 100, 2)} (m/s³ ÷ 100)`,
+      ...(v.footSkatingCmS ? [`skating    ${f(v.footSkatingCmS[0])} cm/s (truth ${f(v.footSkatingCmS[1])})`] : []),
+      ...(v.floorCm ? [`floor      ${f(v.floorCm[0], 2)} cm under (truth ${f(v.floorCm[1], 2)})`] : []),
+      ...(v.feet ? [`feet       ${v.feet}`] : []),
       ...(v.tracking ? [`tracking   ${v.tracking}`] : []),
       ...(v.latencyMs ? [`latency    ${f(v.latencyMs[0], 0)} ms median, ${f(v.latencyMs[1], 0)} ms p95`] : []),
       ...(v.poseNote ? [`pose       ${v.poseNote}`] : []),

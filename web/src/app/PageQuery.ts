@@ -1,5 +1,5 @@
 /**
- * The page's address options (?recording=salsa.json&model=regression&mode=streaming&backend=wasm&spread=4 …),
+ * The page's address options (?recording=salsa.json&model=regression&mode=streaming&backend=wasm&spread=4&feet=free …),
  * each read as what it must be; a bad value is kept in `problems` (the status says them once the
  * model is ready), not dropped silently.
  */

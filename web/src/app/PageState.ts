@@ -146,6 +146,10 @@ export class PageState implements PanelActions {
     return this.playback.recompute();
   }
 
+  feetChanged(): void {
+    this.playback.feetChanged();  // live sources read the setting at every display frame
+  }
+
   samplingChanged(): void {
     this.status.notice = { text: '', kind: 'info' };  // the user's own choice now
     void this.recompute();
@@ -166,7 +170,7 @@ export class PageState implements PanelActions {
     if (this.settings.source === 'recording') return;
     const { engine, display, puppet, xrPanel } = this.parts;
     const body = FullBody.attach(engine, display.view, () => ({ model: this.settings.model, sampling: this.sampling(), window: 41,
-      smooth: this.settings.smoothing, reach: this.settings.reach }), this.guard);
+      smooth: this.settings.smoothing, reach: this.settings.reach, feet: this.settings.feet }), this.guard);
     // While a new worker starts (engine.onLost), the requests the old one dropped are not news.
     body.onError = (e) => { if (this.modelReady) this.status.say(`Live synthesis failed: ${e.message}`, 'error'); };
     body.onTrackingFrame = (frame) => this.recorder.add(frame, body.session.latestPose());

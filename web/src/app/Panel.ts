@@ -16,6 +16,8 @@ export interface PanelActions {
   timeChanged(): void;
   /** The mode, model or IK changed: the poses are synthesised anew. */
   recompute(): Promise<void>;
+  /** The foot stage was turned on or off: the poses shown are placed anew (no new synthesis). */
+  feetChanged(): void;
   /** The user chose the sampling (steps, samples). */
   samplingChanged(): void;
   /** Loads the model on the backend the settings name. */
@@ -51,6 +53,7 @@ export class Panel {
     gui.add(settings, 'samples', 1, 8, 1).name('samples averaged').listen().onFinishChange(() => page.samplingChanged());
     gui.add(settings, 'smoothing').name('smoothing (1€, streaming/live)');
     gui.add(settings, 'reach').name('hands on tracking (IK)').onChange(() => void page.recompute());
+    gui.add(settings, 'feet').name('feet on the floor').onChange(() => page.feetChanged());
     gui.add(settings, 'backend', { automatic: 'auto', WebGPU: 'webgpu', WASM: 'wasm' }).name('backend').onChange(() => void page.startEngine());
     gui.add(settings, 'ghost', { beside: 'beside', overlaid: 'overlaid', hidden: 'hidden' }).name('ground truth');
     gui.add(settings, 'errorColours').name('error colours');

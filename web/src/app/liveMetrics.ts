@@ -52,3 +52,67 @@ export function jitter(last4: Vec3[][], fps: number): number {
   }
   return sum / a.length;
 }
+
+/** The ankles and toes. */
+export const FOOT_JOINTS = [7, 8, 10, 11];
+/** m/s: a true foot joint slower than this is planted (export/bodiffusion/evaluation/metrics.py's CONTACT_SPEED_M_S). */
+export const CONTACT_SPEED_M_S = 0.3;
+// Frames: shown frames further apart are no pair (a scrub, a loop, a slow page's stall).
+const MAX_PAIR_GAP = 3;
+
+const horizontal = (a: Vec3, b: Vec3) => Math.hypot(a[0] - b[0], a[2] - b[2]);
+const depth = (positions: Vec3[]) => FOOT_JOINTS.reduce((sum, j) => sum + Math.max(0, -positions[j][1]), 0);
+
+/**
+ * Foot skating and floor penetration of a shown body and of its ground truth, over the frames shown
+ * so far (metrics.py's definitions): skating, the mean horizontal speed of the ankles and toes
+ * between frames where the true joint moves slower than CONTACT_SPEED_M_S; penetration, their mean
+ * depth under the floor (y = 0). A slow page shows every second or third frame: such a pair counts,
+ * its speeds over its own interval, for both bodies alike.
+ */
+export class FootMetrics {
+  private last: { frame: number; shown: Vec3[]; truth: Vec3[] } | null = null;
+  private readonly skate = [0, 0];
+  private planted = 0;
+  private readonly under = [0, 0];
+  private frames = 0;
+
+  /** The newest frame pushed, or -1. */
+  get newest(): number {
+    return this.last?.frame ?? -1;
+  }
+
+  /** Frame `frame`'s joint positions, shown and true (a frame pushed again in a row counts once). */
+  push(frame: number, shown: Vec3[], truth: Vec3[], fps: number): void {
+    const last = this.last;
+    if (last?.frame === frame) return;
+    this.under[0] += depth(shown);
+    this.under[1] += depth(truth);
+    this.frames++;
+    if (last && frame > last.frame && frame - last.frame <= MAX_PAIR_GAP) {
+      const seconds = (frame - last.frame) / fps;
+      for (const j of FOOT_JOINTS) {
+        const t = truth[j], t0 = last.truth[j];
+        if (Math.hypot(t[0] - t0[0], t[1] - t0[1], t[2] - t0[2]) / seconds >= CONTACT_SPEED_M_S) continue;
+        this.skate[0] += horizontal(shown[j], last.shown[j]) / seconds;
+        this.skate[1] += horizontal(t, t0) / seconds;
+        this.planted++;
+      }
+    }
+    this.last = { frame, shown, truth };
+  }
+
+  /** cm/s and cm, each [shown, truth]; NaN before there is anything to average. */
+  values(): { skatingCmS: [number, number]; floorCm: [number, number] } {
+    const per = (sum: number, n: number) => (n ? (100 * sum) / n : NaN);
+    return { skatingCmS: [per(this.skate[0], this.planted), per(this.skate[1], this.planted)],
+      floorCm: [per(this.under[0], 4 * this.frames), per(this.under[1], 4 * this.frames)] };
+  }
+
+  clear(): void {
+    this.last = null;
+    this.skate.fill(0);
+    this.under.fill(0);
+    this.planted = this.frames = 0;
+  }
+}

@@ -20,6 +20,8 @@ export interface Settings {
   smoothing: boolean;
   /** The head and wrists put at their tracking (IK). */
   reach: boolean;
+  /** The foot stage: planted feet held where they were put down, none under the floor (IK on the legs). */
+  feet: boolean;
   steps: number;
   samples: number;
   speed: number;
@@ -62,6 +64,7 @@ export function readPageOptions(search: string): PageOptions {
     model: query.choice<ModelName>('model', ['diffusion', 'regression']),
     smoothing: query.choice('smoothing', ['on', 'off']) === 'on',
     reach: query.choice('reach', ['on', 'off']) === 'on',
+    feet: query.choice('feet', ['locked', 'free']) === 'locked',
     steps: 5,
     samples: 1,
     speed: 1,

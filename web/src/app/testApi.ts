@@ -12,7 +12,7 @@ import type { BodyDisplay } from './BodyDisplay';
 import type { Engine } from './Engine';
 import type { FrameClock } from './FrameClock';
 import type { PageState } from './PageState';
-import type { SourceName } from './settings';
+import type { Settings, SourceName } from './settings';
 import type { SpreadView } from './SpreadView';
 import type { Stage } from './Stage';
 
@@ -32,6 +32,18 @@ export function installTestApi({ page, engine, stage, display, xrPanel, clock, e
   const errors: string[] = [];
   window.addEventListener('error', (e) => errors.push(String(e.message)));
   const offlinePoses = () => playback.poses('offline');
+  // The lowest ankle and toe the mannequin is drawn with, over the display frames since `watch` (the foot stage's tests).
+  const drawn = { watching: false, frames: 0, minAnkle: Infinity, minToe: Infinity };
+  const watchFeet = () => {
+    if (!drawn.watching) return;
+    if (display.mannequin.visible) {
+      const p = display.mannequin.jointPositions();
+      drawn.frames++;
+      drawn.minAnkle = Math.min(drawn.minAnkle, p[7][1], p[8][1]);
+      drawn.minToe = Math.min(drawn.minToe, p[10][1], p[11][1]);
+    }
+    requestAnimationFrame(watchFeet);
+  };
   Object.assign(window, {
     __bodiffusion: {
       state,
@@ -56,6 +68,20 @@ export function installTestApi({ page, engine, stage, display, xrPanel, clock, e
       },
       dropJoint: (k: number, lost: boolean) => { if (lost) page.droppedJoints.add(k); else page.droppedJoints.delete(k); },
       setSource: (source: SourceName) => { state.source = source; page.applySource(); },
+      setMode: (mode: Settings['mode']) => { state.mode = mode; return page.recompute(); },
+      /** As the panel's "feet on the floor" switch. */
+      setFeet: (on: boolean) => { state.feet = on; page.feetChanged(); },
+      drawnFeet: {
+        watch: () => {
+          const start = !drawn.watching;
+          Object.assign(drawn, { watching: true, frames: 0, minAnkle: Infinity, minToe: Infinity });
+          if (start) requestAnimationFrame(watchFeet);
+        },
+        read: () => ({ frames: drawn.frames, minAnkle: drawn.minAnkle, minToe: drawn.minToe }),
+        stop: () => { drawn.watching = false; },
+      },
+      /** Which feet the live body holds planted (null while playback is shown). */
+      plantedFeet: () => page.live?.body.feet ?? null,
       xr: () => ({ active: page.xr.active, scale: page.live?.body.scale ?? 1, view: state.view, source: state.source,
         passthrough: !stage.room.visible && !stage.scene.background, panel: xrPanel.visible ? xrPanel.lines : null }),
       platformBody: () => {

@@ -6,15 +6,18 @@
  * frame (reach.ts, on this thread), so the hands stay on the controllers however long the model
  * takes; the body is carried along the floor with the head, its spine and legs stay the model's.
  * `handOffsetCm` measures what is left: each drawn wrist's distance from its newest reading.
+ * With `feet`, the foot stage (kinematics/feet.ts) runs last at every display frame, with the
+ * newest pose's contact estimates: a planted foot stays where it was put down, none goes under the floor.
  * Latency is measured from the reading that completed a pose's newest tracking frame to the
  * display frame that first draws that pose (both on the page's frame clock).
  */
 import type { Engine } from '../app/Engine';
 import type { TrackingFrame } from '../kinematics/features';
+import { FootLock } from '../kinematics/feet';
 import { reachTracking } from '../kinematics/reach';
 import { defaultSkeleton, HEAD, TRACKED } from '../kinematics/skeleton';
 import { lerp, slerp, type Vec3 } from '../kinematics/rotations';
-import type { PoseFrame } from '../model/synthesis';
+import type { Contact, PoseFrame } from '../model/synthesis';
 import type { TrackingWindow } from '../sources/Source';
 import type { ModelName, Sampling, Timing } from '../worker/protocol';
 import { RollingStats } from './RollingStats';
@@ -28,9 +31,16 @@ export interface LiveSettings {
   smooth: boolean;
   /** The head and wrists put at their tracking. */
   reach: boolean;
+  /** The foot stage: planted feet held, none under the floor. */
+  feet: boolean;
 }
 
+/** Which feet the foot stage holds planted. */
+export interface PlantedFeet { left: boolean; right: boolean }
+
 const MAX_EASE_MS = 1000 / 30;
+// Seconds: the foot stage's step at most, so that a stalled tab does not ease a foot in one frame.
+const MAX_FEET_DT = 0.1;
 const distance = (a: ArrayLike<number>, b: ArrayLike<number>) => Math.hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]);
 
 const blend = (a: PoseFrame, b: PoseFrame, u: number): PoseFrame =>
@@ -44,7 +54,9 @@ export class LiveSession {
   private requested = -1;
   private newestReadingMs = 0;
   private previous: { pose: PoseFrame; at: number } | null = null;
-  private latest: { pose: PoseFrame; at: number; readAt: number; shown: boolean } | null = null;
+  private latest: { pose: PoseFrame; contact: Contact | null; at: number; readAt: number; shown: boolean } | null = null;
+  private readonly feet = new FootLock(defaultSkeleton);
+  private feetAt: number | null = null;  // the display time of the foot stage's last step; null: off
   /** Milliseconds from the tracking reading to the first display of the pose made from it. */
   readonly latency = new RollingStats();
   /** Milliseconds from the tracking reading to the pose's arrival from the worker (before any display wait). */
@@ -87,17 +99,38 @@ export class LiveSession {
     return this.latest?.pose ?? null;
   }
 
+  /** Which feet the foot stage holds planted at the last drawn frame; null while it is off. */
+  plantedFeet(): PlantedFeet | null {
+    return this.settings().feet ? { left: this.feet.legs[0].planted, right: this.feet.legs[1].planted } : null;
+  }
+
+  /** Whether the newest pose came with contact estimates (without, the foot stage keeps feet above the floor only). */
+  hasContacts(): boolean {
+    return !!this.latest?.contact;
+  }
+
   /** The pose to draw at display time `now` (ms): the newest result, eased in from the one before over
-   * their interval (at most 33 ms); with `reach`, its head and wrists at the newest reading. */
+   * their interval (at most 33 ms); with `reach`, its head and wrists at the newest reading; with `feet`, its legs placed. */
   pose(now: number): PoseFrame | null {
     if (!this.latest) return null;
     if (!this.latest.shown) {
       this.latest.shown = true;
       this.latency.add(now - this.latest.readAt);
     }
-    const pose = this.blendAt(now);
+    const blended = this.blendAt(now);
     const newest = this.newestTracking();
-    if (!pose || !newest || !this.settings().reach) return pose;
+    const { reach, feet } = this.settings();
+    const pose = blended && newest && reach ? this.reached(blended, newest) : blended;
+    if (!feet) this.feetAt = null;  // off: it starts afresh when turned on
+    if (!pose || !feet) return pose;
+    const dt = this.feetAt === null ? 0 : Math.min(MAX_FEET_DT, Math.max(0, (now - this.feetAt) / 1000));
+    if (this.feetAt === null) this.feet.reset();
+    this.feetAt = now;
+    return { localRot: this.feet.step(pose.localRot, pose.rootPos, this.latest.contact, dt), rootPos: pose.rootPos };
+  }
+
+  /** `pose` with its head and wrists at the newest reading of the tracking frame `newest`. */
+  private reached(pose: PoseFrame, newest: TrackingFrame): PoseFrame {
     const reading = this.resampler.newestReading(newest);
     // The model's body is for tracking of a while ago: carried along the floor to where the head
     // is now (the model hangs the pelvis under the tracked head), so that the head stands under the
@@ -127,13 +160,13 @@ export class LiveSession {
     if (this.requested === wanted) return;
     this.requested = wanted;
     this.busy = true;
-    const { model, sampling, smooth, reach } = this.settings();
+    const { model, sampling, smooth, reach, feet } = this.settings();
     const window = [...this.frames];
     const readAt = this.newestReadingMs;
-    this.engine.online(model, sampling, window, wanted - 1, smooth, reach).then((result) => {
+    this.engine.online(model, sampling, window, wanted - 1, smooth, reach, feet).then((result) => {
       this.latestTracking = window[window.length - 1];
       this.previous = this.latest ? { pose: this.blendAt(performance.now()) ?? this.latest.pose, at: this.latest.at } : null;
-      this.latest = { pose: result.poses[0], at: performance.now(), readAt, shown: false };
+      this.latest = { pose: result.poses[0], contact: result.contacts?.[0] ?? null, at: performance.now(), readAt, shown: false };
       this.readyLatency.add(this.latest.at - readAt);
       this.timing = result.timing;
     }).catch((err: Error) => this.onError(err.message)).finally(() => {

@@ -1,12 +1,15 @@
 /**
  * The two shipped models behind MotionModel: the diffusion denoiser sampled with DDIM, and the
- * regression baseline. Both read their window, rate and schedule from the JSON sidecar.
+ * regression baseline. Both read their window, rate and schedule from the JSON sidecar. Beside
+ * them the foot-contact estimator the foot stage plants feet with (ContactModel), which a body
+ * model's sidecar names.
  */
 import type { InferenceSession, Tensor } from 'onnxruntime-web';
+import { CONDITION_DIM } from '../kinematics/features';
 import { ddimSample, POSE_DIM, PREDICTIONS, type Schedule } from './ddim';
 import { frameNoise } from './frameNoise';
 import { onnxDenoiser } from './onnxDenoiser';
-import type { MotionModel } from './synthesis';
+import type { ContactEstimator, MotionModel } from './synthesis';
 
 type TensorCtor = new (type: 'float32', data: Float32Array, dims: readonly number[]) => Tensor;
 
@@ -21,7 +24,22 @@ export interface Sidecar {
   skeleton: { fingerprint: string; offsets: number[][] };
   /** The file (beside this one) to load on WASM instead: int8 weights (export/bodiffusion/browser/quantize.py). */
   wasm_variant?: string;
+  /** The foot-contact estimator (beside this file, its description the .json of the same name); none: the foot stage does the floor only. */
+  contact_model?: string;
 }
+
+/** The foot-contact estimator's description (export/bodiffusion/browser/export_onnx.py, export_contact). */
+export interface ContactSidecar {
+  format: number;
+  kind: 'contact';
+  window: number;
+  fps: number;
+  condition_dim: number;
+  output: { name: string; joints: string[] };
+}
+
+/** The joints whose contact the estimator gives, in its output's order (the foot stage reads them so). */
+export const CONTACT_JOINTS = ['left_ankle', 'right_ankle', 'left_foot', 'right_foot'];
 
 export const SIDECAR_FORMAT = 1;
 
@@ -35,7 +53,9 @@ export function checkSidecar(value: unknown): Sidecar {
     if (!d || d.alphas_cumprod?.length !== d.num_timesteps) throw new Error('model description: the noise schedule is incomplete');
     if (d.data_mean?.length !== POSE_DIM || d.data_std?.length !== POSE_DIM || !d.data_std.every((v) => v > 0))
       throw new Error(`model description: the motion standardisation needs ${POSE_DIM} means and ${POSE_DIM} positive deviations`);
-    if (!(d.clip_x0_deviations > 0)) throw new Error('model description: the x̂0 clip must be a positive number of deviations');
+    if (!(d.clip_x0_deviations === null || d.clip_x0_deviations > 0)) {
+      throw new Error('model description: the x̂0 clip must be a positive number of deviations, or null for none');
+    }
     if (d.prediction !== undefined && !PREDICTIONS.includes(d.prediction))
       throw new Error(`model description: prediction must be ${PREDICTIONS.join(' or ')}, got ${JSON.stringify(d.prediction)}`);
     if (d.default_samples !== undefined && !(Number.isInteger(d.default_samples) && d.default_samples >= 1))
@@ -43,6 +63,19 @@ export function checkSidecar(value: unknown): Sidecar {
   }
   if (s.wasm_variant !== undefined && !(typeof s.wasm_variant === 'string' && /^[\w.-]+\.onnx$/.test(s.wasm_variant)))
     throw new Error(`model description: wasm_variant must name an .onnx file beside it, got ${JSON.stringify(s.wasm_variant)}`);
+  if (s.contact_model !== undefined && !(typeof s.contact_model === 'string' && /^[\w.-]+\.onnx$/.test(s.contact_model)))
+    throw new Error(`model description: contact_model must name an .onnx file beside it, got ${JSON.stringify(s.contact_model)}`);
+  return s;
+}
+
+export function checkContactSidecar(value: unknown): ContactSidecar {
+  const s = value as ContactSidecar;
+  if (typeof s !== 'object' || s === null || s.format !== SIDECAR_FORMAT) throw new Error(`contact model description: format ${JSON.stringify(s?.format)}, expected ${SIDECAR_FORMAT}`);
+  if (s.kind !== 'contact') throw new Error(`contact model description: kind ${JSON.stringify(s.kind)}, expected "contact"`);
+  if (!(s.window > 1) || !(s.fps > 0)) throw new Error('contact model description: window and fps must be positive');
+  if (s.condition_dim !== CONDITION_DIM) throw new Error(`contact model description: its condition has ${JSON.stringify(s.condition_dim)} numbers a frame, expected ${CONDITION_DIM}`);
+  if (s.output?.name !== 'contact' || JSON.stringify(s.output.joints) !== JSON.stringify(CONTACT_JOINTS))
+    throw new Error(`contact model description: its output must be "contact" of ${CONTACT_JOINTS.join(', ')}, got ${JSON.stringify(s.output)}`);
   return s;
 }
 
@@ -106,5 +139,24 @@ export class RegressionModel implements MotionModel {
   async predict(cond: Float32Array, batch: number): Promise<Float32Array> {
     const out = await this.session.run({ cond: new this.TensorClass('float32', cond, [batch, this.window, 54]) });
     return out.motion.data as Float32Array;
+  }
+}
+
+/** The foot-contact estimator: conditions (B · W · 54, the body models' own) → per window, the probability
+ * that each of CONTACT_JOINTS is planted at its last frame (B · 4). */
+export class ContactModel implements ContactEstimator {
+  readonly window: number;
+  readonly fps: number;
+
+  constructor(private readonly session: InferenceSession, private readonly TensorClass: TensorCtor, sidecar: ContactSidecar) {
+    this.window = sidecar.window;
+    this.fps = sidecar.fps;
+  }
+
+  async predict(cond: Float32Array, batch: number): Promise<Float32Array> {
+    const out = await this.session.run({ cond: new this.TensorClass('float32', cond, [batch, this.window, CONDITION_DIM]) });
+    const contact = out.contact?.data as Float32Array | undefined;
+    if (contact?.length !== batch * CONTACT_JOINTS.length) throw new Error(`the contact model gave ${contact?.length ?? 'no'} numbers for ${batch} windows, expected ${batch * CONTACT_JOINTS.length}`);
+    return contact;
   }
 }

@@ -7,6 +7,9 @@
  *   filter (oneEuroFilter.ts), the pelvis then hung under the tracked head as always; for the
  *   spread view, every sample's pose of that frame apart (sampleLatest).
  * Either can put the head and wrists at their tracking last (kinematics/reach.ts).
+ * The foot-contact estimates the foot stage plants feet with (kinematics/feet.ts) come from the causal
+ * window ending at each frame, padded as online windows are, offline too: the stage runs frame by
+ * frame and must not see a frame's future (contactsPerFrame, latestContact; inference.py's contact_estimates).
  * The diffusion model's noise belongs to frame numbers (export/bodiffusion/synthesis/inference.py says why):
  * online, frames are numbered from the first tracking frame (the padding gets −W … −1), so that
  * windows one frame apart share their noise where they overlap; offline, every window gets frame
@@ -29,6 +32,16 @@ export interface MotionModel {
   /** Motions for `batch` windows whose first frames are numbered `starts`. */
   predict(cond: Float32Array, batch: number, starts: number[]): Promise<Float32Array>;
 }
+
+/** Conditions (B · W · 54) → the probability that the left and right ankle and toe are planted at each window's last frame (B · 4). */
+export interface ContactEstimator {
+  readonly window: number;
+  readonly fps: number;
+  predict(cond: Float32Array, batch: number): Promise<Float32Array>;
+}
+
+/** A frame's contact probabilities: left ankle, right ankle, left toe, right toe. */
+export type Contact = [number, number, number, number];
 
 export interface PoseFrame {
   localRot: Mat3[];
@@ -158,4 +171,26 @@ export async function synthesizeOnline(model: MotionModel, skeleton: Skeleton, t
     const sixd = worldSixd(motion, offset + (w - 1) * POSE_DIM, frame);
     return poseFromSixd(skeleton, smoother ? smoother.step(sixd, f) : sixd, tracking[f], reach);
   });
+}
+
+/** Each frame's contact probabilities, from the causal window ending there (the first frame repeated in front), batched. */
+export async function contactsPerFrame(model: ContactEstimator, tracking: TrackingFrame[], { batch = 128 } = {}): Promise<Contact[]> {
+  const w = model.window;
+  const frames = padded(tracking, w);
+  const out: Contact[] = [];
+  for (let first = 0; first < tracking.length; first += batch) {
+    const ends = tracking.slice(first, first + batch).map((_, b) => first + b + w);
+    const cond = new Float32Array(ends.length * w * COND_DIM);
+    ends.forEach((end, b) => cond.set(windowCondition(frames, end, w, model.fps).cond, b * w * COND_DIM));
+    const probabilities = await model.predict(cond, ends.length);
+    ends.forEach((_, b) => out.push(Array.from(probabilities.subarray(4 * b, 4 * b + 4)) as Contact));
+  }
+  return out;
+}
+
+/** The newest frame's contact probabilities, from the window ending there (`recent` as synthesizeLatest takes it). */
+export async function latestContact(model: ContactEstimator, recent: TrackingFrame[]): Promise<Contact> {
+  const w = model.window;
+  const { cond } = windowCondition(latestWindow(recent, w), w, w, model.fps);
+  return Array.from(await model.predict(cond, 1)) as Contact;
 }

@@ -1,10 +1,12 @@
 /**
  * What the live sources share: their readings go into FullBody (the library's live path: resampled
  * to 30 Hz, the causal model in the worker, the newest pose eased in, the head and wrists put at
- * the newest reading), and each display frame yields its pose, the newest 30 Hz tracking for the
- * markers (faded where lost) and the HUD's live lines: the lost joints and the latency.
+ * the newest reading, the feet on the floor), and each display frame yields its pose, the newest
+ * 30 Hz tracking for the markers (faded where lost) and the HUD's live lines: the lost joints, the
+ * latency and which feet are locked.
  */
 import type { FullBody } from '../FullBody';
+import type { LiveSession } from '../live/LiveSession';
 import type { PoseFrame } from '../model/synthesis';
 import type { Source, SourceFrame, TrackingWindow } from './Source';
 
@@ -24,8 +26,8 @@ export abstract class LiveSource implements Source {
     return {
       tracking: session.newestTracking(), confidence: session.resampler.confidence, pose: drawnPose(this.body),
       ghost: null, errors: null, newFrame: false,  // live: no ground truth
-      hud: { msPerForward: session.timing?.msPerForward ?? NaN, msPerWindow: session.timing?.msPerWindow ?? NaN,
-        mpjpeCm: NaN, lowerPeCm: NaN, jitter: NaN, tracking: lost.length ? `LOST: ${lost.join(', ')}` : 'all tracked',
+      hud: { msPerForward: session.timing?.msPerForward ?? NaN, msPerWindow: session.timing?.msPerWindow ?? NaN, msContacts: session.timing?.msContacts,
+        mpjpeCm: NaN, lowerPeCm: NaN, jitter: NaN, tracking: lost.length ? `LOST: ${lost.join(', ')}` : 'all tracked', feet: feetLine(session),
         latencyMs: [session.latency.percentile(50), session.latency.percentile(95)] },
     };
   }
@@ -37,6 +39,15 @@ export abstract class LiveSource implements Source {
   dispose(): void {
     this.body.dispose();
   }
+}
+
+/** The HUD's feet line: which feet the foot stage holds planted. */
+function feetLine(session: LiveSession): string {
+  const planted = session.plantedFeet();
+  if (!planted) return 'free (the model\'s legs)';
+  if (!session.hasContacts()) return 'above the floor (no contact model: none planted)';
+  const locked = [planted.left && 'left', planted.right && 'right'].filter(Boolean);
+  return locked.length ? `locked: ${locked.join(', ')}` : 'none planted';
 }
 
 /** The pose the body draws (applyTo gives it to any avatar; the page draws it on its own). */

@@ -1,20 +1,27 @@
 /**
  * The recording played back (play, pause, speed, scrub) through the model: offline, the whole
  * clip's poses at once (stride-20 windows, blended); streaming, the shown frame's pose from the
- * causal window ending there, one request at a time. Beside it the ghost (the ground truth, or the
- * body synthesised when it was recorded live), and against the ground truth the live metrics.
+ * causal window ending there, one request at a time. With the foot stage on (kinematics/feet.ts),
+ * the feet are placed last, frame by frame in the recording's time: offline once over the whole
+ * clip, streaming on each newly streamed pose. Beside it the ghost (the ground truth, or the body
+ * synthesised when it was recorded live), and against the ground truth the live metrics.
  */
 import type { Engine } from '../app/Engine';
-import { JitterWindow, jointErrors, LOWER_BODY, mean } from '../app/liveMetrics';
+import type { Synthesised } from '../app/Engine';
+import { FootMetrics, JitterWindow, jointErrors, LOWER_BODY, mean } from '../app/liveMetrics';
 import type { Settings } from '../app/settings';
 import type { StatusLine } from '../app/StatusLine';
+import { FootLock } from '../kinematics/feet';
 import type { Vec3 } from '../kinematics/rotations';
 import { defaultSkeleton as skeleton } from '../kinematics/skeleton';
 import type { PoseGuard } from '../model/poseGuard';
-import type { PoseFrame } from '../model/synthesis';
+import type { Contact, PoseFrame } from '../model/synthesis';
 import type { Recording } from '../recording/recording';
 import type { Sampling, Timing } from '../worker/protocol';
 import type { Source, SourceFrame, TrackingWindow } from './Source';
+
+// Frames: offline, a slow page's skipped frames up to this many count in the foot metrics (further: a scrub).
+const MAX_FILLED_FRAMES = 10;
 
 /** What playback reads of the page. */
 export interface PlaybackPage {
@@ -30,12 +37,16 @@ export class Playback implements Source {
   recording: Recording | null = null;
   /** The newest synthesis's timings. */
   timing: Timing | null = null;
-  private offlinePoses: PoseFrame[] | null = null;
+  private offlineSynthesis: Synthesised | null = null;  // the model's, before the foot stage
+  private offlinePoses: PoseFrame[] | null = null;  // those shown
   private streamPose: { frame: number; pose: PoseFrame } | null = null;
+  private readonly streamFeet = new FootLock(skeleton);
+  private streamFeetFrame = -1;  // the streamed frame the foot stage placed last; -1: it starts afresh
   private streamBusy = false;
   private streamCollected: PoseFrame[] = [];  // every streamed pose shown (the BVH export of streaming)
   private computeToken = 0;
   private readonly jitterWindow = new JitterWindow();
+  private readonly footMetrics = new FootMetrics();
   private lastShownFrame = -1;
 
   constructor(private readonly engine: Engine, private readonly page: PlaybackPage, private readonly guard: PoseGuard) {}
@@ -61,14 +72,29 @@ export class Playback implements Source {
   /** The clock was moved by hand: the streamed pose of the time before is not shown at the new one. */
   timeChanged(): void {
     this.streamPose = null;
+    this.streamFeetFrame = -1;
+  }
+
+  /** The foot stage was turned on or off: offline, the clip's poses placed anew from the model's;
+   * streaming, the streamed poses forgotten. Its metrics start again. */
+  feetChanged(): void {
+    this.streamPose = null;
+    this.streamCollected = [];
+    this.streamFeetFrame = -1;
+    this.jitterWindow.clear();
+    this.footMetrics.clear();
+    if (this.offlineSynthesis && this.recording) this.offlinePoses = this.placedOffline(this.offlineSynthesis, this.recording.fps);
   }
 
   /** Forgets the poses; offline, synthesises the whole recording anew with the settings. */
   async recompute(): Promise<void> {
+    this.offlineSynthesis = null;
     this.offlinePoses = null;
     this.streamPose = null;
     this.streamCollected = [];
+    this.streamFeetFrame = -1;
     this.jitterWindow.clear();
+    this.footMetrics.clear();
     const { settings, status } = this.page;
     if (!this.recording || !this.page.modelReady || settings.mode !== 'offline') return;
     const token = ++this.computeToken;
@@ -77,7 +103,8 @@ export class Playback implements Source {
     try {
       const result = await this.engine.offline(settings.model, this.page.sampling(), rec.tracking, settings.reach);
       if (token !== this.computeToken || rec !== this.recording) return;
-      this.offlinePoses = result.poses;
+      this.offlineSynthesis = result;
+      this.offlinePoses = this.placedOffline(result, rec.fps);
       this.timing = result.timing;
       status.sayNotice();  // what the page chose or ignored stays said
     } catch (err) {
@@ -97,19 +124,21 @@ export class Playback implements Source {
     const pose = this.guard.pass(this.shownPose(frame));
     const newFrame = frame !== this.lastShownFrame;
     this.lastShownFrame = frame;
-    let metrics = { mpjpeCm: NaN, lowerPeCm: NaN, jitter: NaN };
+    let metrics: Pick<SourceFrame['hud'], 'mpjpeCm' | 'lowerPeCm' | 'jitter' | 'footSkatingCmS' | 'floorCm'> = { mpjpeCm: NaN, lowerPeCm: NaN, jitter: NaN };
     let errors: number[] | undefined;
     if (pose) {
       const pred = skeleton.forwardKinematics(pose.localRot, pose.rootPos).globalPos;
       if (gt) {
         errors = jointErrors(pred, skeleton.forwardKinematics(gt.localRot[frame], gt.rootPos[frame]).globalPos);
-        metrics = { mpjpeCm: 100 * mean(errors), lowerPeCm: 100 * mean(errors, LOWER_BODY), jitter: this.jitter(frame, pred, rec.fps) };
+        const { skatingCmS, floorCm } = this.feetMetrics(frame, pred, rec);
+        metrics = { mpjpeCm: 100 * mean(errors), lowerPeCm: 100 * mean(errors, LOWER_BODY), jitter: this.jitter(frame, pred, rec.fps),
+          footSkatingCmS: skatingCmS, floorCm };
       }
     }
     return {
       tracking: rec.tracking[frame], pose, errors, newFrame,
       ghost: beside ? { localRot: beside.localRot[frame], rootPos: beside.rootPos[frame] } : null,
-      hud: { msPerForward: this.timing?.msPerForward ?? NaN, msPerWindow: this.timing?.msPerWindow ?? NaN, ...metrics },
+      hud: { msPerForward: this.timing?.msPerForward ?? NaN, msPerWindow: this.timing?.msPerWindow ?? NaN, msContacts: this.timing?.msContacts, ...metrics },
     };
   }
 
@@ -125,6 +154,44 @@ export class Playback implements Source {
       }
     }
     return this.jitterWindow.push(frame, positions, fps);
+  }
+
+  /** The foot metrics over the frames shown so far, with `frame` shown at `positions`: offline with the
+   * clip's own frames that a slow page skipped since the last shown; streaming at the streamed frames. */
+  private feetMetrics(frame: number, positions: Vec3[], rec: Recording) {
+    const gt = rec.groundTruth!;
+    const truth = (f: number) => skeleton.forwardKinematics(gt.localRot[f], gt.rootPos[f]).globalPos;
+    const offline = this.page.settings.mode === 'offline' ? this.offlinePoses : null;
+    if (!offline) {
+      const streamed = this.streamPose?.frame ?? frame;
+      this.footMetrics.push(streamed, positions, truth(streamed), rec.fps);
+      return this.footMetrics.values();
+    }
+    const before = this.footMetrics.newest;
+    if (before >= 0 && before < frame && frame - before <= MAX_FILLED_FRAMES) {
+      for (let f = before + 1; f < frame; f++) {
+        this.footMetrics.push(f, skeleton.forwardKinematics(offline[f].localRot, offline[f].rootPos).globalPos, truth(f), rec.fps);
+      }
+    }
+    this.footMetrics.push(frame, positions, truth(frame), rec.fps);
+    return this.footMetrics.values();
+  }
+
+  /** The clip's poses through a fresh foot stage at its rate with each frame's contacts, or as the model gave them (the stage off). */
+  private placedOffline({ poses, contacts }: Synthesised, fps: number): PoseFrame[] {
+    if (!this.page.settings.feet) return poses;
+    const lock = new FootLock(skeleton);
+    return poses.map((p, f) => ({ localRot: lock.step(p.localRot, p.rootPos, contacts?.[f] ?? null, 1 / fps), rootPos: p.rootPos }));
+  }
+
+  /** A newly streamed pose of `frame` through the streaming foot stage (afresh after a scrub or a loop), or as it is (the stage off). */
+  private placedStreamed(frame: number, pose: PoseFrame, contact: Contact | null, fps: number): PoseFrame {
+    if (!this.page.settings.feet) return pose;
+    const previous = this.streamFeetFrame;
+    if (previous < 0 || frame <= previous) this.streamFeet.reset();
+    const dt = previous < 0 || frame <= previous ? 0 : (frame - previous) / fps;
+    this.streamFeetFrame = frame;
+    return { localRot: this.streamFeet.step(pose.localRot, pose.rootPos, contact, dt), rootPos: pose.rootPos };
   }
 
   trackingWindow(): TrackingWindow | null {
@@ -148,10 +215,11 @@ export class Playback implements Source {
     if (!rec || !this.page.modelReady || this.streamBusy || this.streamPose?.frame === frame) return;
     this.streamBusy = true;
     const { settings } = this.page;
-    this.engine.online(settings.model, this.page.sampling(), this.windowAt(frame), frame, settings.smoothing, settings.reach).then((result) => {
+    this.engine.online(settings.model, this.page.sampling(), this.windowAt(frame), frame, settings.smoothing, settings.reach, settings.feet).then((result) => {
       if (rec === this.recording && settings.mode === 'streaming') {
-        this.streamPose = { frame, pose: result.poses[0] };
-        this.streamCollected.push(result.poses[0]);
+        const pose = this.placedStreamed(frame, result.poses[0], result.contacts?.[0] ?? null, rec.fps);
+        this.streamPose = { frame, pose };
+        this.streamCollected.push(pose);
         this.timing = result.timing;
       }
     }).catch((err: Error) => this.page.status.say(`Streaming failed: ${err.message}`, 'error')).finally(() => { this.streamBusy = false; });

@@ -2,15 +2,19 @@
  * The inference worker: loads each ONNX model with progress (the first at start, the others at their
  * first request), runs onnxruntime-web on WebGPU or WASM, and answers synthesis requests (one at a
  * time, in order; the spread view's samples among them), so that the render loop is never blocked by the model.
+ * Beside a body model, the foot-contact estimator its description names (on the same backend; one
+ * session for every model that names the same file): each pose comes with its frame's contacts.
  */
 import * as ort from 'onnxruntime-web/webgpu';
 import { defaultSkeleton } from '../kinematics/skeleton';
-import { checkSidecar, DiffusionModel, RegressionModel, type Sidecar } from '../model/models';
+import { checkContactSidecar, checkSidecar, ContactModel, DiffusionModel, RegressionModel, type Sidecar } from '../model/models';
 import { OneEuroPoseFilter } from '../model/oneEuroFilter';
 import { wasmThreads } from '../model/pageSampling';
-import { type PoseFrame, sampleLatest, synthesizeLatest, synthesizeOffline, type MotionModel } from '../model/synthesis';
+import { type Contact, contactsPerFrame, latestContact, type PoseFrame, sampleLatest, synthesizeLatest, synthesizeOffline,
+  type MotionModel } from '../model/synthesis';
 import { chooseBackend, type GpuLike } from './chooseBackend';
-import { ALIVE_EVERY_MS, type Backend, type ModelFiles, type ModelName, type Reply, type Request, type Timing, packPoses, unpackTracking } from './protocol';
+import { ALIVE_EVERY_MS, type Backend, type ModelFiles, type ModelName, packContacts, packPoses, type Reply, type Request, type Timing,
+  unpackTracking } from './protocol';
 
 const scope = self as unknown as { postMessage(m: Reply, transfer?: Transferable[]): void; onmessage: ((e: MessageEvent<Request>) => void) | null };
 const smoothers = new Map<ModelName, OneEuroPoseFilter>();  // one stream at a time per model
@@ -47,17 +51,24 @@ async function createSession(bytes: Uint8Array, backend: Backend, file: string) 
 let backend: Backend = 'wasm';
 /** Every model the page offers: its files and checked sidecar, and its session once it is loaded. */
 const offered = new Map<ModelName, { files: ModelFiles; sidecar: Sidecar; loading?: Promise<LoadedModel> }>();
-type LoadedModel = { model: MotionModel; sidecar: Sidecar };
+/** `contact`: the foot-contact estimator its description names, or null where it names none. */
+type LoadedModel = { model: MotionModel; sidecar: Sidecar; contact: ContactModel | null };
+/** The contact models by backend and URL: the body models share the one they name. */
+const contactModels = new Map<string, Promise<ContactModel>>();
 
-async function readSidecar(json: string): Promise<Sidecar> {
+/** A description, checked by `check`; what is wrong with it names the file. */
+async function readJson<T>(json: string, what: string, check: (value: unknown) => T): Promise<T> {
   const response = await fetch(json);
   if (!response.ok) throw new Error(`${json}: ${response.status} ${response.statusText || 'not found'}`);
-  let sidecar: Sidecar;
   try {
-    sidecar = checkSidecar(await response.json());
+    return check(await response.json());
   } catch (err) {
-    throw new Error(`${json} is not a valid model description: ${(err as Error).message}`);
+    throw new Error(`${json} is not a valid ${what}: ${(err as Error).message}`);
   }
+}
+
+async function readSidecar(json: string): Promise<Sidecar> {
+  const sidecar = await readJson(json, 'model description', checkSidecar);
   if (sidecar.skeleton.fingerprint === undefined) throw new Error(`${json} does not name its skeleton`);
   return sidecar;
 }
@@ -72,7 +83,29 @@ async function loadSession(name: ModelName): Promise<LoadedModel> {
   const file = onnxFile(files, sidecar, backend);
   const session = await createSession(await fetchWithProgress(file), backend, file);
   const model = sidecar.kind === 'diffusion' ? new DiffusionModel(session, ort.Tensor, sidecar) : new RegressionModel(session, ort.Tensor, sidecar);
-  return { model, sidecar };
+  const contact = sidecar.contact_model ? await contactModel(new URL(sidecar.contact_model, files.json).href, sidecar) : null;
+  return { model, sidecar, contact };
+}
+
+/** The contact model at `file` (its description the .json of the same name), for a body model described by `body`. */
+function contactModel(file: string, body: Sidecar): Promise<ContactModel> {
+  const key = `${backend} ${file}`;
+  if (!contactModels.has(key)) {
+    const loading = (async () => {
+      const json = file.replace(/\.onnx$/, '.json');
+      const sidecar = await readJson(json, 'contact model description', checkContactSidecar);
+      return new ContactModel(await createSession(await fetchWithProgress(file), backend, file), ort.Tensor, sidecar);
+    })();
+    contactModels.set(key, loading);
+    loading.catch(() => contactModels.delete(key));  // tried again with the model's next load
+  }
+  return contactModels.get(key)!.then((contact) => {
+    // Its windows are cut from the tracking the page sends the body model: they must fit in it.
+    if (contact.fps !== body.fps || contact.window > body.window) {
+      throw new Error(`${file}: its windows (${contact.window} frames at ${contact.fps} Hz) do not fit the model's (${body.window} at ${body.fps} Hz)`);
+    }
+    return contact;
+  });
 }
 
 /** The model, loaded on its first request (each is megabytes: a visitor downloads what they use). */
@@ -103,6 +136,7 @@ async function init(requested: Backend | 'auto', files: Partial<Record<ModelName
   }
   offered.clear();
   smoothers.clear();
+  contactModels.clear();
   for (const name of Object.keys(files) as ModelName[]) offered.set(name, { files: files[name]!, sidecar: await readSidecar(files[name]!.json) });
   const [first] = offered.keys();
   try {
@@ -167,20 +201,26 @@ async function handle(req: Request): Promise<void> {
     return;
   }
   const entry = await loaded(req.model);
-  let result: { poses: PoseFrame[]; timing: Timing };
-  if (req.type === 'samples') result = await samples(entry, req);
+  let result: { poses: PoseFrame[]; contacts: Contact[] | null; timing: Timing };
+  if (req.type === 'samples') result = { ...await samples(entry, req), contacts: null };
   else {
     if (entry.model instanceof DiffusionModel) Object.assign(entry.model, req.sampling);
     const tracking = unpackTracking(req.tracking, req.frames);
     const { wrapped, timing } = timed(entry.model, req.sampling.steps);
+    // Offline the contacts always come, so that the page can turn its foot stage on without a new synthesis.
+    const contact = req.type === 'offline' || req.contacts ? entry.contact : null;
     const poses = req.type === 'offline'
       ? await synthesizeOffline(wrapped, defaultSkeleton, tracking, { reach: req.reach })
       : [await synthesizeLatest(wrapped, defaultSkeleton, tracking, req.newest,
         { smoother: smoother(req.model, req.smooth, entry.model.fps), reach: req.reach })];
-    result = { poses, timing: timing() };
+    const start = performance.now();
+    const contacts = contact && (req.type === 'offline' ? await contactsPerFrame(contact, tracking) : [await latestContact(contact, tracking)]);
+    result = { poses, contacts, timing: { ...timing(), ...(contacts && { msContacts: performance.now() - start }) } };
   }
   const packed = packPoses(result.poses);
-  scope.postMessage({ type: 'result', id: req.id, poses: packed, frames: result.poses.length, timing: result.timing }, [packed.buffer]);
+  const contacts = result.contacts && packContacts(result.contacts);
+  scope.postMessage({ type: 'result', id: req.id, poses: packed, frames: result.poses.length, contacts, timing: result.timing },
+    [packed.buffer, ...(contacts ? [contacts.buffer] : [])]);
 }
 
 setInterval(() => scope.postMessage({ type: 'alive' }), ALIVE_EVERY_MS);

@@ -2,7 +2,7 @@
 import type { TrackingFrame } from '../kinematics/features';
 import type { Mat3, Vec3 } from '../kinematics/rotations';
 import { NUM_JOINTS } from '../kinematics/skeleton';
-import type { PoseFrame } from '../model/synthesis';
+import type { Contact, PoseFrame } from '../model/synthesis';
 
 export type Backend = 'webgpu' | 'wasm';
 
@@ -23,18 +23,23 @@ export type Request =
   | { type: 'offline'; id: number; model: ModelName; sampling: Sampling; tracking: Float32Array; frames: number; reach: boolean }
   /**
    * `newest`: the stream's number of the last tracking frame (the noise belongs to frame numbers);
-   * `smooth`: through the 1€ filter, which the worker keeps per model and restarts where numbers go back.
+   * `smooth`: through the 1€ filter, which the worker keeps per model and restarts where numbers go back;
+   * `contacts`: with the newest frame's contact estimates (the foot stage's; offline they always come).
    */
-  | { type: 'online'; id: number; model: ModelName; sampling: Sampling; tracking: Float32Array; frames: number; newest: number; smooth: boolean; reach: boolean }
+  | { type: 'online'; id: number; model: ModelName; sampling: Sampling; tracking: Float32Array; frames: number; newest: number; smooth: boolean; reach: boolean;
+    contacts: boolean }
   /** As 'online', but each of `samples` samples' pose (the model's own steps), neither smoothed nor on the tracking. */
   | { type: 'samples'; id: number; model: ModelName; samples: number; tracking: Float32Array; frames: number; newest: number };
 
-export interface Timing { msPerForward: number; msPerWindow: number; windows: number }
+/** `msContacts`: what the contact estimates took on top (the whole request's), where they came. */
+export interface Timing { msPerForward: number; msPerWindow: number; windows: number; msContacts?: number }
 
 export type Reply =
   | { type: 'progress'; file: string; loaded: number; total: number }
   | { type: 'ready'; backend: Backend; note: string; window: number; fps: number; defaultSampling: Sampling; models: ModelName[] }
-  | { type: 'result'; id: number; poses: Float32Array; frames: number; timing: Timing }
+  /** `contacts`: each pose's foot-contact probabilities (4 a frame, kinematics/feet.ts's order), from the
+   * causal window ending at its frame; null where the model's description names no contact model (and for samples). */
+  | { type: 'result'; id: number; poses: Float32Array; frames: number; contacts: Float32Array | null; timing: Timing }
   | { type: 'error'; id?: number; message: string }
   /** Every second, so that the page can tell a busy worker from a dead one. */
   | { type: 'alive' };
@@ -83,4 +88,12 @@ export function unpackPoses(data: Float32Array, frames: number): PoseFrame[] {
     out.push({ localRot, rootPos: [r[0], r[1], r[2]] });
   }
   return out;
+}
+
+export function packContacts(contacts: Contact[]): Float32Array {
+  return Float32Array.from(contacts.flat());
+}
+
+export function unpackContacts(data: Float32Array, frames: number): Contact[] {
+  return Array.from({ length: frames }, (_, i) => Array.from(data.subarray(4 * i, 4 * i + 4)) as Contact);
 }

@@ -1,0 +1,129 @@
+// The foot stage in TypeScript against Python's (tests/fixtures/feet.json), and what it must do
+// (the twin of tests/python/test_feet.py).
+import { describe, expect, it } from 'vitest';
+import features from '../fixtures/features.json';
+import feet from '../fixtures/feet.json';
+import {
+  ANKLE_FLOOR, ANKLE_PLANTED, DEFAULT_FOOT_SETTINGS, FootLock, type FootSettings, OVERREACH, REACH_MARGIN, TOE_FLOOR,
+} from '../../web/src/kinematics/feet';
+import { axisRotation, fromRows, identity, type Mat3, type Vec3 } from '../../web/src/kinematics/rotations';
+import { defaultSkeleton as skeleton } from '../../web/src/kinematics/skeleton';
+
+const FPS = 30;
+const ANKLES = [7, 8];
+const FEET = [7, 8, 10, 11];  // ankles and toes
+const LEFT_LEG = [1, 4, 7];  // hip, knee, ankle
+
+const positions = (local: Mat3[], root: Vec3) => skeleton.forwardKinematics(local, root).globalPos;
+const distance = (a: ArrayLike<number>, b: ArrayLike<number>) => Math.hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]);
+const worstDiff = (a: Mat3[], b: Mat3[]) => Math.max(...a.flatMap((m, j) => Array.from(m, (v, i) => Math.abs(v - b[j][i]))));
+
+/** Consecutive frames through a fresh FootLock at FPS. */
+function placeFeet(local: Mat3[][], root: Vec3[], contact: number[][] | null, settings?: FootSettings): Mat3[][] {
+  const lock = new FootLock(skeleton, settings);
+  return local.map((l, f) => lock.step(l, root[f], contact && contact[f], 1 / FPS));
+}
+
+/** A T-pose standing at `height` (its ankles 6.7 cm above the floor, toes 2.2 cm). */
+function standing(frames: number, height = 0.975): { local: Mat3[][]; root: Vec3[] } {
+  return { local: Array.from({ length: frames }, () => Array.from({ length: 22 }, () => identity())), root: Array.from({ length: frames }, () => [0, height, 0]) };
+}
+
+describe('the foot stage against Python', () => {
+  it('gives the poses Python gives, frame by frame at uneven steps, with a frame without an estimate', () => {
+    const lock = new FootLock(skeleton);
+    let worst = 0;
+    feet.local_rot.forEach((rows, f) => {
+      const out = lock.step(rows.map((m) => fromRows(m)), feet.root_pos[f] as Vec3, f === feet.no_contact_frame ? null : feet.contact[f], feet.dt[f]);
+      worst = Math.max(worst, worstDiff(out, feet.output[f].map((m) => fromRows(m))));
+    });
+    console.log(`foot stage: worst difference from Python ${worst.toExponential(2)} over ${feet.dt.length} frames`);
+    expect(worst).toBeLessThan(1e-8);
+  });
+
+  it('has the settings and floors Python has (a retune there fails here until this side follows)', () => {
+    const camel = (s: object) => Object.fromEntries(Object.entries(s).map(([k, v]) => [k.replace(/_(.)/g, (_, c) => c.toUpperCase()), v]));
+    expect(DEFAULT_FOOT_SETTINGS).toEqual(camel(feet.settings));
+    expect({ ANKLE_FLOOR, ANKLE_PLANTED, TOE_FLOOR, REACH_MARGIN, OVERREACH }).toEqual(feet.constants);
+  });
+});
+
+describe('the foot stage', () => {
+  it('holds a planted foot while the body slides, and lets go without a jump', () => {
+    const frames = 60;
+    const { local, root } = standing(frames);
+    root.forEach((r, f) => { r[0] = (0.15 * f) / (frames - 1); });  // the model's body slides 15 cm sideways, feet along
+    const contact = Array.from({ length: frames }, (_, f) => (f < 40 ? [1, 0, 1, 0] : [0, 0, 0, 0]));  // the left foot planted 40 frames
+    const out = placeFeet(local, root, contact);
+    const left = out.map((l, f) => positions(l, root[f])[7]);
+    const own = local.map((l, f) => positions(l, root[f])[7]);
+    for (let f = 0; f < 40; f++) expect(Math.hypot(left[f][0] - left[0][0], left[f][2] - left[0][2])).toBeLessThan(0.01);  // held within 1 cm
+    const steps = left.slice(1).map((p, f) => distance(p, left[f]));
+    const ownStep = Math.max(...own.slice(1).map((p, f) => distance(p, own[f])));
+    expect(Math.max(...steps)).toBeLessThan(ownStep + 0.15 / (0.2 * FPS) + 1e-6);  // eased back over 0.2 s: no jump
+    expect(distance(left[frames - 1], own[frames - 1])).toBeLessThan(1e-6);  // back on the pose's own ankle
+    const untouched = Array.from({ length: 22 }, (_, j) => j).filter((j) => !LEFT_LEG.includes(j));  // the right leg and the rest
+    out.forEach((l, f) => expect(worstDiff(untouched.map((j) => l[j]), untouched.map((j) => local[f][j]))).toBeLessThan(1e-12));
+  });
+
+  it('never puts an ankle under ANKLE_FLOOR or a toe under TOE_FLOOR in a 40 cm crouch on straight legs', () => {
+    const frames = 40;
+    const { local, root } = standing(frames);
+    root.forEach((r, f) => { r[1] = f < 10 ? 0.975 : f < 20 ? 0.975 - (0.4 * (f - 10)) / 9 : 0.575; });
+    for (const contact of [null, Array.from({ length: frames }, () => [1, 1, 1, 1])]) {
+      const p = placeFeet(local, root, contact).map((l, f) => positions(l, root[f]));
+      expect(Math.min(...p.flatMap((q) => FEET.map((j) => q[j][1])))).toBeGreaterThanOrEqual(TOE_FLOOR - 1e-9);
+      expect(Math.min(...p.flatMap((q) => ANKLES.map((j) => q[j][1])))).toBeGreaterThanOrEqual(ANKLE_FLOOR - 1e-9);
+      // The legs bent (FK keeps thigh and shin lengths): the ankles came up to their floor.
+      expect(Math.abs(p[frames - 1][7][1] - ANKLE_FLOOR)).toBeLessThan(0.02);
+    }
+  });
+
+  it('lets go of an anchor out of reach rather than stretching the leg', () => {
+    const frames = 30;
+    const { local, root } = standing(frames);
+    root.forEach((r, f) => { r[0] = (1.2 * f) / (frames - 1); });  // the body walks off 1.2 m while the estimate says planted
+    const p = placeFeet(local, root, Array.from({ length: frames }, () => [1, 1, 1, 1])).map((l, f) => positions(l, root[f]));
+    const leg = Math.hypot(...skeleton.offsets[4]) + Math.hypot(...skeleton.offsets[7]);
+    for (const q of p) expect(distance(q[7], q[1])).toBeLessThanOrEqual(leg + 1e-6);
+    expect(Math.hypot(p[frames - 1][7][0] - p[0][7][0], p[frames - 1][7][2] - p[0][7][2])).toBeGreaterThan(0.5);  // let go, it followed
+  });
+
+  it('leaves a pose with its feet above the floors and no contact as it is', () => {
+    const local = features.local_rot.map((rows) => rows.map((m) => fromRows(m)));
+    const lowest = Math.min(...local.flatMap((l, f) => FEET.map((j) => positions(l, features.root_pos[f] as Vec3)[j][1])));
+    const root = features.root_pos.map((r) => [r[0], r[1] - (lowest - ANKLE_FLOOR), r[2]] as Vec3);
+    const out = placeFeet(local, root, local.map(() => [0, 0, 0, 0]));
+    out.forEach((l, f) => expect(worstDiff(l, local[f])).toBeLessThan(1e-9));
+  });
+
+  it('pitches a toe under the floor up about the ankle', () => {
+    const { local, root } = standing(1);
+    local[0][7] = axisRotation('X', 0.6);  // the toe pointing down into the floor
+    const out = new FootLock(skeleton).step(local[0], root[0], null, 1 / FPS);
+    const [p, before] = [positions(out, root[0]), positions(local[0], root[0])];
+    expect(before[10][1]).toBeLessThan(0);
+    expect(Math.abs(p[10][1] - TOE_FLOOR)).toBeLessThan(1e-9);
+    expect(distance(p[7], before[7])).toBeLessThan(1e-12);
+    expect(Math.abs(distance(p[10], p[7]) - distance(before[10], before[7]))).toBeLessThan(1e-12);
+  });
+
+  it('says which feet are planted, and forgets them on reset', () => {
+    const { local, root } = standing(3);
+    const lock = new FootLock(skeleton);
+    lock.step(local[0], root[0], [1, 0, 0, 0], 1 / FPS);  // nothing shown yet: no anchor to plant at
+    expect(lock.legs.map((l) => l.planted)).toEqual([false, false]);
+    lock.step(local[1], root[1], [0, 0, 0, 1], 1 / FPS);  // a toe's estimate plants its foot too
+    expect(lock.legs).toEqual([{ planted: false, weight: 0 }, { planted: true, weight: 1 }]);
+    lock.reset();
+    expect(lock.legs.map((l) => l.planted)).toEqual([false, false]);
+    lock.step(local[2], root[2], [0, 0, 0, 1], 1 / FPS);
+    expect(lock.legs[1].planted).toBe(false);
+  });
+
+  it('refuses settings that are no foot stage, saying why', () => {
+    expect(() => new FootLock(skeleton, { ...DEFAULT_FOOT_SETTINGS, plantAbove: 0.3, releaseBelow: 0.6 })).toThrow(/foot stage: need 0 ≤ releaseBelow ≤ plantAbove ≤ 1/);
+    expect(() => new FootLock(skeleton, { ...DEFAULT_FOOT_SETTINGS, releaseS: -1 })).toThrow(/non-negative times/);
+    expect(() => new FootLock(skeleton, { ...DEFAULT_FOOT_SETTINGS, plantAbove: NaN })).toThrow(/foot stage/);
+  });
+});

@@ -1,0 +1,171 @@
+/**
+ * Feet that stay on the floor: a planted foot held where it was put down, and no foot under the
+ * floor, by two-bone IK on the legs of a shown pose. The twin of export/bodiffusion/synthesis/feet.py,
+ * which says why and how; tests/fixtures/feet.json pins both.
+ * It runs last (after the 1€ filter and the arms' IK), one shown frame at a time and causally, so
+ * that the live path runs it at the display rate and playback at the recording's.
+ */
+import { type Mat3, type Vec3, apply, axisAngleToMatrix, cross, multiply, rotationBetween, transpose } from './rotations';
+import type { Skeleton } from './skeleton';
+
+/** Hip, knee, ankle, toe, and the knee's hinge in its own frame for a straight leg (bending about it swings the shin back). */
+const LEGS: [number, number, number, number, Vec3][] = [[1, 4, 7, 10, [-1, 0, 0]], [2, 5, 8, 11, [-1, 0, 0]]];
+/** Metres: a planted ankle is put between these heights; no ankle is shown under the first. */
+export const ANKLE_FLOOR = 0.06;
+export const ANKLE_PLANTED = 0.11;
+/** Metres: no toe is shown under this (where the rest foot puts it with the ankle on its floor). */
+export const TOE_FLOOR = 0.015;
+/** Metres: a leg never quite straight, so that the knee's plane stays defined. */
+export const REACH_MARGIN = 1e-3;
+/** Metres beyond the straight leg at which an anchor is let go rather than stretching the leg. */
+export const OVERREACH = 0.02;
+
+export interface FootSettings {
+  /** Contact probability that plants a free foot. */
+  plantAbove: number;
+  /** … under which a planted one lets go. */
+  releaseBelow: number;
+  /** Seconds over which a foot comes to rest (its anchor is where it is: no jump). */
+  plantS: number;
+  /** Seconds over which a foot let go returns to the pose's own. */
+  releaseS: number;
+}
+
+/** Python's FootSettings() defaults; feet.test.ts holds them equal to tests/fixtures/feet.json's. */
+export const DEFAULT_FOOT_SETTINGS: FootSettings = { plantAbove: 0.5, releaseBelow: 0.5, plantS: 0, releaseS: 0.2 };
+
+/** A leg's state: whether its foot is planted, and how far (0 … 1) its ankle is carried to the anchor. */
+export interface LegState { planted: boolean; weight: number }
+
+const sub = (a: Vec3, b: Vec3): Vec3 => [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
+const add = (a: Vec3, b: Vec3): Vec3 => [a[0] + b[0], a[1] + b[1], a[2] + b[2]];
+const norm = (a: ArrayLike<number>) => Math.hypot(a[0], a[1], a[2]);
+const unit = (a: Vec3): Vec3 => { const n = Math.max(norm(a), 1e-12); return [a[0] / n, a[1] / n, a[2] / n]; };
+const clamp = (x: number, lo: number, hi: number) => Math.min(hi, Math.max(lo, x));
+
+function ramp(weight: number, goal: number, dt: number, seconds: number): number {
+  if (seconds <= 0) return goal;
+  const step = dt / seconds;
+  return goal > weight ? Math.min(goal, weight + step) : Math.max(goal, weight - step);
+}
+
+export class FootLock {
+  /** Left leg, right leg. */
+  readonly legs: [LegState, LegState] = [{ planted: false, weight: 0 }, { planted: false, weight: 0 }];
+  private readonly anchor: [Vec3, Vec3] = [[0, 0, 0], [0, 0, 0]];
+  private readonly shown: [Vec3 | null, Vec3 | null] = [null, null];  // each ankle where it was last drawn
+
+  constructor(private readonly skeleton: Skeleton, readonly settings: FootSettings = DEFAULT_FOOT_SETTINGS) {
+    const { plantAbove, releaseBelow, plantS, releaseS } = settings;
+    if (!(releaseBelow >= 0 && releaseBelow <= plantAbove && plantAbove <= 1 && plantS >= 0 && releaseS >= 0)) {
+      throw new Error(`foot stage: need 0 ≤ releaseBelow ≤ plantAbove ≤ 1 and non-negative times, got ${JSON.stringify(settings)}`);
+    }
+  }
+
+  /** Forgets every plant: the next frame starts afresh (a scrub, a loop, a new clip). */
+  reset(): void {
+    for (const leg of this.legs) Object.assign(leg, { planted: false, weight: 0 });
+    this.anchor[0] = [0, 0, 0];
+    this.anchor[1] = [0, 0, 0];
+    this.shown[0] = this.shown[1] = null;
+  }
+
+  /**
+   * Local rotations at `rootPos`, contact probabilities of the left and right ankle and toe (null: no
+   * estimate, the floor only), `dt` seconds since the last frame → the pose's local rotations with
+   * its legs placed (the pelvis and the upper body as they were).
+   */
+  step(localRot: Mat3[], rootPos: Vec3, contact: ArrayLike<number> | null, dt: number): Mat3[] {
+    const local = [...localRot];
+    const { globalRot, globalPos } = this.skeleton.forwardKinematics(local, rootPos);
+    placeLegs(this.skeleton, local, globalRot, globalPos, this.targets(globalPos, contact, dt));
+    return local;
+  }
+
+  /** A frame's joint positions, its contact probabilities and `dt` → where each ankle goes; the state moves on to this frame. */
+  targets(pos: Vec3[], contact: ArrayLike<number> | null, dt: number): [Vec3, Vec3] {
+    const s = this.settings;
+    return LEGS.map(([hip, knee, ankle], leg) => {
+      const state = this.legs[leg];
+      const p = contact === null ? 0 : Math.max(contact[leg], contact[leg + 2]);
+      const [upper, lower] = boneLengths(this.skeleton, knee, ankle);
+      const where = this.shown[leg];
+      if (!state.planted && p > s.plantAbove && where !== null) {
+        state.planted = true;
+        this.anchor[leg] = [where[0], clamp(where[1], ANKLE_FLOOR, ANKLE_PLANTED), where[2]];
+      } else if (state.planted && (p < s.releaseBelow || norm(sub(this.anchor[leg], pos[hip])) > upper + lower + OVERREACH)) {
+        state.planted = false;
+      }
+      state.weight = ramp(state.weight, state.planted ? 1 : 0, dt, state.planted ? s.plantS : s.releaseS);
+      const w = state.weight;
+      const eased = w * w * (3 - 2 * w);  // smoothstep: no kick at either end
+      const a = pos[ankle];
+      const anchor = this.anchor[leg];
+      const target: Vec3 = [0, 1, 2].map((i) => a[i] + eased * (anchor[i] - a[i])) as Vec3;
+      target[1] = Math.max(target[1], ANKLE_FLOOR);
+      // Where the leg will put it (on the ray from the hip, as far as it reaches): the next anchor.
+      const to = sub(target, pos[hip]);
+      this.shown[leg] = add(pos[hip], scale(unit(to), reachOf(this.skeleton, knee, ankle, norm(to))));
+      return target;
+    }) as [Vec3, Vec3];
+  }
+}
+
+const scale = (a: Vec3, k: number): Vec3 => [a[0] * k, a[1] * k, a[2] * k];
+
+function boneLengths(skeleton: Skeleton, knee: number, ankle: number): [number, number] {
+  return [norm(skeleton.offsets[knee]), norm(skeleton.offsets[ankle])];
+}
+
+/** How far from the hip the leg puts its ankle when asked for `distance`: within what it can bend to. */
+function reachOf(skeleton: Skeleton, knee: number, ankle: number, distance: number): number {
+  const [upper, lower] = boneLengths(skeleton, knee, ankle);
+  return clamp(distance, Math.abs(upper - lower) + REACH_MARGIN, upper + lower - REACH_MARGIN);
+}
+
+/**
+ * A frame's local rotations, in place: each leg's ankle onto its target by two-bone IK (or as near as
+ * the leg reaches), its world rotation kept, then its toe lifted onto TOE_FLOOR where it would be
+ * under it; `glob`, `pos` the frame's forward kinematics before.
+ */
+export function placeLegs(skeleton: Skeleton, local: Mat3[], glob: Mat3[], pos: Vec3[], targets: [Vec3, Vec3]): void {
+  LEGS.forEach(([hip, knee, ankle, toe, hinge], leg) => {
+    const target = targets[leg];
+    const [h, k, a] = [pos[hip], pos[knee], pos[ankle]];
+    const moved = target.some((v, i) => v !== a[i]);  // a free foot above the floor keeps its leg as it is
+    let [hipGlob, kneeGlob, anklePos] = [glob[hip], glob[knee], a];
+    if (moved) {
+      const [upper, lower] = boneLengths(skeleton, knee, ankle);
+      const reach = reachOf(skeleton, knee, ankle, norm(sub(target, h)));
+      const toH = unit(sub(h, k));
+      const toA = unit(sub(a, k));
+      const now = Math.acos(clamp(toH[0] * toA[0] + toH[1] * toA[1] + toH[2] * toA[2], -1, 1));
+      const wanted = Math.acos(clamp((upper ** 2 + lower ** 2 - reach ** 2) / (2 * upper * lower), -1, 1));
+      let normal = cross(toH, toA);
+      if (norm(normal) < 1e-6) normal = apply(glob[knee], hinge);
+      const bend = axisAngleToMatrix(scale(unit(normal), wanted - now));
+      const bentAnkle = add(k, apply(bend, sub(a, k)));
+      const swing = rotationBetween(sub(bentAnkle, h), sub(target, h));
+      hipGlob = multiply(swing, glob[hip]);
+      kneeGlob = multiply(swing, multiply(bend, glob[knee]));
+      anklePos = add(h, scale(unit(sub(target, h)), reach));
+      local[hip] = multiply(transpose(glob[skeleton.parents[hip]]), hipGlob);
+      local[knee] = multiply(transpose(hipGlob), kneeGlob);
+    }
+    const ankleGlob = lifted(glob[ankle], anklePos, skeleton.offsets[toe]);
+    // The rest keeps its rotations exactly.
+    if (moved || ankleGlob !== glob[ankle]) local[ankle] = multiply(transpose(kneeGlob), ankleGlob);
+  });
+}
+
+/** The ankle's world rotation, pitched up about the ankle at `anklePos` (the smallest turn, keeping the
+ * foot's heading) where its toe would be under TOE_FLOOR; as it is (the same object) elsewhere. */
+function lifted(ankleGlob: Mat3, anklePos: Vec3, toeOffset: Vec3): Mat3 {
+  const foot = apply(ankleGlob, toeOffset);
+  if (anklePos[1] + foot[1] >= TOE_FLOOR) return ankleGlob;
+  const drop = TOE_FLOOR - anklePos[1];  // the toe's height under the ankle once lifted (negative: the ankle is above)
+  let flat: Vec3 = [foot[0], 0, foot[2]];
+  if (norm(flat) < 1e-6) flat = [ankleGlob[2], 0, ankleGlob[8]];  // pointing straight down: lift it towards the foot's +Z
+  const along = scale(unit(flat), Math.sqrt(Math.max(norm(toeOffset) ** 2 - drop ** 2, 0)));
+  return multiply(rotationBetween(foot, [along[0], along[1] + drop, along[2]]), ankleGlob);
+}
