@@ -33,10 +33,12 @@ def test_a_planted_foot_holds_while_the_body_slides_and_lets_go_without_a_jump()
     root[:, 0] = np.linspace(0.0, 0.15, frames)  # the model's body slides 15 cm sideways, feet along
     contact = np.zeros((frames, 4))
     contact[:40, [0, 2]] = 1.0  # the left foot planted for 40 frames, then lifted
-    out = place_feet(SKELETON, local, root, contact, FPS)
+    held = positions(place_feet(SKELETON, local, root, contact, FPS, FootSettings(follow_s=0.0)), root)[:, 7]
+    assert np.linalg.norm(held[:40, [0, 2]] - held[0, [0, 2]], axis=-1).max() < 0.01  # held within 1 cm
+    out = place_feet(SKELETON, local, root, contact, FPS)  # by default the anchor creeps after the pose's ankle
     p = positions(out, root)
     left = p[:, 7]
-    assert np.linalg.norm(left[:40, [0, 2]] - left[0, [0, 2]], axis=-1).max() < 0.01  # held within 1 cm
+    assert np.linalg.norm(left[39, [0, 2]] - left[0, [0, 2]]) < 0.5 * 0.099  # half of the 9.9 cm the pose's own went
     step = np.linalg.norm(np.diff(left, axis=0), axis=-1)
     own = np.linalg.norm(np.diff(positions(local, root)[:, 7], axis=0), axis=-1).max()
     assert step.max() < own + 0.15 / (0.2 * FPS) + 1e-6  # eased back over 0.2 s: no jump

@@ -54,10 +54,12 @@ describe('the foot stage', () => {
     const { local, root } = standing(frames);
     root.forEach((r, f) => { r[0] = (0.15 * f) / (frames - 1); });  // the model's body slides 15 cm sideways, feet along
     const contact = Array.from({ length: frames }, (_, f) => (f < 40 ? [1, 0, 1, 0] : [0, 0, 0, 0]));  // the left foot planted 40 frames
-    const out = placeFeet(local, root, contact);
+    const held = placeFeet(local, root, contact, { ...DEFAULT_FOOT_SETTINGS, followS: 0 }).map((l, f) => positions(l, root[f])[7]);
+    for (let f = 0; f < 40; f++) expect(Math.hypot(held[f][0] - held[0][0], held[f][2] - held[0][2])).toBeLessThan(0.01);  // held within 1 cm
+    const out = placeFeet(local, root, contact);  // by default the anchor creeps after the pose's own ankle
     const left = out.map((l, f) => positions(l, root[f])[7]);
     const own = local.map((l, f) => positions(l, root[f])[7]);
-    for (let f = 0; f < 40; f++) expect(Math.hypot(left[f][0] - left[0][0], left[f][2] - left[0][2])).toBeLessThan(0.01);  // held within 1 cm
+    expect(Math.hypot(left[39][0] - left[0][0], left[39][2] - left[0][2])).toBeLessThan(0.5 * 0.099);  // half of the 9.9 cm the pose's own went
     const steps = left.slice(1).map((p, f) => distance(p, left[f]));
     const ownStep = Math.max(...own.slice(1).map((p, f) => distance(p, own[f])));
     expect(Math.max(...steps)).toBeLessThan(ownStep + 0.15 / (0.2 * FPS) + 1e-6);  // eased back over 0.2 s: no jump

@@ -137,7 +137,7 @@ describe('live foot stage', () => {
     expect(live.plantedFeet()).toBeNull();
   });
 
-  it('holds a planted foot while the model\'s body slides, and eases it back at most 0.1 s a frame after a stall', async () => {
+  it('holds back a planted foot while the model\'s body slides, and eases it back at most 0.1 s a frame after a stall', async () => {
     let slid = 0;
     let contact: Contact = [1, 1, 1, 1];
     const { next } = session(() => {
@@ -148,7 +148,8 @@ describe('live foot stage', () => {
     let p = first;
     for (let i = 0; i < 15; i++) p = await next();
     expect(slid).toBeGreaterThan(0.14);
-    for (const j of [7, 8]) expect(Math.hypot(p[j][0] - first[j][0], p[j][2] - first[j][2])).toBeLessThan(0.01);
+    // Held back: the anchor only creeps after the sliding body (its defaults' follow_s).
+    for (const j of [7, 8]) expect(Math.hypot(p[j][0] - first[j][0], p[j][2] - first[j][2])).toBeLessThan(0.5 * slid);
     contact = [0, 0, 0, 0];
     const held = p[7];
     await next(0);  // the release is asked for; the foot has not moved yet (no time passed)

@@ -8,7 +8,10 @@ that frame, its contact estimate and the frames before — so that the page runs
 rate and evaluation at the model's 30 Hz. Per leg:
 - planting: when the contact estimate of its ankle or toe (model/contact.py) rises above
   `plant_above`, the ankle's anchor is where the ankle was last shown, horizontally, and at a
-  planted height (between ANKLE_FLOOR and ANKLE_PLANTED); below `release_below` it lets go;
+  planted height (between ANKLE_FLOOR and ANKLE_PLANTED); below `release_below` it lets go, and
+  also where the pose's own ankle has gone more than `drift_m` from it (the estimate was wrong);
+  meanwhile the anchor creeps towards the pose's own ankle over `follow_s` (the model's foot is
+  often right about where the foot is, wrong in that it slides there);
 - easing: the ankle's target is the pose's own ankle moved towards the anchor by a weight that
   rises over `plant_s` and falls over `release_s` (through a smoothstep, so that the foot starts and
   stops moving gently), so that neither planting nor letting go jumps;
@@ -26,8 +29,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..core.rotations import axis_angle_to_matrix, rotation_between
+from ..core.rotations import rotation_between
 from ..core.skeleton import PARENTS, Skeleton
+from .two_bone import reachable, two_bone, unit
 
 # (hip, knee, ankle, toe, the knee's hinge in its own frame for a straight leg: bending about it swings the shin back)
 LEGS = ((1, 4, 7, 10, np.array([-1.0, 0.0, 0.0])), (2, 5, 8, 11, np.array([-1.0, 0.0, 0.0])))
@@ -44,18 +48,23 @@ OVERREACH = 0.02  # metres beyond the straight leg at which an anchor is let go 
 
 @dataclass(frozen=True)
 class FootSettings:
-    plant_above: float = 0.5  # contact probability that plants a free foot
+    """The defaults were chosen on training clips (10 per source, online, as shown, the shipped
+    contact.onnx): of the settings tried, the lowest MPJPE whose foot skating stays under 3 × the
+    ground truth's — 2.21 cm and 3.6 cm/s (GT 1.2) against 2.11 and 6.5 with the feet free; holding
+    each anchor where it was put down (follow_s 0) skated less (1.8–2.2 cm/s) but cost 2.31–2.45 cm."""
+
+    plant_above: float = 0.7  # contact probability that plants a free foot
     release_below: float = 0.5  # … under which a planted one lets go
     plant_s: float = 0.0  # seconds over which a foot comes to rest (its anchor is where it is: no jump)
     release_s: float = 0.2  # seconds over which a foot let go returns to the pose's own
+    drift_m: float = 0.2  # a planted foot lets go when the pose's own ankle is this far from its anchor (horizontally)
+    follow_s: float = 1.0  # time constant (s) over which a planted anchor creeps towards the pose's own ankle; 0: held
 
     def __post_init__(self):
-        if not (0 <= self.release_below <= self.plant_above <= 1 and self.plant_s >= 0 and self.release_s >= 0):
-            raise ValueError(f"foot stage: need 0 ≤ release_below ≤ plant_above ≤ 1 and non-negative times, got {self}")
-
-
-def _unit(v: np.ndarray) -> np.ndarray:
-    return v / np.maximum(np.linalg.norm(v, axis=-1, keepdims=True), 1e-12)
+        if not (0 <= self.release_below <= self.plant_above <= 1 and self.plant_s >= 0 and self.release_s >= 0
+                and self.drift_m > 0 and self.follow_s >= 0):
+            raise ValueError(f"foot stage: need 0 ≤ release_below ≤ plant_above ≤ 1, non-negative times and a "
+                             f"positive drift, got {self}")
 
 
 def _ramp(weight: float, goal: float, dt: float, seconds: float) -> float:
@@ -67,12 +76,6 @@ def _ramp(weight: float, goal: float, dt: float, seconds: float) -> float:
 
 def _bone_lengths(skeleton: Skeleton, knee: int, ankle: int) -> tuple[float, float]:
     return float(np.linalg.norm(skeleton.offsets[knee])), float(np.linalg.norm(skeleton.offsets[ankle]))
-
-
-def _reach(skeleton: Skeleton, knee: int, ankle: int, distance: np.ndarray) -> np.ndarray:
-    """How far from the hip the leg puts its ankle when asked for `distance`: within what it can bend to."""
-    upper, lower = _bone_lengths(skeleton, knee, ankle)
-    return np.clip(distance, abs(upper - lower) + REACH_MARGIN, upper + lower - REACH_MARGIN)
 
 
 class FootLock:
@@ -100,8 +103,12 @@ class FootLock:
                 self.planted[leg] = True
                 where = self.shown[leg]
                 self.anchor[leg] = np.array([where[0], min(max(where[1], ANKLE_FLOOR), ANKLE_PLANTED), where[2]])
-            elif self.planted[leg] and (p < s.release_below or np.linalg.norm(self.anchor[leg] - pos[hip]) > longest):
+            elif self.planted[leg] and (p < s.release_below or np.linalg.norm(self.anchor[leg] - pos[hip]) > longest
+                                        or np.linalg.norm((self.anchor[leg] - pos[ankle])[[0, 2]]) > s.drift_m):
                 self.planted[leg] = False
+            if self.planted[leg] and s.follow_s > 0:
+                creep = 1 - np.exp(-dt / s.follow_s)
+                self.anchor[leg][[0, 2]] += creep * (pos[ankle][[0, 2]] - self.anchor[leg][[0, 2]])
             self.weight[leg] = _ramp(self.weight[leg], 1.0 if self.planted[leg] else 0.0, dt,
                                      s.plant_s if self.planted[leg] else s.release_s)
             w = self.weight[leg]
@@ -110,7 +117,7 @@ class FootLock:
             out[leg] = target
             # Where the leg will put it (on the ray from the hip, as far as it reaches): the next anchor.
             to = target - pos[hip]
-            self.shown[leg] = pos[hip] + _unit(to) * _reach(self.skeleton, knee, ankle, np.linalg.norm(to))
+            self.shown[leg] = pos[hip] + unit(to) * reachable(np.linalg.norm(to), *_bone_lengths(self.skeleton, knee, ankle), REACH_MARGIN)
         return out
 
     def step(self, local_rot: np.ndarray, root_pos: np.ndarray, contact: np.ndarray | None, dt: float) -> np.ndarray:
@@ -131,19 +138,11 @@ def place_legs(skeleton: Skeleton, local: np.ndarray, glob: np.ndarray, pos: np.
         h, k, a = pos[:, hip], pos[:, knee], pos[:, ankle]
         moved = np.any(target != a, axis=-1)  # a free foot above the floor keeps its leg as it is
         upper, lower = _bone_lengths(skeleton, knee, ankle)
-        reach = _reach(skeleton, knee, ankle, np.linalg.norm(target - h, axis=-1))
-        to_h, to_a = _unit(h - k), _unit(a - k)
-        now = np.arccos(np.clip(np.sum(to_h * to_a, axis=-1), -1.0, 1.0))
-        wanted = np.arccos(np.clip((upper ** 2 + lower ** 2 - reach ** 2) / (2 * upper * lower), -1.0, 1.0))
-        normal = np.cross(to_h, to_a)
-        straight = np.linalg.norm(normal, axis=-1) < 1e-6
-        normal = np.where(straight[:, None], glob[:, knee] @ hinge, normal)
-        bend = axis_angle_to_matrix(_unit(normal) * (wanted - now)[:, None])
-        bent_ankle = k + np.einsum("fij,fj->fi", bend, a - k)
-        swing = rotation_between(bent_ankle - h, target - h)
+        bend, swing = two_bone(h, k, a, glob[:, knee], hinge, target, upper, lower, REACH_MARGIN)
+        reach = reachable(np.linalg.norm(target - h, axis=-1), upper, lower, REACH_MARGIN)
         hip_glob = np.where(moved[:, None, None], swing @ glob[:, hip], glob[:, hip])
         knee_glob = np.where(moved[:, None, None], swing @ bend @ glob[:, knee], glob[:, knee])
-        ankle_pos = np.where(moved[:, None], h + _unit(target - h) * reach[:, None], a)
+        ankle_pos = np.where(moved[:, None], h + unit(target - h) * reach[:, None], a)
         ankle_glob, lifted = _lifted(glob[:, ankle], ankle_pos, skeleton.offsets[toe])
         m, changed = moved[:, None, None], (moved | lifted)[:, None, None]  # the rest keeps its rotations exactly
         local[:, hip] = np.where(m, _t(glob[:, PARENTS[hip]]) @ hip_glob, local[:, hip])
@@ -167,7 +166,7 @@ def _lifted(ankle_glob: np.ndarray, ankle_pos: np.ndarray, toe_offset: np.ndarra
     down = np.linalg.norm(flat, axis=-1) < 1e-6  # pointing straight down: lift it towards the foot's +Z
     flat = np.where(down[:, None], ankle_glob[:, :, 2] * np.array([1.0, 0.0, 1.0]), flat)
     length = np.linalg.norm(toe_offset)
-    lifted = _unit(flat) * np.sqrt(np.maximum(length ** 2 - drop ** 2, 0.0))[:, None] + drop[:, None] * np.array([0.0, 1.0, 0.0])
+    lifted = unit(flat) * np.sqrt(np.maximum(length ** 2 - drop ** 2, 0.0))[:, None] + drop[:, None] * np.array([0.0, 1.0, 0.0])
     return np.where(under[:, None, None], rotation_between(foot, lifted) @ ankle_glob, ankle_glob), under
 
 

@@ -14,8 +14,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..core.rotations import axis_angle_to_matrix, rotation_between
 from ..core.skeleton import PARENTS, Skeleton
+from .two_bone import two_bone
 
 HEAD = 15
 # (shoulder, elbow, wrist, index of the wrist in the tracking, the elbow's hinge in its own frame
@@ -28,10 +28,6 @@ def _t(m: np.ndarray) -> np.ndarray:
     return np.swapaxes(m, -1, -2)
 
 
-def _unit(v: np.ndarray) -> np.ndarray:
-    return v / np.maximum(np.linalg.norm(v, axis=-1, keepdims=True), 1e-12)
-
-
 def reach_tracking(skeleton: Skeleton, local_rot: np.ndarray, root_pos: np.ndarray,
                    track_rot: np.ndarray, track_pos: np.ndarray) -> np.ndarray:
     """Local rotations (F, 22, 3, 3) of poses at root positions (F, 3) → the same with the head and
@@ -40,20 +36,9 @@ def reach_tracking(skeleton: Skeleton, local_rot: np.ndarray, root_pos: np.ndarr
     glob, pos = skeleton.forward_kinematics(local, root_pos)
     local[:, HEAD] = _t(glob[:, PARENTS[HEAD]]) @ track_rot[:, 0]
     for shoulder, elbow, wrist, k, hinge in ARMS:
-        s, e, w = pos[:, shoulder], pos[:, elbow], pos[:, wrist]
         upper, fore = np.linalg.norm(skeleton.offsets[elbow]), np.linalg.norm(skeleton.offsets[wrist])
-        reach = np.clip(np.linalg.norm(track_pos[:, k] - s, axis=-1), abs(upper - fore) + REACH_MARGIN,
-                        upper + fore - REACH_MARGIN)
-        # The elbow: from its interior angle now to the one that puts the wrist `reach` from the shoulder.
-        to_s, to_w = _unit(s - e), _unit(w - e)
-        now = np.arccos(np.clip(np.sum(to_s * to_w, axis=-1), -1.0, 1.0))
-        wanted = np.arccos(np.clip((upper ** 2 + fore ** 2 - reach ** 2) / (2 * upper * fore), -1.0, 1.0))
-        normal = np.cross(to_s, to_w)
-        straight = np.linalg.norm(normal, axis=-1) < 1e-6
-        normal = np.where(straight[:, None], glob[:, elbow] @ hinge, normal)
-        bend = axis_angle_to_matrix(_unit(normal) * (wanted - now)[:, None])
-        bent_wrist = e + np.einsum("fij,fj->fi", bend, w - e)
-        swing = rotation_between(bent_wrist - s, track_pos[:, k] - s)
+        bend, swing = two_bone(pos[:, shoulder], pos[:, elbow], pos[:, wrist], glob[:, elbow], hinge,
+                               track_pos[:, k], upper, fore, REACH_MARGIN)
         shoulder_glob = swing @ glob[:, shoulder]
         elbow_glob = swing @ bend @ glob[:, elbow]
         local[:, shoulder] = _t(glob[:, PARENTS[shoulder]]) @ shoulder_glob

@@ -29,10 +29,14 @@ export interface FootSettings {
   plantS: number;
   /** Seconds over which a foot let go returns to the pose's own. */
   releaseS: number;
+  /** Metres: a planted foot lets go when the pose's own ankle is this far from its anchor (horizontally). */
+  driftM: number;
+  /** Seconds: the time constant over which a planted anchor creeps towards the pose's own ankle; 0: held. */
+  followS: number;
 }
 
 /** Python's FootSettings() defaults; feet.test.ts holds them equal to tests/fixtures/feet.json's. */
-export const DEFAULT_FOOT_SETTINGS: FootSettings = { plantAbove: 0.5, releaseBelow: 0.5, plantS: 0, releaseS: 0.2 };
+export const DEFAULT_FOOT_SETTINGS: FootSettings = { plantAbove: 0.7, releaseBelow: 0.5, plantS: 0, releaseS: 0.2, driftM: 0.2, followS: 1 };
 
 /** A leg's state: whether its foot is planted, and how far (0 … 1) its ankle is carried to the anchor. */
 export interface LegState { planted: boolean; weight: number }
@@ -56,9 +60,9 @@ export class FootLock {
   private readonly shown: [Vec3 | null, Vec3 | null] = [null, null];  // each ankle where it was last drawn
 
   constructor(private readonly skeleton: Skeleton, readonly settings: FootSettings = DEFAULT_FOOT_SETTINGS) {
-    const { plantAbove, releaseBelow, plantS, releaseS } = settings;
-    if (!(releaseBelow >= 0 && releaseBelow <= plantAbove && plantAbove <= 1 && plantS >= 0 && releaseS >= 0)) {
-      throw new Error(`foot stage: need 0 ≤ releaseBelow ≤ plantAbove ≤ 1 and non-negative times, got ${JSON.stringify(settings)}`);
+    const { plantAbove, releaseBelow, plantS, releaseS, driftM, followS } = settings;
+    if (!(releaseBelow >= 0 && releaseBelow <= plantAbove && plantAbove <= 1 && plantS >= 0 && releaseS >= 0 && driftM > 0 && followS >= 0)) {
+      throw new Error(`foot stage: need 0 ≤ releaseBelow ≤ plantAbove ≤ 1, non-negative times and a positive drift, got ${JSON.stringify(settings)}`);
     }
   }
 
@@ -93,8 +97,13 @@ export class FootLock {
       if (!state.planted && p > s.plantAbove && where !== null) {
         state.planted = true;
         this.anchor[leg] = [where[0], clamp(where[1], ANKLE_FLOOR, ANKLE_PLANTED), where[2]];
-      } else if (state.planted && (p < s.releaseBelow || norm(sub(this.anchor[leg], pos[hip])) > upper + lower + OVERREACH)) {
+      } else if (state.planted && (p < s.releaseBelow || norm(sub(this.anchor[leg], pos[hip])) > upper + lower + OVERREACH
+        || Math.hypot(this.anchor[leg][0] - pos[ankle][0], this.anchor[leg][2] - pos[ankle][2]) > s.driftM)) {
         state.planted = false;
+      }
+      if (state.planted && s.followS > 0) {  // the anchor creeps towards the pose's own ankle
+        const creep = 1 - Math.exp(-dt / s.followS);
+        for (const i of [0, 2]) this.anchor[leg][i] += creep * (pos[ankle][i] - this.anchor[leg][i]);
       }
       state.weight = ramp(state.weight, state.planted ? 1 : 0, dt, state.planted ? s.plantS : s.releaseS);
       const w = state.weight;

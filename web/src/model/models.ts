@@ -127,35 +127,33 @@ function concat(parts: Float32Array[]): Float32Array {
   return out;
 }
 
-export class RegressionModel implements MotionModel {
+/** A model that reads only the conditions (B · W · 54): one run of its session, one named output. */
+abstract class ConditionModel {
   readonly window: number;
   readonly fps: number;
 
-  constructor(private readonly session: InferenceSession, private readonly TensorClass: TensorCtor, sidecar: Sidecar) {
+  constructor(private readonly session: InferenceSession, private readonly TensorClass: TensorCtor, sidecar: { window: number; fps: number }) {
     this.window = sidecar.window;
     this.fps = sidecar.fps;
   }
 
+  protected async run(cond: Float32Array, batch: number, output: string): Promise<Float32Array | undefined> {
+    const out = await this.session.run({ cond: new this.TensorClass('float32', cond, [batch, this.window, CONDITION_DIM]) });
+    return out[output]?.data as Float32Array | undefined;
+  }
+}
+
+export class RegressionModel extends ConditionModel implements MotionModel {
   async predict(cond: Float32Array, batch: number): Promise<Float32Array> {
-    const out = await this.session.run({ cond: new this.TensorClass('float32', cond, [batch, this.window, 54]) });
-    return out.motion.data as Float32Array;
+    return (await this.run(cond, batch, 'motion')) as Float32Array;
   }
 }
 
 /** The foot-contact estimator: conditions (B · W · 54, the body models' own) → per window, the probability
  * that each of CONTACT_JOINTS is planted at its last frame (B · 4). */
-export class ContactModel implements ContactEstimator {
-  readonly window: number;
-  readonly fps: number;
-
-  constructor(private readonly session: InferenceSession, private readonly TensorClass: TensorCtor, sidecar: ContactSidecar) {
-    this.window = sidecar.window;
-    this.fps = sidecar.fps;
-  }
-
+export class ContactModel extends ConditionModel implements ContactEstimator {
   async predict(cond: Float32Array, batch: number): Promise<Float32Array> {
-    const out = await this.session.run({ cond: new this.TensorClass('float32', cond, [batch, this.window, CONDITION_DIM]) });
-    const contact = out.contact?.data as Float32Array | undefined;
+    const contact = await this.run(cond, batch, 'contact');
     if (contact?.length !== batch * CONTACT_JOINTS.length) throw new Error(`the contact model gave ${contact?.length ?? 'no'} numbers for ${batch} windows, expected ${batch * CONTACT_JOINTS.length}`);
     return contact;
   }
