@@ -30,7 +30,8 @@ def test_card_tables_come_from_the_reports_and_sidecars(tmp_path):
     card = tmp_path / "models/MODEL_CARD.md"
     card.write_text("# card\n<!-- training:start -->\nold\n<!-- training:end -->\n"
                     "<!-- results:start -->\nold\n<!-- results:end -->\n<!-- recipes:start -->\nold\n<!-- recipes:end -->\n"
-                    "<!-- spread:start -->\nold\n<!-- spread:end -->\ntail\n")
+                    "<!-- spread:start -->\nold\n<!-- spread:end -->\n<!-- shown:start -->\nold\n<!-- shown:end -->\n"
+                    "<!-- proportions:start -->\nold\n<!-- proportions:end -->\ntail\n")
     (tmp_path / "models/spread.json").write_text(json.dumps(  # shipped as its int8 variant alone
         {"kind": "diffusion", "model": {"depth": 3, "hidden": 256, "heads": 4}, "parameters": 4.0e6,
          "trained_steps": 99, "trained_hours": 9.2, "wasm_variant": "spread.int8.onnx"}))
@@ -46,9 +47,28 @@ def test_card_tables_come_from_the_reports_and_sidecars(tmp_path):
     (evals / "recipes").mkdir()
     for mode in ("offline", "online"):
         (evals / f"recipes/x0-fk_{mode}.json").write_text(json.dumps({**report, "mode": mode}))
+    # As shown: feet free and locked; the locked body skates at the ground truth's own speed, one
+    # source in the floor, and its contact estimate is scored.
+    (evals / "shown").mkdir()
+    o = report["overall"]
+    (evals / "shown/free.json").write_text(json.dumps({**report, "model": "models/bodiffusion.int8.onnx", "feet": None}))
+    locked = {**o, "foot_skate_cm_s": o["foot_skate_gt_cm_s"], "contact_fcacc": 91.0, "contact_f1": 95.0}
+    sources = {src: {**row, "floor_cm": 0.5 if src == "cmu" else 0.0} for src, row in report["per_source"].items()}
+    (evals / "shown/locked.json").write_text(json.dumps({**report, "overall": locked, "per_source": sources,
+                                                         "model": "models/bodiffusion.int8.onnx", "feet": {"plant_above": 0.7}}))
+    (evals / "proportions").mkdir()
+    (evals / "proportions/regression.json").write_text(json.dumps(
+        {**report, "model": "models/regression.onnx", "variants": {
+            "ours": {"overall": {"mpjpe_cm": 4.0}, "mpjpe_vs_ours": 1.0},
+            "legs +7 %": {"overall": {"mpjpe_cm": 4.4}, "mpjpe_vs_ours": 1.1}}}))
     update_card(card, evals)
     text = card.read_text()
     assert "\nold\n" not in text and text.endswith("tail\n")
+    assert "| BoDiffusion (ours) | locked | " in text and "| BoDiffusion (ours) | free | " in text
+    assert "- pooled: skating 1.00× the ground truth's (met, at most 2×)" in text
+    assert "- cmu: skating" in text and "floor 0.50 cm (NOT met, at most 0.3 cm)" in text
+    assert "- contact estimate: balanced accuracy 91.0 % (met, at least 90 %), F1 95.0 %" in text
+    assert "| legs +7 % | 4.40 (1.10×) |" in text
     # The live budget (5 steps, one sample) against the regression: equal numbers meet "at or below".
     assert f"- MPJPE {mpjpe_of(report)} against {mpjpe_of(report)}: met (at or below)." in text
     assert "- cmu: MPJPE" in text and "(+0.0 %): met (at most +10 %)." in text
@@ -84,7 +104,8 @@ def test_the_live_goal_says_where_it_is_not_met(tmp_path):
     (evals / "regression_subset.json").write_text(json.dumps(subset))  # another scope: a table of its own
     card = tmp_path / "MODEL_CARD.md"
     card.write_text("<!-- training:start --><!-- training:end --><!-- results:start --><!-- results:end -->"
-                    "<!-- recipes:start --><!-- recipes:end --><!-- spread:start --><!-- spread:end -->")
+                    "<!-- recipes:start --><!-- recipes:end --><!-- spread:start --><!-- spread:end -->"
+                    "<!-- shown:start --><!-- shown:end --><!-- proportions:start --><!-- proportions:end -->")
     update_card(card, evals)
     text = card.read_text()
     assert f"- MPJPE {mpjpe_of(worse)} against {mpjpe_of(report)}: NOT met (at or below)." in text
