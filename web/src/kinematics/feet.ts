@@ -5,8 +5,9 @@
  * It runs last (after the 1€ filter and the arms' IK), one shown frame at a time and causally, so
  * that the live path runs it at the display rate and playback at the recording's.
  */
-import { type Mat3, type Vec3, apply, axisAngleToMatrix, cross, multiply, rotationBetween, transpose } from './rotations';
+import { type Mat3, type Vec3, apply, multiply, rotationBetween, transpose } from './rotations';
 import type { Skeleton } from './skeleton';
+import { add, clamp, norm, reachable, sub, twoBone, unit } from './twoBone';
 
 /** Hip, knee, ankle, toe, and the knee's hinge in its own frame for a straight leg (bending about it swings the shin back). */
 const LEGS: [number, number, number, number, Vec3][] = [[1, 4, 7, 10, [-1, 0, 0]], [2, 5, 8, 11, [-1, 0, 0]]];
@@ -41,11 +42,6 @@ export const DEFAULT_FOOT_SETTINGS: FootSettings = { plantAbove: 0.7, releaseBel
 /** A leg's state: whether its foot is planted, and how far (0 … 1) its ankle is carried to the anchor. */
 export interface LegState { planted: boolean; weight: number }
 
-const sub = (a: Vec3, b: Vec3): Vec3 => [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
-const add = (a: Vec3, b: Vec3): Vec3 => [a[0] + b[0], a[1] + b[1], a[2] + b[2]];
-const norm = (a: ArrayLike<number>) => Math.hypot(a[0], a[1], a[2]);
-const unit = (a: Vec3): Vec3 => { const n = Math.max(norm(a), 1e-12); return [a[0] / n, a[1] / n, a[2] / n]; };
-const clamp = (x: number, lo: number, hi: number) => Math.min(hi, Math.max(lo, x));
 
 function ramp(weight: number, goal: number, dt: number, seconds: number): number {
   if (seconds <= 0) return goal;
@@ -114,7 +110,7 @@ export class FootLock {
       target[1] = Math.max(target[1], ANKLE_FLOOR);
       // Where the leg will put it (on the ray from the hip, as far as it reaches): the next anchor.
       const to = sub(target, pos[hip]);
-      this.shown[leg] = add(pos[hip], scale(unit(to), reachOf(this.skeleton, knee, ankle, norm(to))));
+      this.shown[leg] = add(pos[hip], scale(unit(to), reachable(norm(to), ...boneLengths(this.skeleton, knee, ankle), REACH_MARGIN)));
       return target;
     }) as [Vec3, Vec3];
   }
@@ -126,11 +122,6 @@ function boneLengths(skeleton: Skeleton, knee: number, ankle: number): [number, 
   return [norm(skeleton.offsets[knee]), norm(skeleton.offsets[ankle])];
 }
 
-/** How far from the hip the leg puts its ankle when asked for `distance`: within what it can bend to. */
-function reachOf(skeleton: Skeleton, knee: number, ankle: number, distance: number): number {
-  const [upper, lower] = boneLengths(skeleton, knee, ankle);
-  return clamp(distance, Math.abs(upper - lower) + REACH_MARGIN, upper + lower - REACH_MARGIN);
-}
 
 /**
  * A frame's local rotations, in place: each leg's ankle onto its target by two-bone IK (or as near as
@@ -145,16 +136,8 @@ export function placeLegs(skeleton: Skeleton, local: Mat3[], glob: Mat3[], pos: 
     let [hipGlob, kneeGlob, anklePos] = [glob[hip], glob[knee], a];
     if (moved) {
       const [upper, lower] = boneLengths(skeleton, knee, ankle);
-      const reach = reachOf(skeleton, knee, ankle, norm(sub(target, h)));
-      const toH = unit(sub(h, k));
-      const toA = unit(sub(a, k));
-      const now = Math.acos(clamp(toH[0] * toA[0] + toH[1] * toA[1] + toH[2] * toA[2], -1, 1));
-      const wanted = Math.acos(clamp((upper ** 2 + lower ** 2 - reach ** 2) / (2 * upper * lower), -1, 1));
-      let normal = cross(toH, toA);
-      if (norm(normal) < 1e-6) normal = apply(glob[knee], hinge);
-      const bend = axisAngleToMatrix(scale(unit(normal), wanted - now));
-      const bentAnkle = add(k, apply(bend, sub(a, k)));
-      const swing = rotationBetween(sub(bentAnkle, h), sub(target, h));
+      const reach = reachable(norm(sub(target, h)), upper, lower, REACH_MARGIN);
+      const { bend, swing } = twoBone(h, k, a, glob[knee], hinge, target, upper, lower, REACH_MARGIN);
       hipGlob = multiply(swing, glob[hip]);
       kneeGlob = multiply(swing, multiply(bend, glob[knee]));
       anklePos = add(h, scale(unit(sub(target, h)), reach));
