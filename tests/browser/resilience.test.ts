@@ -22,12 +22,12 @@ describe('the page on its own', () => {
     const fetched: string[] = [];
     page.on('request', (r) => { if (r.url().endsWith('.onnx')) fetched.push(r.url().split('/').pop()!); });
     await waitFor(page, () => api()?.ready(), 'the offline synthesis', 120_000);
-    expect(fetched).toEqual(['bodiffusion.int8.onnx']);
+    expect(fetched).toEqual(['bodiffusion.int8.onnx', 'contact.onnx']);  // the foot stage's estimator comes with the first model
     const model = page.locator('.lil-controller', { has: page.locator('.lil-name', { hasText: /^model$/ }) }).locator('select');
     await page.evaluate(() => { (window as any).before = JSON.stringify(api().offlinePoses()); });
     await model.selectOption({ label: 'regression baseline' });
     await waitFor(page, () => api().ready() && JSON.stringify(api().offlinePoses()) !== (window as any).before, 'the regression\'s poses', 120_000);
-    expect(fetched).toEqual(['bodiffusion.int8.onnx', 'regression.onnx']);
+    expect(fetched).toEqual(['bodiffusion.int8.onnx', 'contact.onnx', 'regression.onnx']);  // the contact model is shared
     expect(log.errors).toEqual([]);
     await page.close();
   });

@@ -61,7 +61,7 @@ describe('the spread view', () => {
       expect(await page.evaluate(() => api().status())).toContain(`Ignored spread=${bad}: it must be a whole number from 2 to 8.`);
       await page.waitForTimeout(1500);
       expect(await page.evaluate(() => api().spread().drawn)).toBe(0);
-      expect(fetched).toEqual(['bodiffusion.int8.onnx']);
+      expect(fetched).toEqual(['bodiffusion.int8.onnx', 'contact.onnx']);
       expect(log.errors).toEqual([]);
       await page.close();
     }

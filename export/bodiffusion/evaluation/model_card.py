@@ -310,7 +310,7 @@ def shown_section(shown_dir: Path) -> str:
             lines += ["", f"The foot stage's goals, {NAMES[model]}:", ""] + _feet_goals(reports[(model, "free")], reports[(model, "locked")])
     performers = [(m, r) for (m, feet), r in sorted(reports.items()) if feet == "locked" and "per_subject" in r]
     if performers:
-        lines += ["", "Per performer (as shown, feet locked), MPJPE / Lower PE cm — Bandai names no actors, so its rows are styles:", "",
+        lines += ["", "Per performer (as shown, feet locked), MPJPE / Lower PE cm — Bandai names no actors: its rows are its two datasets:", "",
                   "| performer | clips | frames | " + " | ".join(NAMES.get(m, m) for m, _ in performers) + " |",
                   "|---|---|---|" + "---|" * len(performers)]
         for name, row in performers[0][1]["per_subject"].items():

@@ -10,6 +10,9 @@ import { ALIVE_EVERY_MS, type Backend, type ModelFiles, type ModelName, type Rep
 
 export type Ready = Extract<Reply, { type: 'ready' }>;
 
+/** What the requests pending on a worker that died are rejected with: `onLost` has said so already. */
+export class WorkerLostError extends Error {}
+
 /** A request's poses, each pose's foot-contact probabilities (null: the model has no contact model), and the timings. */
 export interface Synthesised { poses: PoseFrame[]; contacts: Contact[] | null; timing: Timing }
 
@@ -102,7 +105,7 @@ export class Engine {
 
   private lose(reason: string): void {
     const starting = this.failStart;
-    this.stop(new Error(`the inference worker stopped: ${reason}`));
+    this.stop(new WorkerLostError(`the inference worker stopped: ${reason}`));
     if (starting) starting(new Error(`the inference worker stopped while loading: ${reason}`));
     else this.onLost(reason);
   }

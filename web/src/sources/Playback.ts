@@ -6,8 +6,7 @@
  * clip, streaming on each newly streamed pose. Beside it the ghost (the ground truth, or the body
  * synthesised when it was recorded live), and against the ground truth the live metrics.
  */
-import type { Engine } from '../app/Engine';
-import type { Synthesised } from '../app/Engine';
+import { type Engine, type Synthesised, WorkerLostError } from '../app/Engine';
 import { FootMetrics, JitterWindow, jointErrors, LOWER_BODY, mean } from '../app/liveMetrics';
 import type { Settings } from '../app/settings';
 import type { StatusLine } from '../app/StatusLine';
@@ -108,7 +107,8 @@ export class Playback implements Source {
       this.timing = result.timing;
       status.sayNotice();  // what the page chose or ignored stays said
     } catch (err) {
-      if (token === this.computeToken) status.say(`Synthesis failed: ${(err as Error).message}`, 'error');
+      // A worker that died is said by the page, which synthesises again once the new one is ready.
+      if (token === this.computeToken && !(err instanceof WorkerLostError)) status.say(`Synthesis failed: ${(err as Error).message}`, 'error');
     }
   }
 
