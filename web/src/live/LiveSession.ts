@@ -11,7 +11,7 @@
  * Latency is measured from the reading that completed a pose's newest tracking frame to the
  * display frame that first draws that pose (both on the page's frame clock).
  */
-import type { Engine } from '../app/Engine';
+import { type Engine, WorkerLostError } from '../app/Engine';
 import type { TrackingFrame } from '../kinematics/features';
 import { FootLock } from '../kinematics/feet';
 import { reachTracking } from '../kinematics/reach';
@@ -169,7 +169,9 @@ export class LiveSession {
       this.latest = { pose: result.poses[0], contact: result.contacts?.[0] ?? null, at: performance.now(), readAt, shown: false };
       this.readyLatency.add(this.latest.at - readAt);
       this.timing = result.timing;
-    }).catch((err: Error) => this.onError(err.message)).finally(() => {
+    }).catch((err: Error) => {
+      if (!(err instanceof WorkerLostError)) this.onError(err.message);  // a worker's death is told by its onLost, once
+    }).finally(() => {
       this.busy = false;
       this.request();
     });
