@@ -52,7 +52,7 @@ describe('contact estimates', async () => {
   it('takes a body model\'s contact_model only as an .onnx file beside it', () => {
     const body = JSON.parse(readFileSync('public/models/regression.json', 'utf8'));
     expect(checkSidecar(body).contact_model).toBe('contact.onnx');
-    const { contact_model: _, ...without } = body;
+    const { contact_model: _, files: __, ...without } = body;  // its files list the contact model too
     expect(checkSidecar(without).contact_model).toBeUndefined();
     expect(() => checkSidecar({ ...body, contact_model: '../elsewhere/contact.onnx' })).toThrow(/contact_model must name an \.onnx file beside it, got "\.\.\/elsewhere\/contact\.onnx"/);
   });

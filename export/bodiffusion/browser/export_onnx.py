@@ -71,8 +71,25 @@ def export_model(checkpoint: str | Path, out_dir: str | Path, name: str | None =
                           dynamic_shapes=tuple(dynamic.values()), external_data=False)
         diff = verify(model, tmp_path, kind, window)
         onnx_path.write_bytes(tmp_path.read_bytes())
-    json_path.write_text(json.dumps(sidecar(meta, name), indent=1))
+    write_sidecar(json_path, sidecar(meta, name))
     return onnx_path, json_path, diff
+
+
+def files_by_backend(meta: dict, folder: Path) -> dict:
+    """Every file beside a body model's sidecar that the page's worker loads on each backend, in its
+    order, with its size (the library's progress counts against it): the graph (on WASM the int8
+    `wasm_variant`), then the contact model's sidecar and graph. web/src/model/models.ts checks it."""
+    graph = f"{meta['name']}.onnx"
+    contact = [meta["contact_model"].removesuffix(".onnx") + ".json", meta["contact_model"]] if meta.get("contact_model") else []
+    graphs = {"webgpu": graph, "wasm": meta.get("wasm_variant", graph)}
+    return {backend: [{"name": f, "bytes": (folder / f).stat().st_size} for f in (first, *contact)]
+            for backend, first in graphs.items()}
+
+
+def write_sidecar(path: Path, meta: dict) -> None:
+    """A body model's sidecar, its `files` (last) listed afresh from the files beside it."""
+    meta = {k: v for k, v in meta.items() if k != "files"}
+    path.write_text(json.dumps({**meta, "files": files_by_backend(meta, path.parent)}, indent=1))
 
 
 def verify(model: torch.nn.Module, onnx_path: Path, kind: str, window: int) -> float:
@@ -156,5 +173,5 @@ def export_contact(checkpoint: str | Path, out_dir: str | Path, name: str = "con
     }, indent=1))
     for body in (out_dir / f"{m}.json" for m in body_models):
         if body.exists():
-            body.write_text(json.dumps({**json.loads(body.read_text()), "contact_model": onnx_path.name}, indent=1))
+            write_sidecar(body, {**json.loads(body.read_text()), "contact_model": onnx_path.name})
     return onnx_path, json_path, diff

@@ -19,7 +19,7 @@ import onnx
 import onnxruntime as ort
 from onnxruntime.quantization import QuantType, quantize_dynamic
 
-from .export_onnx import random_inputs
+from .export_onnx import random_inputs, write_sidecar
 
 KEPT_FLOAT = ("'cond_embed'", "'input_proj'", "'final_layer.linear'")  # name scopes of the layers kept in float32
 # Quantisation error, not rounding: the largest |int8 − float32| over random inputs, relative to the
@@ -62,7 +62,7 @@ def quantize_for_wasm(onnx_path: str | Path) -> tuple[Path, float]:
         diff = _relative_diff(onnx_path, tmp_path, meta["window"])
         shutil.copyfile(tmp_path, out)
     meta["wasm_variant"] = out.name  # the page loads this one where it runs on WASM
-    onnx_path.with_suffix(".json").write_text(json.dumps(meta, indent=1))
+    write_sidecar(onnx_path.with_suffix(".json"), meta)
     return out, diff
 
 

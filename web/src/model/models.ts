@@ -6,6 +6,7 @@
  */
 import type { InferenceSession, Tensor } from 'onnxruntime-web';
 import { CONDITION_DIM } from '../kinematics/features';
+import type { Backend } from '../worker/protocol';
 import { ddimSample, POSE_DIM, PREDICTIONS, type Schedule } from './ddim';
 import { frameNoise } from './frameNoise';
 import { onnxDenoiser } from './onnxDenoiser';
@@ -13,8 +14,13 @@ import type { ContactEstimator, MotionModel } from './synthesis';
 
 type TensorCtor = new (type: 'float32', data: Float32Array, dims: readonly number[]) => Tensor;
 
+/** A file beside the sidecar and its size in bytes. */
+export interface SidecarFile { name: string; bytes: number }
+
 export interface Sidecar {
   format: number;
+  /** The exported graph is `<name>.onnx`. */
+  name?: string;
   kind: 'diffusion' | 'regression';
   window: number;
   fps: number;
@@ -26,6 +32,17 @@ export interface Sidecar {
   wasm_variant?: string;
   /** The foot-contact estimator (beside this file, its description the .json of the same name); none: the foot stage does the floor only. */
   contact_model?: string;
+  /** Every file beside it that the worker loads on each backend, in order (export_onnx.py's write_sidecar): `filesOn`'s. */
+  files?: Record<Backend, SidecarFile[]>;
+}
+
+const BACKENDS: Backend[] = ['webgpu', 'wasm'];
+
+/** The files beside the sidecar that the worker loads on `backend`: the graph (on WASM the int8
+ * `wasm_variant`), then the contact model's sidecar and graph. */
+export function filesOn(s: Sidecar, backend: Backend): string[] {
+  const graph = backend === 'wasm' && s.wasm_variant ? s.wasm_variant : `${s.name}.onnx`;
+  return s.contact_model ? [graph, s.contact_model.replace(/\.onnx$/, '.json'), s.contact_model] : [graph];
 }
 
 /** The foot-contact estimator's description (export/bodiffusion/browser/export_onnx.py, export_contact). */
@@ -65,7 +82,20 @@ export function checkSidecar(value: unknown): Sidecar {
     throw new Error(`model description: wasm_variant must name an .onnx file beside it, got ${JSON.stringify(s.wasm_variant)}`);
   if (s.contact_model !== undefined && !(typeof s.contact_model === 'string' && /^[\w.-]+\.onnx$/.test(s.contact_model)))
     throw new Error(`model description: contact_model must name an .onnx file beside it, got ${JSON.stringify(s.contact_model)}`);
+  if (s.files !== undefined) checkFiles(s);
   return s;
+}
+
+/** `files` lists what the worker loads (its graph, its int8 variant and contact model as named above), each with its size. */
+function checkFiles(s: Sidecar): void {
+  for (const backend of BACKENDS) {
+    const listed = s.files?.[backend];
+    const names = Array.isArray(listed) ? listed.map((f) => f?.name) : listed;
+    if (JSON.stringify(names) !== JSON.stringify(filesOn(s, backend)))
+      throw new Error(`model description: files.${backend} must list ${filesOn(s, backend).join(', ')}, got ${JSON.stringify(names)}`);
+    const bad = (listed as SidecarFile[]).find((f) => !(Number.isInteger(f.bytes) && f.bytes > 0));
+    if (bad) throw new Error(`model description: files.${backend}: ${bad.name} must have its size in bytes, got ${JSON.stringify(bad.bytes)}`);
+  }
 }
 
 export function checkContactSidecar(value: unknown): ContactSidecar {
