@@ -5,7 +5,7 @@ import { defineConfig, type Plugin } from 'vitest/config';
 
 // onnxruntime-web's threaded runtime starts its thread pool from its own .mjs, so that file and its
 // .wasm are served as they are, under /ort/ (copied into the build, mapped in the dev server).
-const ORT_FILES = ['ort-wasm-simd-threaded.asyncify.mjs', 'ort-wasm-simd-threaded.asyncify.wasm'];
+export const ORT_FILES = ['ort-wasm-simd-threaded.asyncify.mjs', 'ort-wasm-simd-threaded.asyncify.wasm'];
 const ortDist = (f: string) => `node_modules/onnxruntime-web/dist/${f}`;
 export function ortRuntime(): Plugin {
   return {

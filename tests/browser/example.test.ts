@@ -7,14 +7,10 @@ import { existsSync, readFileSync } from 'node:fs';
 import type { Browser, Page } from 'playwright-core';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { ANKLE_FLOOR, TOE_FLOOR } from '../../web/src/kinematics/feet';
-import { matrixToQuat, quatToMatrix, type Vec3 } from '../../web/src/kinematics/rotations';
-import { parseRecording } from '../../web/src/recording/recording';
-import { GRIP_TO_WRIST, toJoint, toSource, VIEWER_TO_HEAD } from '../../web/src/xr/xrPoses';
+import type { Vec3 } from '../../web/src/kinematics/rotations';
 import { launch, type Logged, openPage, startExample, waitFor } from './harness';
+import { distance, expectOnTheFloor, footHeights, installQuest, RIGHT_WRIST, stand as standAt, seen as seenOn, wristOffsets } from './quest';
 
-const STANDING = parseRecording(readFileSync('public/recordings/walk.json', 'utf8')).tracking[0];
-const [LEFT_WRIST, RIGHT_WRIST] = [20, 21];
-const FEET = [7, 8, 10, 11];  // ankles and toes
 const TALLER = 1.1;
 const AVATAR = '../shared/avatar/quaternius-human-male.glb';
 
@@ -22,19 +18,13 @@ let browser: Browser;
 let example: { url: string; stop: () => void };
 let page: Page;
 let log: Logged;
+const stand = (size: number, raised?: Vec3) => standAt(page, size, raised);
+const seen = () => seenOn(page);
 
 beforeAll(async () => {
   example = await startExample();
   browser = await launch();
-  ({ page, log } = await openPage(browser, example.url, async (p) => {
-    await p.addInitScript({ path: 'node_modules/iwer/build/iwer.min.js' });
-    await p.addInitScript(() => {
-      const IWER = (window as any).IWER;
-      const device = new IWER.XRDevice(IWER.metaQuest3);
-      device.installRuntime({ forceInstall: true });
-      (window as any).xrDevice = device;
-    });
-  }));
+  ({ page, log } = await openPage(browser, example.url, installQuest));
   await waitFor(page, () => (window as any).body && document.querySelector('#VRButton'), 'the model and the VR button', 120_000);
 });
 
@@ -42,57 +32,6 @@ afterAll(async () => {
   await browser?.close();
   example?.stop();
 });
-
-/** Puts the headset and controllers where a person `size` times the model's, standing, has them;
- * the right wrist `raised` (metres, in the room) from there. */
-async function stand(size: number, raised: Vec3 = [0, 0, 0]): Promise<void> {
-  const joint = (k: number) => ({ rot: STANDING.rot[k], pos: STANDING.pos[k].map((v, i) => v * size + (k === 2 ? raised[i] : 0)) as Vec3 });
-  const device = (k: number, offset: typeof VIEWER_TO_HEAD) => {
-    const { rot, pos } = toSource(joint(k), offset);
-    return { pos, quat: matrixToQuat(rot) };
-  };
-  const poses = { head: device(0, VIEWER_TO_HEAD), left: device(1, GRIP_TO_WRIST.left), right: device(2, GRIP_TO_WRIST.right) };
-  await page.evaluate((poses) => {
-    const device = (window as any).xrDevice;
-    const place = (target: any, { pos, quat }: { pos: number[]; quat: number[] }) => {
-      target.position.set(pos[0], pos[1], pos[2]);
-      target.quaternion.set(quat[0], quat[1], quat[2], quat[3]);
-    };
-    place(device, poses.head);
-    place(device.controllers.left, poses.left);
-    place(device.controllers.right, poses.right);
-  }, poses);
-}
-
-/** In one XR frame: where the controllers put the wrists (their grip spaces carried to the wrist
- * joints), and the avatar's joints as three.js draws them. */
-async function seen(): Promise<{ wrists: Record<'left' | 'right', Vec3>; joints: Vec3[]; scale: number }> {
-  const raw = await page.evaluate(() => new Promise<any>((resolve) => {
-    const session = (window as any).xrDevice.activeSession;
-    session.requestReferenceSpace('local-floor').then((space: XRReferenceSpace) => session.requestAnimationFrame((_t: number, frame: XRFrame) => {
-      const grips: Record<string, { p: number[]; q: number[] }> = {};
-      for (const source of session.inputSources as XRInputSource[]) {
-        const { position: p, orientation: q } = frame.getPose(source.gripSpace!, space)!.transform;
-        grips[source.handedness] = { p: [p.x, p.y, p.z], q: [q.x, q.y, q.z, q.w] };
-      }
-      resolve({ grips, joints: (window as any).avatar.jointPositions(), scale: (window as any).body.scale });
-    }));
-  }));
-  const wrist = (side: 'left' | 'right') => toJoint({ rot: quatToMatrix(raw.grips[side].q), pos: raw.grips[side].p }, GRIP_TO_WRIST[side]).pos;
-  return { wrists: { left: wrist('left'), right: wrist('right') }, joints: raw.joints, scale: raw.scale };
-}
-
-const distance = (a: number[], b: number[]) => Math.hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]);
-const wristOffsets = (s: Awaited<ReturnType<typeof seen>>) => [distance(s.joints[LEFT_WRIST], s.wrists.left), distance(s.joints[RIGHT_WRIST], s.wrists.right)];
-const footHeights = (s: Awaited<ReturnType<typeof seen>>) => FEET.map((j) => s.joints[j][1]);
-
-/** Standing: the lower toe near the floor (the recording's person has it 1.6 cm up; the avatar 2–5
- * cm), neither ankle lifted (theirs: 7–8 cm up). Uncalibrated, the taller person's toes are 11 cm up. */
-function expectOnTheFloor([leftAnkle, rightAnkle, leftToe, rightToe]: number[]): void {
-  expect(Math.min(leftToe, rightToe)).toBeGreaterThan(-0.03);
-  expect(Math.min(leftToe, rightToe)).toBeLessThan(0.07);
-  expect(Math.max(leftAnkle, rightAnkle)).toBeLessThan(0.13);
-}
 
 describe('the minimal example, with an emulated headset', () => {
   it('enters VR from the button and draws a body', async () => {

@@ -45,6 +45,11 @@ export async function startExample(): Promise<{ url: string; stop: () => void }>
   return serve('scripts/example.mjs', (port) => ['--no-build', '--host', '127.0.0.1', '--port', String(port)]);
 }
 
+/** An app's built `folder` (its index.html at /) with the shipped models at /models/, as `npm run example` serves (scripts/example.mjs). */
+export async function startSite(folder: string): Promise<{ url: string; stop: () => void }> {
+  return serve('scripts/example.mjs', (port) => ['--site', folder, '--host', '127.0.0.1', '--port', String(port)]);
+}
+
 export async function launch(): Promise<Browser> {
   if (!CHROMIUM) throw new Error('Chromium not found (apt-get install chromium, or set CHROMIUM)');
   return chromium.launch({

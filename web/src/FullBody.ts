@@ -8,7 +8,7 @@
  */
 import * as THREE from 'three';
 import { Engine, type Ready } from './app/Engine';
-import { GlbAvatar } from './avatar/GlbAvatar';
+import type { GlbAvatar } from './avatar/GlbAvatar';
 import type { TrackingFrame } from './kinematics/features';
 import { type Mat3, type Quat, quatToMatrix, type Vec3 } from './kinematics/rotations';
 import { defaultSkeleton } from './kinematics/skeleton';
@@ -28,8 +28,8 @@ export interface FullBodyOptions {
   model: string;
   /** Where the model runs: 'auto' (the default) takes WebGPU on a real GPU and WASM elsewhere. */
   backend?: Backend | 'auto';
-  /** URL of the folder with onnxruntime-web's .wasm and .mjs files: by default the `ort/` that
-   * `npm run build:lib` puts beside this module; give it where a bundler moves the module. */
+  /** URL of a folder with onnxruntime-web's `ort-wasm-simd-threaded.asyncify.mjs` and `.wasm`: by
+   * default the package's own (its `ort/`, which a bundler copies with the library). */
   runtime?: string;
   /**
    * 'locked' (the default): a foot the model's contact estimate says is planted is held where it was
@@ -37,7 +37,13 @@ export interface FullBodyOptions {
    * 'free': the legs as the model gives them (its feet slide and can sink into the floor).
    */
   feet?: 'locked' | 'free';
+  /** Told as the model's files arrive (the graph, its contact model's: its description's `files` for
+   * the backend): bytes `loaded` so far of `total`, and the URL of the `file` arriving. Where the
+   * description lists no files, `loaded` and `total` are the arriving file's alone. */
+  onProgress?: (progress: LoadProgress) => void;
 }
+
+export interface LoadProgress { file: string; loaded: number; total: number }
 
 /** A tracked joint in the reference space: metres, +Y up, the floor at y = 0. */
 export interface TrackedJoint {
@@ -113,7 +119,10 @@ export class FullBody {
     const feet = options.feet ?? 'locked';
     if (!FEET.includes(feet)) throw new TypeError(`FullBody.create: feet must be one of ${FEET.join(', ')}, got ${JSON.stringify(feet)}`);
     const runtime = runtimeFolder(options.runtime);
+    const { onProgress } = options;
+    if (onProgress !== undefined && typeof onProgress !== 'function') throw new TypeError(`FullBody.create: onProgress must be a function, got ${shown(onProgress)}`);
     const engine = new Engine();
+    engine.onProgress = (file, loaded, total) => onProgress?.({ file, loaded, total });
     const start = () => engine.start(backend, { [MODEL]: files }, runtime);
     let ready: Ready;
     try {
@@ -153,6 +162,8 @@ export class FullBody {
       if (!response.ok) throw new Error(`FullBody.loadAvatar: ${source}: ${response.status} ${response.statusText || 'not found'}`);
       file = await response.blob();
     }
+    // three's GLTFLoader and three-vrm are loaded with the first avatar file, not with the library.
+    const { GlbAvatar } = await import('./avatar/GlbAvatar');
     try {
       return await GlbAvatar.load(file, defaultSkeleton);
     } catch (err) {
@@ -271,10 +282,9 @@ function modelFiles(model: unknown): ModelFiles {
   return { onnx: onnx.href, json: json.href };
 }
 
-/** The runtime folder's URL, ending in '/' (onnxruntime appends file names to it). */
-function runtimeFolder(runtime: unknown): string {
-  const here = import.meta.url;  // not `new URL(…, import.meta.url)`: vite would look for ort/ as an asset at build time
-  if (runtime === undefined) return new URL('ort/', here).href;  // where build:lib puts it
+/** The runtime folder's URL, ending in '/' (onnxruntime appends file names to it); undefined: the engine's default (worker/runtime.ts). */
+function runtimeFolder(runtime: unknown): string | undefined {
+  if (runtime === undefined) return undefined;
   if (typeof runtime !== 'string' || !runtime) throw new TypeError(`FullBody.create: runtime must be the URL of onnxruntime-web's folder, got ${JSON.stringify(runtime)}`);
   const url = new URL(runtime, document.baseURI);
   if (!url.pathname.endsWith('/')) url.pathname += '/';

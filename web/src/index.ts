@@ -1,9 +1,9 @@
 /**
- * bodiffusion-web as a library (`npm run build:lib`): FullBody turns the three points a headset
+ * bodiffusion-web as a library (`npm pack`, `npm run build:lib`): FullBody turns the three points a headset
  * tracks into a whole body and poses an avatar with it; Mannequin is an avatar that needs no file.
  */
 export { FullBody } from './FullBody';
-export type { Avatar, BodyPose, FullBodyOptions, TrackedJoint, TrackingReading } from './FullBody';
+export type { Avatar, BodyPose, FullBodyOptions, LoadProgress, TrackedJoint, TrackingReading } from './FullBody';
 export { Mannequin, type MannequinOptions } from './avatar/Mannequin';
 export type { GlbAvatar } from './avatar/GlbAvatar';
 export { CalibrationError } from './xr/calibration';

@@ -5,8 +5,9 @@
  */
 import type { TrackingFrame } from '../kinematics/features';
 import type { Contact, PoseFrame } from '../model/synthesis';
-import { ALIVE_EVERY_MS, type Backend, type ModelFiles, type ModelName, type Reply, type Request, type Sampling, type Timing, packTracking,
-  unpackContacts, unpackPoses } from '../worker/protocol';
+import { ALIVE_EVERY_MS, type Backend, type ModelFiles, type ModelName, type Reply, type Request, type Runtime, type Sampling, type Timing,
+  packTracking, unpackContacts, unpackPoses } from '../worker/protocol';
+import { defaultRuntime } from '../worker/runtime';
 
 export type Ready = Extract<Reply, { type: 'ready' }>;
 
@@ -30,9 +31,8 @@ export class Engine {
   onLost: (reason: string) => void = () => {};
 
   /** (Re)starts the worker and loads the models on the backend asked for; the worker finds
-   * onnxruntime's runtime files in the folder `runtime` (the site's ort/ by default). */
-  start(backend: Backend | 'auto', models: Partial<Record<ModelName, ModelFiles>>,
-    runtime = new URL('ort/', document.baseURI).href): Promise<Ready> {
+   * onnxruntime's runtime files at `runtime` (by default the site's ort/, or the library's own: worker/runtime.ts). */
+  start(backend: Backend | 'auto', models: Partial<Record<ModelName, ModelFiles>>, runtime: Runtime = defaultRuntime()): Promise<Ready> {
     this.stop(new Error('the worker was restarted'));
     const worker = new Worker(new URL('../worker/inference.worker.ts', import.meta.url), { type: 'module' });
     this.worker = worker;

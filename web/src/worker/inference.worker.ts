@@ -13,16 +13,25 @@ import { wasmThreads } from '../model/pageSampling';
 import { type Contact, contactsPerFrame, latestContact, type PoseFrame, sampleLatest, synthesizeLatest, synthesizeOffline,
   type MotionModel } from '../model/synthesis';
 import { chooseBackend, type GpuLike } from './chooseBackend';
-import { ALIVE_EVERY_MS, type Backend, type ModelFiles, type ModelName, packContacts, packPoses, type Reply, type Request, type Timing,
-  unpackTracking } from './protocol';
+import { ALIVE_EVERY_MS, type Backend, type ModelFiles, type ModelName, packContacts, packPoses, type Reply, type Request, type Runtime,
+  type Timing, unpackTracking } from './protocol';
 
 const scope = self as unknown as { postMessage(m: Reply, transfer?: Transferable[]): void; onmessage: ((e: MessageEvent<Request>) => void) | null };
 const smoothers = new Map<ModelName, OneEuroPoseFilter>();  // one stream at a time per model
 
-async function fetchWithProgress(url: string): Promise<Uint8Array> {
+async function fetched(url: string): Promise<Response> {
   const response = await fetch(url);
   if (!response.ok) throw new Error(`${url}: ${response.status} ${response.statusText || 'not found'}`);
-  const total = Number(response.headers.get('content-length') ?? 0);
+  return response;
+}
+
+/** Bytes of one model's files loaded so far, of `total`: the sidecar's `files` (see `loadOf`). */
+interface Load { loaded: number; total: number }
+
+/** The file's bytes; its progress is counted in `load`, or alone against its own length. */
+async function fetchWithProgress(url: string, load?: Load): Promise<Uint8Array> {
+  const response = await fetched(url);
+  const counted = load ?? { loaded: 0, total: Number(response.headers.get('content-length') ?? 0) };
   const reader = response.body!.getReader();
   const chunks: Uint8Array[] = [];
   let loaded = 0;
@@ -31,12 +40,19 @@ async function fetchWithProgress(url: string): Promise<Uint8Array> {
     if (done) break;
     chunks.push(value);
     loaded += value.length;
-    scope.postMessage({ type: 'progress', file: url, loaded, total });
+    counted.loaded += value.length;
+    scope.postMessage({ type: 'progress', file: url, loaded: counted.loaded, total: counted.total });
   }
   const out = new Uint8Array(loaded);
   let at = 0;
   for (const c of chunks) { out.set(c, at); at += c.length; }
   return out;
+}
+
+/** A count of the model's files against the sizes its sidecar lists, where it lists the graph loaded. */
+function loadOf(sidecar: Sidecar, on: Backend, graph: string): Load | undefined {
+  const listed = sidecar.files?.[on];
+  return listed && new URL(graph).pathname.endsWith(`/${listed[0].name}`) ? { loaded: 0, total: listed.reduce((n, f) => n + f.bytes, 0) } : undefined;
 }
 
 async function createSession(bytes: Uint8Array, backend: Backend, file: string) {
@@ -56,12 +72,11 @@ type LoadedModel = { model: MotionModel; sidecar: Sidecar; contact: ContactModel
 /** The contact models by backend and URL: the body models share the one they name. */
 const contactModels = new Map<string, Promise<ContactModel>>();
 
-/** A description, checked by `check`; what is wrong with it names the file. */
-async function readJson<T>(json: string, what: string, check: (value: unknown) => T): Promise<T> {
-  const response = await fetch(json);
-  if (!response.ok) throw new Error(`${json}: ${response.status} ${response.statusText || 'not found'}`);
+/** A description, checked by `check`; what is wrong with it names the file. Its bytes are counted in `load` where it is one of a model's files. */
+async function readJson<T>(json: string, what: string, check: (value: unknown) => T, load?: Load): Promise<T> {
+  const text = load ? new TextDecoder().decode(await fetchWithProgress(json, load)) : await (await fetched(json)).text();
   try {
-    return check(await response.json());
+    return check(JSON.parse(text));
   } catch (err) {
     throw new Error(`${json} is not a valid ${what}: ${(err as Error).message}`);
   }
@@ -81,20 +96,22 @@ function onnxFile(files: ModelFiles, sidecar: Sidecar, on: Backend): string {
 async function loadSession(name: ModelName): Promise<LoadedModel> {
   const { files, sidecar } = offered.get(name)!;
   const file = onnxFile(files, sidecar, backend);
-  const session = await createSession(await fetchWithProgress(file), backend, file);
+  const load = loadOf(sidecar, backend, file);
+  const session = await createSession(await fetchWithProgress(file, load), backend, file);
   const model = sidecar.kind === 'diffusion' ? new DiffusionModel(session, ort.Tensor, sidecar) : new RegressionModel(session, ort.Tensor, sidecar);
-  const contact = sidecar.contact_model ? await contactModel(new URL(sidecar.contact_model, files.json).href, sidecar) : null;
+  const contact = sidecar.contact_model ? await contactModel(new URL(sidecar.contact_model, files.json).href, sidecar, load) : null;
   return { model, sidecar, contact };
 }
 
-/** The contact model at `file` (its description the .json of the same name), for a body model described by `body`. */
-function contactModel(file: string, body: Sidecar): Promise<ContactModel> {
+/** The contact model at `file` (its description the .json of the same name), for a body model described by `body`;
+ * its bytes counted in `load` (where it is loaded for this model, not shared from another's). */
+function contactModel(file: string, body: Sidecar, load?: Load): Promise<ContactModel> {
   const key = `${backend} ${file}`;
   if (!contactModels.has(key)) {
     const loading = (async () => {
       const json = file.replace(/\.onnx$/, '.json');
-      const sidecar = await readJson(json, 'contact model description', checkContactSidecar);
-      return new ContactModel(await createSession(await fetchWithProgress(file), backend, file), ort.Tensor, sidecar);
+      const sidecar = await readJson(json, 'contact model description', checkContactSidecar, load);
+      return new ContactModel(await createSession(await fetchWithProgress(file, load), backend, file), ort.Tensor, sidecar);
     })();
     contactModels.set(key, loading);
     loading.catch(() => contactModels.delete(key));  // tried again with the model's next load
@@ -120,8 +137,8 @@ function loaded(name: ModelName): Promise<LoadedModel> {
 }
 
 /** Chooses the backend, reads every sidecar and loads the first model (the page's default). */
-async function init(requested: Backend | 'auto', files: Partial<Record<ModelName, ModelFiles>>, runtime: string): Promise<Reply> {
-  // The runtime's own folder (the site's /ort/, see vite.config.ts): its thread pool needs its own .mjs.
+async function init(requested: Backend | 'auto', files: Partial<Record<ModelName, ModelFiles>>, runtime: Runtime): Promise<Reply> {
+  // The runtime's own files (worker/runtime.ts), not a bundled copy: its thread pool needs its own .mjs.
   ort.env.wasm.wasmPaths = runtime;
   // Under the dev server the runtime's thread workers go through vite's module pipeline and never
   // start (the session hangs), so `npm run dev` runs on one thread; built sites use up to four.

@@ -6,6 +6,9 @@ import type { Contact, PoseFrame } from '../model/synthesis';
 
 export type Backend = 'webgpu' | 'wasm';
 
+/** onnxruntime-web's runtime: the URL of the folder with its .mjs and .wasm, or of each file (where a bundler renamed them). */
+export type Runtime = string | { mjs: string; wasm: string };
+
 export const ALIVE_EVERY_MS = 1000;
 /** 'spread': the paper-recipe ε-model whose samples the spread view draws (public/models/spread.json). */
 export type ModelName = 'diffusion' | 'regression' | 'spread';
@@ -17,8 +20,8 @@ export interface ModelFiles { onnx: string; json: string; int8?: boolean }
 export interface Sampling { steps: number; samples: number }
 
 export type Request =
-  /** `runtime`: the URL of the folder with onnxruntime-web's .wasm and .mjs files; model URLs are absolute. */
-  | { type: 'init'; backend: Backend | 'auto'; models: Partial<Record<ModelName, ModelFiles>>; runtime: string }
+  /** `runtime`: where onnxruntime-web's .mjs and .wasm are; model URLs are absolute. */
+  | { type: 'init'; backend: Backend | 'auto'; models: Partial<Record<ModelName, ModelFiles>>; runtime: Runtime }
   /** `reach`: the head and wrists put at their tracking (kinematics/reach.ts). */
   | { type: 'offline'; id: number; model: ModelName; sampling: Sampling; tracking: Float32Array; frames: number; reach: boolean }
   /**
