@@ -38,6 +38,10 @@ export interface LiveSettings {
 /** Which feet the foot stage holds planted. */
 export interface PlantedFeet { left: boolean; right: boolean }
 
+/** One pose's way through the live path, on performance.now()'s clock (ms): the reading that completed
+ * its newest tracking frame, the request to the worker, the result's arrival, and the worker's timings. */
+export interface PoseTiming { readAt: number; sentAt: number; at: number; timing: Timing }
+
 const MAX_EASE_MS = 1000 / 30;
 // Seconds: the foot stage's step at most, so that a stalled tab does not ease a foot in one frame.
 const MAX_FEET_DT = 0.1;
@@ -68,6 +72,8 @@ export class LiveSession {
   /** The tracking frame the newest pose was synthesised for. */
   latestTracking: TrackingFrame | null = null;
   timing: Timing | null = null;
+  /** Each pose as it arrives, after it became the newest (npm run bench:latency splits the latency so). */
+  onPoseTiming: (pose: PoseTiming) => void = () => {};
   onError: (message: string) => void = () => {};
 
   constructor(private readonly engine: Engine, private readonly settings: () => LiveSettings) {}
@@ -163,12 +169,14 @@ export class LiveSession {
     const { model, sampling, smooth, reach, feet } = this.settings();
     const window = [...this.frames];
     const readAt = this.newestReadingMs;
+    const sentAt = performance.now();
     this.engine.online(model, sampling, window, wanted - 1, smooth, reach, feet).then((result) => {
       this.latestTracking = window[window.length - 1];
       this.previous = this.latest ? { pose: this.blendAt(performance.now()) ?? this.latest.pose, at: this.latest.at } : null;
       this.latest = { pose: result.poses[0], contact: result.contacts?.[0] ?? null, at: performance.now(), readAt, shown: false };
       this.readyLatency.add(this.latest.at - readAt);
       this.timing = result.timing;
+      this.onPoseTiming({ readAt, sentAt, at: this.latest.at, timing: result.timing });
     }).catch((err: Error) => {
       if (!(err instanceof WorkerLostError)) this.onError(err.message);  // a worker's death is told by its onLost, once
     }).finally(() => {
