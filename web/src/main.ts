@@ -32,6 +32,7 @@ const display = new BodyDisplay(stage);
 const xrPanel = new XrPanel();  // the HUD inside XR; not in the body's group, whose mirror would flip its text
 stage.scene.add(xrPanel);
 stage.setQuality(settings.quality, options.renderScale);
+stage.drawing = options.draw;
 const status = new StatusLine(document.querySelector<HTMLDivElement>('#status')!);
 const puppet = new DesktopPuppet(app);
 const clock = new FrameClock();

@@ -12,6 +12,8 @@ export class Stage {
   private readonly background = new THREE.Color(0x1b1e24);
   private readonly fog = new THREE.Fog(0x1b1e24, 8, 20);
   private onFrame: ((now: number, frame?: XRFrame) => void) | null = null;
+  /** False: each frame's callback runs but nothing is rendered (the page's ?draw=off). */
+  drawing = true;
 
   /** `antialias` is fixed for the renderer's life (a WebGL context option). */
   constructor(container: HTMLElement, { antialias = true } = {}) {
@@ -43,7 +45,7 @@ export class Stage {
     this.renderer.setAnimationLoop((now, frame) => {
       this.onFrame?.(now, frame);
       if (!this.renderer.xr.isPresenting) this.controls.update();
-      this.renderer.render(this.scene, this.camera);
+      if (this.drawing) this.renderer.render(this.scene, this.camera);
     });
   }
 

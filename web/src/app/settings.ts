@@ -44,6 +44,8 @@ export interface PageOptions {
   settings: Settings;
   /** ?render-scale=10: the canvas and XR framebuffer at 10 % (npm run bench:xr measures the pipeline so). */
   renderScale: number;
+  /** False with ?draw=off: the frame loop runs (sources, body, HUD) but nothing is rendered (bench:xr: what the GL costs). */
+  draw: boolean;
   /** ?steps, ?samples: the sampling asked for (null: the model's default). */
   asked: { steps: number | null; samples: number | null };
   /** ?xr=emulate: an emulated headset (iwer) stands in for a real one. */
@@ -80,6 +82,7 @@ export function readPageOptions(search: string): PageOptions {
   return {
     settings,
     renderScale: (query.int('render-scale', 5, 100) ?? 100) / 100,
+    draw: query.choice('draw', ['on', 'off']) === 'on',
     asked: { steps: query.int('steps', 1, 50), samples: query.int('samples', 1, 8) },
     emulateXr: query.choice('xr', ['off', 'emulate']) === 'emulate',
     int8: query.text('weights') !== 'float32',
