@@ -7,8 +7,8 @@
  * scripted readings of a person standing on a timer at `--hz`, update() right after each reading.
  * Each cycle of the script: a 40 cm crouch (head and hands drop at once), standing up again, a
  * 40 cm side step and back, the right hand raised to the front and lowered, and a 25 cm jump.
- * Reported: reading → pose ready (the reading that completed the pose's newest 30 Hz frame → the
- * pose's arrival from the worker) and → first drawn, median and p95; each move's step response, the
+ * Reported: reading → pose ready (the newest reading the pose's window ends at → the pose's arrival
+ * from the worker) and → first drawn, median and p95; each move's step response, the
  * time from its first reading until the drawn pelvis (the hand, for the hand) is 50 % and 90 % of
  * the way from the steady state before to the steady state after (the jump: of the head's rise),
  * median over the cycles; and each stage's share.

@@ -1,8 +1,8 @@
 /**
  * `npm run bench:xr [-- --seconds 60 --json out.json --backend wasm --quality high --render-scales 100,10,off]`: the live WebXR path end to
  * end, in the built site in headless Chromium with an emulated Quest 3 (iwer, `?xr=emulate`)
- * walking the walk recording: tracking-to-pose latency (the reading that completed a pose's newest
- * tracking frame → the display frame that first draws it), median and 95th percentile, the same
+ * walking the walk recording: tracking-to-pose latency (the newest reading a pose's window ends at
+ * → the display frame that first draws it), median and 95th percentile, the same
  * up to the pose's arrival from the worker (before it waits for a display frame), the distance
  * from each drawn wrist to the controller's wrist read in the same display frame (median, p95), and
  * the median render rate, with the shipped diffusion model at the default DDIM steps; one session

@@ -9,6 +9,7 @@ import { defaultSkeleton } from '../../web/src/kinematics/skeleton';
 import { LiveSession } from '../../web/src/live/LiveSession';
 import type { Contact, PoseFrame } from '../../web/src/model/synthesis';
 import type { LiveSample } from '../../web/src/live/TrackingResampler';
+import type { TrackingFrame } from '../../web/src/kinematics/features';
 import { parseRecording } from '../../web/src/recording/recording';
 
 const walk = parseRecording(readFileSync('public/recordings/walk.json', 'utf8'));
@@ -95,6 +96,30 @@ describe('live easing', () => {
     while (live.latestPose() !== poses[1]) await new Promise((r) => setTimeout(r, 5));
     const shown = live.pose(performance.now() + 34)!;  // results came 150 ms apart
     shown.localRot.forEach((m, j) => m.forEach((v, i) => expect(v).toBeCloseTo(poses[1].localRot[j][i], 9)));
+  });
+});
+
+describe('live requests', () => {
+  it('give the worker, when it is free again, the window ending at the newest reading, not at the 30 Hz frame before it', async () => {
+    const asked: TrackingFrame[][] = [];
+    let answer = () => {};
+    const held = { online: (_m: unknown, _s: unknown, recent: TrackingFrame[]) => {
+      asked.push(recent);
+      return new Promise((r) => { answer = () => r({ poses: [modelPose], contacts: null, timing: { msPerForward: 1, msPerWindow: 5, windows: 1 } }); });
+    } } as unknown as Engine;
+    const live = new LiveSession(held, () => ({ model: 'diffusion', sampling: { steps: 5, samples: 1 }, window: 41, smooth: false, reach: false, feet: false }));
+    const frame = walk.tracking[0];
+    // The head walks on at 1 m/s along z, read at 90 Hz; the worker is busy until the 5th reading (between two frames).
+    const reading = (i: number) => frame.rot.map((rot, k) => ({ rot, pos: k ? frame.pos[k] : [frame.pos[0][0], frame.pos[0][1], frame.pos[0][2] + i / 90] })) as LiveSample['joints'];
+    for (let i = 0; i <= 4; i++) live.push({ time: i / 90, joints: reading(i) });
+    expect(asked.length).toBe(1);
+    answer();
+    await new Promise((r) => setTimeout(r, 0));
+    expect(asked.length).toBe(2);  // asked again at once: a frame (at 1/30 s) came meanwhile
+    const window = asked[1];
+    expect(window.length).toBe(2);
+    expect(window[1].pos[0][2]).toBeCloseTo(frame.pos[0][2] + 4 / 90, 9);  // at the newest reading, 1/90 s past the frame
+    expect(window[0].pos[0][2]).toBeCloseTo(frame.pos[0][2] + 4 / 90 - 1 / 30, 9);  // a 30 Hz frame before it
   });
 });
 

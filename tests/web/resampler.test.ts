@@ -84,6 +84,31 @@ describe('live tracking resampler', () => {
     expect(r.push({ time: 0.02, joints: truth(0.02) })).toEqual([]);
   });
 
+  it('moves the window forward to the newest reading, its frames still a 30 Hz frame apart', () => {
+    const r = new TrackingResampler();
+    const frames = run(r, irregular(2, 7));
+    const reading = r.readingTime!;
+    const past = reading * 30 - (frames.length - 1);  // how far into the next frame the newest reading is
+    expect(past).toBeGreaterThan(0.05);  // this seed's readings stop between two frames
+    const moved = r.atNewestReading(frames);
+    expect(moved.length).toBe(frames.length);
+    moved.forEach((f, i) => {
+      // The motion is linear in position and turns at a constant rate: the interpolated frames are exact.
+      const want = truth(reading - (moved.length - 1 - i) / 30);
+      for (let k = 0; k < 3; k++) {
+        want[k].pos.forEach((v, c) => expect(Math.abs(f.pos[k][c] - v)).toBeLessThan(1e-9));
+        Array.from(want[k].rot).forEach((v, c) => expect(Math.abs(f.rot[k][c] - v)).toBeLessThan(1e-6));
+      }
+    });
+    expect(frames[frames.length - 1].pos[0][0]).toBeLessThan(moved[moved.length - 1].pos[0][0] - 0.001);  // the 30 Hz frame is older
+  });
+
+  it('leaves a window whose newest frame is at the newest reading as it is', () => {
+    const r = new TrackingResampler();
+    const frames = run(r, [0, 1 / 90, 2 / 90, 1 / 30]);
+    expect(r.atNewestReading(frames)).toEqual(frames);
+  });
+
   it('waits for the head before producing anything', () => {
     const r = new TrackingResampler();
     expect(r.push({ time: 0, joints: [null, truth(0)[1], truth(0)[2]] })).toEqual([]);

@@ -1,15 +1,15 @@
 /**
  * The live path: readings at any rate → 30 Hz frames (TrackingResampler) → the causal model in the
- * worker, one request at a time for the newest frame → the latest poses, interpolated at the
- * display rate. Every live source (WebXR, the desktop puppet, a replayed stream) goes through it.
+ * worker, one request at a time for the newest frame (the window moved forward to the newest
+ * reading: TrackingResampler.atNewestReading) → the latest poses, interpolated at the display rate. Every live source (WebXR, the desktop puppet, a replayed stream) goes through it.
  * With `reach`, the drawn pose's head and wrists are put at the newest reading at every display
  * frame (reach.ts, on this thread), so the hands stay on the controllers however long the model
  * takes; the body is carried along the floor with the head, its spine and legs stay the model's.
  * `handOffsetCm` measures what is left: each drawn wrist's distance from its newest reading.
  * With `feet`, the foot stage (kinematics/feet.ts) runs last at every display frame, with the
  * newest pose's contact estimates: a planted foot stays where it was put down, none goes under the floor.
- * Latency is measured from the reading that completed a pose's newest tracking frame to the
- * display frame that first draws that pose (both on the page's frame clock).
+ * Latency is measured from the newest reading a pose's window ends at to the display frame that
+ * first draws that pose (both on the page's frame clock).
  */
 import { type Engine, WorkerLostError } from '../app/Engine';
 import type { TrackingFrame } from '../kinematics/features';
@@ -38,8 +38,8 @@ export interface LiveSettings {
 /** Which feet the foot stage holds planted. */
 export interface PlantedFeet { left: boolean; right: boolean }
 
-/** One pose's way through the live path, on performance.now()'s clock (ms): the reading that completed
- * its newest tracking frame, the request to the worker, the result's arrival, and the worker's timings. */
+/** One pose's way through the live path, on performance.now()'s clock (ms): the newest reading its window
+ * ends at, the request to the worker, the result's arrival, and the worker's timings. */
 export interface PoseTiming { readAt: number; sentAt: number; at: number; timing: Timing }
 
 const MAX_EASE_MS = 1000 / 30;
@@ -56,7 +56,6 @@ export class LiveSession {
   private busy = false;
   private frameCount = 0;
   private requested = -1;
-  private newestReadingMs = 0;
   private previous: { pose: PoseFrame; at: number } | null = null;
   private latest: { pose: PoseFrame; contact: Contact | null; at: number; readAt: number; shown: boolean } | null = null;
   private readonly feet = new FootLock(defaultSkeleton);
@@ -81,7 +80,6 @@ export class LiveSession {
   /** One reading; `sample.time` is on the page's frame clock, in seconds. */
   push(sample: LiveSample): void {
     for (const frame of this.resampler.push(sample)) {
-      this.newestReadingMs = sample.time * 1000;
       this.onTrackingFrame(frame);
       this.frames.push(frame);
       this.frameCount++;
@@ -167,8 +165,9 @@ export class LiveSession {
     this.requested = wanted;
     this.busy = true;
     const { model, sampling, smooth, reach, feet } = this.settings();
-    const window = [...this.frames];
-    const readAt = this.newestReadingMs;
+    // Made at the newest reading: the worker is often free only some way into a 30 Hz frame.
+    const window = this.resampler.atNewestReading(this.frames);
+    const readAt = this.resampler.readingTime! * 1000;
     const sentAt = performance.now();
     this.engine.online(model, sampling, window, wanted - 1, smooth, reach, feet).then((result) => {
       this.latestTracking = window[window.length - 1];

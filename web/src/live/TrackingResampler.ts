@@ -86,6 +86,29 @@ export class TrackingResampler {
     return out;
   }
 
+  /** The time of the newest reading taken (seconds); null before the first. */
+  get readingTime(): number | null {
+    return this.prev?.time ?? null;
+  }
+
+  /**
+   * `frames` (the newest 30 Hz frames made, oldest first) moved forward to the newest reading, still
+   * a frame apart: each but the last interpolated towards the one after it by the part of a frame
+   * the reading is past the newest, the last at the reading (newestReading). The model's window then
+   * ends at the reading rather than at the frame before it (up to a frame of 30 Hz older).
+   */
+  atNewestReading(frames: TrackingFrame[]): TrackingFrame[] {
+    const dt = 1 / this.opts.fps;
+    const u = this.prev ? Math.min(1, Math.max(0, (this.prev.time - (this.nextTime - dt)) / dt)) : 0;
+    if (!frames.length || u === 0) return [...frames];
+    const at = (f: TrackingFrame, k: number): Pose => ({ q: matrixToQuat(f.rot[k]), p: f.pos[k] });
+    const moved = frames.slice(0, -1).map((f, i) => {
+      const joints = [0, 1, 2].map((k) => mix(at(f, k), at(frames[i + 1], k), u));
+      return { rot: joints.map((j) => quatToMatrix(j.q)), pos: joints.map((j) => j.p) } as TrackingFrame;
+    });
+    return [...moved, this.newestReading(frames[frames.length - 1])];
+  }
+
   /** The newest 30 Hz frame with each joint that is tracked at the newest reading put where that
    * reading has it (up to a frame of 30 Hz fresher); a lost or recovering joint keeps its stand-in. */
   newestReading(frame: TrackingFrame): TrackingFrame {
