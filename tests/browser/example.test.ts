@@ -127,6 +127,29 @@ describe('the minimal example, with an emulated headset', () => {
     expect(said).toBe('FullBody.create: runtime must be the URL of onnxruntime-web\'s folder, got 5');
   });
 
+  it('says where the model runs and why, and refuses WebGPU asked for where it cannot run', async () => {
+    const here = await page.evaluate(() => ({ backend: (window as any).body.backend, note: (window as any).body.backendNote }));
+    console.log('backend:', here);
+    expect(here.backend).toBe('wasm');  // headless Chromium: WebGPU in software (or none), which 'auto' passes over
+    expect(here.note).toMatch(/^WebGPU .*: using WASM \(\d+ threads?\b/);
+    const bare = await launch({ webgpu: false });
+    try {
+      const { page: other } = await openPage(bare, example.url);
+      await waitFor(other, () => (window as any).body, 'the model', 120_000);
+      const said = await other.evaluate(async () => {
+        const { body } = window as any;
+        const webgpu = await body.constructor.create({ model: '/models/bodiffusion.onnx', backend: 'webgpu' }).then((b: any) => { b.dispose(); return 'loaded'; },
+          (e: Error) => e.message);
+        return { webgpu, backend: body.backend, note: body.backendNote };
+      });
+      expect(said.webgpu).toBe('FullBody.create: backend \'webgpu\' cannot run here: WebGPU has no adapter here (\'auto\' or \'wasm\' would run on WASM)');
+      expect(said.backend).toBe('wasm');
+      expect(said.note).toMatch(/^WebGPU has no adapter here: using WASM/);
+    } finally {
+      await bare.close();
+    }
+  });
+
   it('logs no errors to the console', () => {
     expect(log.errors).toEqual([]);
   });
@@ -141,6 +164,7 @@ describe('the minimal example, with an emulated headset', () => {
     });
     expect(messages[0]).toMatch(/^FullBody could not load the model http:\/\/127\.0\.0\.1:\d+\/models\/missing\.onnx: http:\/\/127\.0\.0\.1:\d+\/models\/missing\.json: 404 Not Found$/);
     expect(messages[1]).toBe('FullBody.loadAvatar: /models/missing.glb: 404 Not Found');
-    expect(messages[2]).toMatch(/^FullBody could not load the model .*bodiffusion\.onnx: .*\/nowhere\//);
+    // A wrong runtime folder is named as such, not taken for a bad model.
+    expect(messages[2]).toMatch(/^FullBody\.create: runtime: onnxruntime's runtime file is not at http:\/\/127\.0\.0\.1:\d+\/nowhere\/ort-wasm-simd-threaded\.asyncify\.mjs: 404 Not Found$/);
   });
 });

@@ -50,11 +50,12 @@ export async function startSite(folder: string): Promise<{ url: string; stop: ()
   return serve('scripts/example.mjs', (port) => ['--site', folder, '--host', '127.0.0.1', '--port', String(port)]);
 }
 
-export async function launch(): Promise<Browser> {
+/** Chromium, headless; `webgpu: false`: one with no WebGPU adapter, as many browsers have none. */
+export async function launch({ webgpu = true } = {}): Promise<Browser> {
   if (!CHROMIUM) throw new Error('Chromium not found (apt-get install chromium, or set CHROMIUM)');
   return chromium.launch({
     executablePath: CHROMIUM,
-    args: ['--headless=new', '--no-sandbox', '--enable-unsafe-webgpu', '--disable-background-networking',
+    args: ['--headless=new', '--no-sandbox', webgpu ? '--enable-unsafe-webgpu' : '--disable-features=WebGPU', '--disable-background-networking',
       '--disable-component-update', '--disable-sync', '--no-first-run', '--disable-quic'],
   });
 }

@@ -28,4 +28,11 @@ describe('the automatic backend', () => {
     expect(await chooseBackend('webgpu', gpu(swiftshader))).toEqual({ backend: 'webgpu', note: 'WebGPU chosen' });
     expect((await chooseBackend('wasm', gpu(hardware))).backend).toBe('wasm');
   });
+
+  it('says why WebGPU cannot run where it cannot, so that an app that asked for it alone is told', async () => {
+    expect(await chooseBackend('webgpu', gpu(null))).toEqual({ backend: 'wasm', note: 'WebGPU has no adapter here: using WASM', unavailable: 'WebGPU has no adapter here' });
+    expect((await chooseBackend('webgpu', { requestAdapter: () => Promise.reject(new Error('lost')) })).unavailable).toBe('WebGPU has no adapter here');
+    expect((await chooseBackend('auto', undefined)).unavailable).toBe('WebGPU is unavailable (no navigator.gpu)');
+    expect((await chooseBackend('auto', gpu(swiftshader))).unavailable).toBeUndefined();  // it can run, in software
+  });
 });

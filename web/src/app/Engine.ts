@@ -5,8 +5,8 @@
  */
 import type { TrackingFrame } from '../kinematics/features';
 import type { Contact, PoseFrame } from '../model/synthesis';
-import { ALIVE_EVERY_MS, type Backend, type ModelFiles, type ModelName, type Reply, type Request, type Runtime, type Sampling, type Timing,
-  packTracking, unpackContacts, unpackPoses } from '../worker/protocol';
+import { ALIVE_EVERY_MS, type Backend, type ModelFiles, type ModelName, type Reply, type Request, type Runtime, type Sampling, StartError,
+  type Timing, packTracking, unpackContacts, unpackPoses } from '../worker/protocol';
 import { defaultRuntime } from '../worker/runtime';
 
 export type Ready = Extract<Reply, { type: 'ready' }>;
@@ -27,12 +27,15 @@ export class Engine {
   private watchdog: ReturnType<typeof setInterval> | undefined;
   private failStart: ((e: Error) => void) | null = null;
   onProgress: (file: string, loaded: number, total: number) => void = () => {};
+  /** What the latest start that succeeded said: the backend the model runs on, and why that one. */
+  ready: Ready | null = null;
   /** The worker died after it was started (not on `start` or `close`). */
   onLost: (reason: string) => void = () => {};
 
-  /** (Re)starts the worker and loads the models on the backend asked for; the worker finds
-   * onnxruntime's runtime files at `runtime` (by default the site's ort/, or the library's own: worker/runtime.ts). */
-  start(backend: Backend | 'auto', models: Partial<Record<ModelName, ModelFiles>>, runtime: Runtime = defaultRuntime()): Promise<Ready> {
+  /** (Re)starts the worker and loads the models on the backend asked for (with `fallback`, WASM where WebGPU
+   * cannot run); the worker finds onnxruntime's runtime files at `runtime` (by default the site's ort/, or the
+   * library's own: worker/runtime.ts). A failed start rejects with a StartError that says which part failed. */
+  start(backend: Backend | 'auto', models: Partial<Record<ModelName, ModelFiles>>, runtime: Runtime = defaultRuntime(), fallback = true): Promise<Ready> {
     this.stop(new Error('the worker was restarted'));
     const worker = new Worker(new URL('../worker/inference.worker.ts', import.meta.url), { type: 'module' });
     this.worker = worker;
@@ -49,6 +52,7 @@ export class Engine {
         if (msg.type === 'progress') this.onProgress(msg.file, msg.loaded, msg.total);
         else if (msg.type === 'ready') {
           this.failStart = null;
+          this.ready = msg;
           resolve(msg);
         } else if (msg.type === 'result') {
           this.pending.get(msg.id)?.resolve({ poses: unpackPoses(msg.poses, msg.frames),
@@ -57,14 +61,14 @@ export class Engine {
         } else if (msg.type === 'error') {
           if (msg.id === undefined) {  // the start failed: a later death is news again
             this.failStart = null;
-            reject(new Error(msg.message));
+            reject(new StartError(msg.message, msg.part ?? 'model'));
           } else {
             this.pending.get(msg.id)?.reject(new Error(msg.message));
             this.pending.delete(msg.id);
           }
         }
       };
-      worker.postMessage({ type: 'init', backend, models, runtime } satisfies Request);
+      worker.postMessage({ type: 'init', backend, models, runtime, fallback } satisfies Request);
     });
   }
 

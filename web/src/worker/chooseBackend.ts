@@ -22,13 +22,16 @@ export function softwareAdapter(adapter: AdapterLike): string | null {
   return info.isFallbackAdapter || adapter.isFallbackAdapter ? 'a fallback adapter' : null;
 }
 
-export async function chooseBackend(requested: Backend | 'auto', gpu: GpuLike | undefined): Promise<{ backend: Backend; note: string }> {
+/** `unavailable`: why WebGPU cannot run here, where it cannot (an app that asked for it alone is told so). */
+export async function chooseBackend(requested: Backend | 'auto', gpu: GpuLike | undefined): Promise<{ backend: Backend; note: string; unavailable?: string }> {
   if (requested === 'wasm') return { backend: 'wasm', note: 'WASM chosen' };
-  if (!gpu) return { backend: 'wasm', note: 'WebGPU unavailable (no navigator.gpu): using WASM' };
-  const adapter = await gpu.requestAdapter().catch(() => null);
-  if (!adapter) return { backend: 'wasm', note: 'WebGPU has no adapter here: using WASM' };
+  const adapter = gpu ? await gpu.requestAdapter().catch(() => null) : null;
+  if (!adapter) {
+    const unavailable = gpu ? 'WebGPU has no adapter here' : 'WebGPU is unavailable (no navigator.gpu)';
+    return { backend: 'wasm', note: `${unavailable}: using WASM`, unavailable };
+  }
   if (requested === 'webgpu') return { backend: 'webgpu', note: 'WebGPU chosen' };
   const software = softwareAdapter(adapter);
-  if (software) return { backend: 'wasm', note: `WebGPU runs in software here (${software}): using WASM; choose WebGPU in the panel to try it` };
+  if (software) return { backend: 'wasm', note: `WebGPU runs in software here (${software}): using WASM` };
   return { backend: 'webgpu', note: 'WebGPU available: using it' };
 }

@@ -14,7 +14,8 @@ import { type Contact, contactsPerFrame, latestContact, type PoseFrame, sampleLa
   type MotionModel } from '../model/synthesis';
 import { chooseBackend, type GpuLike } from './chooseBackend';
 import { ALIVE_EVERY_MS, type Backend, type ModelFiles, type ModelName, packContacts, packPoses, type Reply, type Request, type Runtime,
-  type Timing, unpackTracking } from './protocol';
+  StartError, type Timing, unpackTracking } from './protocol';
+import { runtimeFiles } from './runtimeFiles';
 
 const scope = self as unknown as { postMessage(m: Reply, transfer?: Transferable[]): void; onmessage: ((e: MessageEvent<Request>) => void) | null };
 const smoothers = new Map<ModelName, OneEuroPoseFilter>();  // one stream at a time per model
@@ -136,8 +137,23 @@ function loaded(name: ModelName): Promise<LoadedModel> {
   return entry.loading;
 }
 
-/** Chooses the backend, reads every sidecar and loads the first model (the page's default). */
-async function init(requested: Backend | 'auto', files: Partial<Record<ModelName, ModelFiles>>, runtime: Runtime): Promise<Reply> {
+/** Each of onnxruntime's files where `runtime` says it is: a wrong folder is named as such, not taken for a bad model
+ * (HEAD requests; a page in a file's place is a server's fallback for a file it does not have). */
+async function checkRuntime(runtime: Runtime): Promise<void> {
+  for (const url of Object.values(runtimeFiles(runtime))) {
+    const response = await fetch(url, { method: 'HEAD' }).catch((err: Error) => {
+      throw new StartError(`onnxruntime's runtime file ${url} could not be fetched (${err.message})`, 'runtime');
+    });
+    const page = response.headers.get('content-type')?.startsWith('text/html');
+    if (response.status === 405 || (response.ok && !page)) continue;  // 405: a server that answers no HEAD
+    const why = response.ok ? 'an HTML page is served there' : `${response.status} ${response.statusText || 'not found'}`;
+    throw new StartError(`onnxruntime's runtime file is not at ${url}: ${why}`, 'runtime');
+  }
+}
+
+/** Chooses the backend, reads every sidecar and loads the first model (the page's default); without `fallback`,
+ * a WebGPU asked for that cannot run fails the start. */
+async function init(requested: Backend | 'auto', files: Partial<Record<ModelName, ModelFiles>>, runtime: Runtime, fallback: boolean): Promise<Reply> {
   // The runtime's own files (worker/runtime.ts), not a bundled copy: its thread pool needs its own .mjs.
   ort.env.wasm.wasmPaths = runtime;
   // Under the dev server the runtime's thread workers go through vite's module pipeline and never
@@ -145,8 +161,11 @@ async function init(requested: Backend | 'auto', files: Partial<Record<ModelName
   const threaded = self.crossOriginIsolated && !import.meta.env.DEV;
   ort.env.wasm.numThreads = threaded ? wasmThreads(navigator.hardwareConcurrency) : 1;
   ort.env.logLevel = 'error';
-  let note: string;
-  ({ backend, note } = await chooseBackend(requested, (navigator as Navigator & { gpu?: GpuLike }).gpu));
+  const chosen = await chooseBackend(requested, (navigator as Navigator & { gpu?: GpuLike }).gpu);
+  if (!fallback && requested === 'webgpu' && chosen.unavailable) throw new StartError(chosen.unavailable, 'backend');
+  let { note } = chosen;
+  backend = chosen.backend;
+  await checkRuntime(runtime);
   if (backend === 'wasm') {
     note += threaded ? ` (${ort.env.wasm.numThreads} threads)`
       : ` (one thread: ${import.meta.env.DEV ? 'dev server; `npm run build && npm run preview` for threads' : 'the page is not cross-origin isolated'})`;
@@ -159,7 +178,7 @@ async function init(requested: Backend | 'auto', files: Partial<Record<ModelName
   try {
     await loaded(first);
   } catch (err) {
-    if (backend !== 'webgpu') throw err;
+    if (backend !== 'webgpu' || !fallback) throw err;
     backend = 'wasm';
     note = `WebGPU failed (${(err as Error).message.slice(0, 80)}): using WASM`;
     await loaded(first);
@@ -214,7 +233,7 @@ async function samples(entry: LoadedModel, req: Extract<Request, { type: 'sample
 
 async function handle(req: Request): Promise<void> {
   if (req.type === 'init') {
-    scope.postMessage(await init(req.backend, req.models, req.runtime));
+    scope.postMessage(await init(req.backend, req.models, req.runtime, req.fallback));
     return;
   }
   const entry = await loaded(req.model);
@@ -247,6 +266,7 @@ setInterval(() => scope.postMessage({ type: 'alive' }), ALIVE_EVERY_MS);
 let queue = Promise.resolve();
 scope.onmessage = (event) => {
   queue = queue.then(() => handle(event.data).catch((err: Error) => {
-    scope.postMessage({ type: 'error', id: 'id' in event.data ? event.data.id : undefined, message: err.message });
+    scope.postMessage({ type: 'error', id: 'id' in event.data ? event.data.id : undefined, message: err.message,
+      ...(err instanceof StartError && { part: err.part }) });
   }));
 };

@@ -9,6 +9,16 @@ export type Backend = 'webgpu' | 'wasm';
 /** onnxruntime-web's runtime: the URL of the folder with its .mjs and .wasm, or of each file (where a bundler renamed them). */
 export type Runtime = string | { mjs: string; wasm: string };
 
+/** What a failed start is about: the backend asked for, onnxruntime's runtime files, or the model's files. */
+export type StartPart = 'backend' | 'runtime' | 'model';
+
+/** A start that failed, and which part of it failed (the page's message names that part, not always the model). */
+export class StartError extends Error {
+  constructor(message: string, readonly part: StartPart) {
+    super(message);
+  }
+}
+
 export const ALIVE_EVERY_MS = 1000;
 /** 'spread': the paper-recipe ε-model whose samples the spread view draws (public/models/spread.json). */
 export type ModelName = 'diffusion' | 'regression' | 'spread';
@@ -20,8 +30,9 @@ export interface ModelFiles { onnx: string; json: string; int8?: boolean }
 export interface Sampling { steps: number; samples: number }
 
 export type Request =
-  /** `runtime`: where onnxruntime-web's .mjs and .wasm are; model URLs are absolute. */
-  | { type: 'init'; backend: Backend | 'auto'; models: Partial<Record<ModelName, ModelFiles>>; runtime: Runtime }
+  /** `runtime`: where onnxruntime-web's .mjs and .wasm are; model URLs are absolute; `fallback`: WASM where
+   * the backend asked for cannot run (else the start fails, saying why). */
+  | { type: 'init'; backend: Backend | 'auto'; models: Partial<Record<ModelName, ModelFiles>>; runtime: Runtime; fallback: boolean }
   /** `reach`: the head and wrists put at their tracking (kinematics/reach.ts). */
   | { type: 'offline'; id: number; model: ModelName; sampling: Sampling; tracking: Float32Array; frames: number; reach: boolean }
   /**
@@ -43,7 +54,8 @@ export type Reply =
   /** `contacts`: each pose's foot-contact probabilities (4 a frame, kinematics/feet.ts's order), from the
    * causal window ending at its frame; null where the model's description names no contact model (and for samples). */
   | { type: 'result'; id: number; poses: Float32Array; frames: number; contacts: Float32Array | null; timing: Timing }
-  | { type: 'error'; id?: number; message: string }
+  /** `part`: what a failed start (no `id`) was about, where it is known. */
+  | { type: 'error'; id?: number; message: string; part?: StartPart }
   /** Every second, so that the page can tell a busy worker from a dead one. */
   | { type: 'alive' };
 
