@@ -38,9 +38,24 @@ renderer.xr.addEventListener('sessionstart', () => {
   });
 });
 
+/** A hand's pose as WebXR gives it: its controller's grip, or its tracked hand's wrist joint; null where there is none. */
+function handPose(frame, space, side) {
+  const source = [...frame.session.inputSources].find((s) => s.handedness === side);
+  const wrist = source?.hand?.get('wrist');
+  if (wrist) {
+    const pose = frame.getJointPose(wrist, space);
+    return pose ? { wrist: pose.transform } : null;
+  }
+  const pose = source?.gripSpace && frame.getPose(source.gripSpace, space);
+  return pose ? { grip: pose.transform } : null;
+}
+
+// WebXR's poses read here and pushed (body.updateFromXRFrame(frame, space) does the same in one call).
 renderer.setAnimationLoop((time, frame) => {
   if (frame) {
-    body.updateFromXRFrame(frame, renderer.xr.getReferenceSpace());
+    const space = renderer.xr.getReferenceSpace();
+    body.push({ time, viewer: frame.getViewerPose(space)?.transform ?? null, left: handPose(frame, space, 'left'), right: handPose(frame, space, 'right') });
+    body.update(time);
     body.applyTo(avatar);
   }
   renderer.render(scene, camera);

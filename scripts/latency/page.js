@@ -38,7 +38,7 @@ async function run(script) {
       if (t > script.seconds) return resolve();
       pushing = now;
       const joints = [0, 1, 2].map((j) => jointAt(script, j, t));
-      body.push({ time: now / 1000, head: joints[0], leftWrist: joints[1], rightWrist: joints[2] });
+      body.pushJoints({ time: now, head: joints[0], leftWrist: joints[1], rightWrist: joints[2] });  // the model's own joints, ms
       const pose = body.update(now);
       ticks.push({ t: now, script: t, head: joints[0].position, pelvis: pose?.positions[0] ?? null, rightWrist: pose?.positions[21] ?? null });
       // At the next slot of the reading rate: a late tick skips the slots it missed, as a display

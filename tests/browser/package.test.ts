@@ -24,7 +24,9 @@ function readmeApp(): string {
   return app;
 }
 
-const run = (cmd: string, args: string[], cwd: string) => execFileSync(cmd, args, { cwd, encoding: 'utf8', stdio: ['ignore', 'pipe', 'inherit'] });
+// Without vitest's NODE_ENV=test, which would make vite's builds (the library's in `prepack`, the app's) development builds.
+const { NODE_ENV: _test, ...env } = process.env;
+const run = (cmd: string, args: string[], cwd: string) => execFileSync(cmd, args, { cwd, env, encoding: 'utf8', stdio: ['ignore', 'pipe', 'inherit'] });
 
 let folder: string;
 let tarball: string;
@@ -75,11 +77,11 @@ describe('the packed library in an app built by vite', () => {
     expect(readFileSync(join(folder, 'app/dist/index.html'), 'utf8')).not.toContain('importmap');
   });
 
-  /** The app's page with the headset; `progress`: what its console says of the model's bytes. */
+  /** The app's page with the headset; `progress`: what its console says of the model's bytes and backend. */
   async function open(path: string): Promise<{ page: Page; log: Logged; progress: string[] }> {
     const progress: string[] = [];
     const { page, log } = await openPage(browser, site.url + path, async (p) => {
-      p.on('console', (m) => { if (m.text().startsWith('the model: ')) progress.push(m.text()); });
+      p.on('console', (m) => { if (m.text().startsWith('the model')) progress.push(m.text()); });
       await installQuest(p);
     });
     await waitFor(page, () => (window as any).body && document.querySelector('#VRButton'), 'the model and the VR button', 120_000).catch((err: Error) => {
@@ -95,7 +97,12 @@ describe('the packed library in an app built by vite', () => {
   /** A body, finite, its wrists on the controllers and its feet on the floor, never under it. */
   async function expectBody(page: Page, what: string): Promise<void> {
     const s = await seen(page);
-    console.log(`${what}: wrists off by (m)`, wristOffsets(s), 'feet at (m)', footHeights(s));
+    const { reach, latency } = await page.evaluate(() => (window as any).body.pose);
+    console.log(`${what}: wrists off by (m)`, wristOffsets(s), 'feet at (m)', footHeights(s), 'reach (m)', reach, 'latency (ms)', latency);
+    // What the app is told: the head and wrists on their tracking, a pose some milliseconds old.
+    for (const d of Object.values(reach) as number[]) expect(d).toBeLessThan(0.01);
+    expect(latency).toBeGreaterThan(0);
+    expect(latency).toBeLessThan(5000);
     for (const joint of s.joints) for (const v of joint) expect(Number.isFinite(v)).toBe(true);
     for (const d of wristOffsets(s)) expect(d).toBeLessThan(0.01);
     expectOnTheFloor(footHeights(s));
@@ -110,8 +117,10 @@ describe('the packed library in an app built by vite', () => {
     // Every file the description lists for the backend, counted against their sizes.
     const sidecar = JSON.parse(readFileSync('public/models/bodiffusion.json', 'utf8'));
     const totals = Object.values(sidecar.files as Record<string, { bytes: number }[]>).map((files) => files.reduce((n, f) => n + f.bytes, 0));
-    const [, loaded, total] = progress.at(-1)!.match(/^the model: (\d+) of (\d+) bytes$/)!.map(Number);
-    console.log('progress:', progress.length, 'reports, the last', progress.at(-1));
+    const bytes = progress.filter((line) => line.startsWith('the model: '));
+    const [, loaded, total] = bytes.at(-1)!.match(/^the model: (\d+) of (\d+) bytes$/)!.map(Number);
+    expect(progress.at(-1)).toMatch(/^the model runs on wasm: WebGPU .*: using WASM \(\d+ threads\)/);  // headless Chromium's WebGPU is software
+    console.log('progress:', bytes.length, 'reports, the last', bytes.at(-1), '; then', progress.at(-1));
     expect(totals).toContain(total);
     expect(loaded).toBe(total);
     expect(log.errors).toEqual([]);

@@ -55,11 +55,11 @@ describe('live session', () => {
     });
   });
 
-  it('carries the stale body along the floor with the head, so that the hands stay within reach', async () => {
-    // The person walked 40 cm on (head and controllers) since the pose the model last gave.
+  it('carries the stale body with the head, the head on the headset\'s, so that the hands stay within reach', async () => {
+    // The person walked 40 cm on and crouched 10 cm (head and controllers) since the pose the model last gave.
     const live = new LiveSession(engine, () => ({ model: 'diffusion', sampling: { steps: 5, samples: 1 }, window: 41, smooth: false, reach: true, feet: false }));
     const frame = walk.tracking[0];
-    const walked = (p: number[]) => [p[0], p[1], p[2] + 0.4] as Vec3;
+    const walked = (p: number[]) => [p[0], p[1] - 0.1, p[2] + 0.4] as Vec3;
     for (let i = 0; i <= 30; i++) {
       live.push({ time: i / 90, joints: frame.rot.map((rot, k) => ({ rot, pos: walked(frame.pos[k]) })) as LiveSample['joints'] });
       await new Promise((r) => setTimeout(r, 0));
@@ -68,8 +68,8 @@ describe('live session', () => {
     const { globalPos } = defaultSkeleton.forwardKinematics(pose.localRot, pose.rootPos);
     const model = defaultSkeleton.forwardKinematics(modelPose.localRot, modelPose.rootPos).globalPos;
     const head = walked(frame.pos[0]);
-    expect(Math.hypot(globalPos[15][0] - head[0], globalPos[15][2] - head[2])).toBeLessThan(1e-9);  // under the headset
-    expect(globalPos[15][1]).toBeCloseTo(model[15][1], 9);  // at the model's height
+    expect(distance(globalPos[15], head)).toBeLessThan(1e-9);  // on the tracked head, not at the model's head's height
+    expect(model[15][1] - head[1]).toBeCloseTo(0.1, 4);
     [20, 21].forEach((j, k) => expect(distance(globalPos[j], walked(frame.pos[k + 1]))).toBeLessThan(0.005));
     expect(live.handOffsetCm.percentile(100)).toBeLessThan(0.5);
   });

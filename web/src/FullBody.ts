@@ -1,35 +1,40 @@
 /**
  * The library in one class: a whole body, legs included, from the three points a VR headset tracks
- * (head and both hands), for an app's own three.js scene. Readings (WebXR frames, or any other
- * source) go through the demo's live path (LiveSession: resampled to the model's 30 Hz, the causal
- * model in a worker, the newest pose eased in, its head and wrists put at the newest reading by IK,
- * its feet held where they were planted and above the floor by IK on the legs), and a pose that is
- * not finite is never given out (PoseGuard): the last good one is held.
+ * (head and both hands), for an app's own three.js scene. Readings (WebXR frames, or WebXR's poses
+ * an app reads itself) are carried to the model's head and wrist joints (xr/readXrFrame.ts) and go
+ * through the demo's live path (LiveSession: resampled to the model's 30 Hz, the causal model in a
+ * worker, the newest pose eased in, its head and wrists put at the newest reading by IK, its feet
+ * held where they were planted and above the floor by IK on the legs), and a pose that is not
+ * finite is never given out (PoseGuard): the last good one is held. One clock for all of it:
+ * milliseconds on performance.now()'s, as WebXR's frame times are.
  */
 import * as THREE from 'three';
 import { Engine, type Ready } from './app/Engine';
 import type { GlbAvatar } from './avatar/GlbAvatar';
 import type { TrackingFrame } from './kinematics/features';
 import { type Mat3, type Quat, quatToMatrix, type Vec3 } from './kinematics/rotations';
-import { defaultSkeleton } from './kinematics/skeleton';
+import { defaultSkeleton, TRACKED } from './kinematics/skeleton';
 import { LiveSession, type LiveSettings, type PlantedFeet } from './live/LiveSession';
 import type { JointSample, LiveSample } from './live/TrackingResampler';
 import { initialSampling } from './model/pageSampling';
 import { PoseGuard } from './model/poseGuard';
 import type { PoseFrame } from './model/synthesis';
-import type { Backend, ModelFiles, ModelName } from './worker/protocol';
+import { type Backend, type ModelFiles, type ModelName, StartError } from './worker/protocol';
 import { BodyView } from './xr/BodyView';
-import { CalibrationError, calibrationScale } from './xr/calibration';
-import { readXrFrame } from './xr/readXrFrame';
-import { scaledJoint } from './xr/xrPoses';
+import { CalibrationError, calibrationScale, headHeightOfStature, PLAUSIBLE_STATURE_M } from './xr/calibration';
+import { jointsFromXr, readXrPoses, type XrHand, type XrPoses } from './xr/readXrFrame';
+import { scaledJoint, type XrTransform } from './xr/xrPoses';
 
 export interface FullBodyOptions {
   /** URL of the ONNX model; its description is the `.json` of the same name beside it. */
   model: string;
-  /** Where the model runs: 'auto' (the default) takes WebGPU on a real GPU and WASM elsewhere. */
+  /** Where the model runs: 'auto' (the default) takes WebGPU on a real GPU and WASM elsewhere; 'webgpu'
+   * is WebGPU, even in software, and `create` rejects where WebGPU has no adapter; 'wasm' is WASM.
+   * `body.backend` says which it runs on, `body.backendNote` why. */
   backend?: Backend | 'auto';
   /** URL of a folder with onnxruntime-web's `ort-wasm-simd-threaded.asyncify.mjs` and `.wasm`: by
-   * default the package's own (its `ort/`, which a bundler copies with the library). */
+   * default the package's own (its `ort/`, which a bundler copies with the library). `create` rejects,
+   * naming the runtime file, where either is not there. */
   runtime?: string;
   /**
    * 'locked' (the default): a foot the model's contact estimate says is planted is held where it was
@@ -45,26 +50,44 @@ export interface FullBodyOptions {
 
 export interface LoadProgress { file: string; loaded: number; total: number }
 
-/** A tracked joint in the reference space: metres, +Y up, the floor at y = 0. */
+export type { XrTransform, XrHand };
+
+/**
+ * One reading as WebXR gives it, in the reference space the scene is drawn in ('local-floor': metres,
+ * +Y up, the floor at y = 0): the viewer's pose (between the eyes, looking down −Z) and each hand's,
+ * its controller's grip pose or its tracked hand's wrist joint's. Each is an XRRigidTransform (a
+ * pose's `transform`) or a three.js Object3D's `{ position, quaternion: orientation }` in that space.
+ * A pose the browser does not give is null: it is held, and after half a second eased to a hanging arm.
+ */
+export interface TrackingReading {
+  /** Milliseconds on performance.now()'s clock (an XRFrame's time, requestAnimationFrame's); a reading
+   * no later than the one before is ignored, one more than a second off performance.now() is a RangeError. */
+  time: number;
+  viewer: XrTransform | null;
+  left: XrHand | null;
+  right: XrHand | null;
+}
+
+/** @internal A tracked joint of the model's, in the reference space: metres, +Y up, the floor at y = 0. */
 export interface TrackedJoint {
   position: Vec3;
   /** A quaternion [x, y, z, w]. */
   rotation: Quat;
 }
 
-/**
- * One reading of the model's tracked joints: its head joint (10 cm below and 7 cm behind the eyes,
- * facing +Z) and its wrists (in the T-pose's axes: fingers along the arm, back of the hand up);
- * `updateFromXRFrame` carries headset and controllers there. A joint that is not tracked is null:
- * it is held, and after half a second eased to a hanging arm.
- */
-export interface TrackingReading {
-  /** Seconds, on a clock that only goes forward; a reading no later than the one before is ignored. */
+/** @internal One reading of the model's own tracked joints (the bench's scripted person): its head joint
+ * (10 cm below and 7 cm behind the eyes, facing +Z) and its wrists (in the T-pose's axes); `time` as
+ * TrackingReading's. */
+export interface JointReading {
   time: number;
   head: TrackedJoint | null;
   leftWrist: TrackedJoint | null;
   rightWrist: TrackedJoint | null;
 }
+
+/** Metres (at the user's size) from the drawn head and wrists to where the newest reading has them;
+ * null where that reading has no such pose. A hand out of the arm's reach stays this far from it. */
+export interface Reach { head: number | null; leftWrist: number | null; rightWrist: number | null }
 
 /** The body at one display frame: 22 joints, in the order of `FullBody.joints`. */
 export interface BodyPose {
@@ -72,6 +95,12 @@ export interface BodyPose {
   rotations: Mat3[];
   /** Each joint's position where `root` draws it (metres, in the space `root` is in). */
   positions: Vec3[];
+  /** The time of the newest reading the model's pose was made from (ms, the readings' clock); its head
+   * and wrists are put at the newest reading since. */
+  time: number;
+  /** Milliseconds from `time` to this update's `now`: how old the model's part of the body is. */
+  latency: number;
+  reach: Reach;
 }
 
 /** What `applyTo` poses: a Mannequin, or an avatar from `FullBody.loadAvatar`. */
@@ -85,6 +114,8 @@ const MODEL: ModelName = 'diffusion';
 const BACKENDS = ['auto', 'webgpu', 'wasm'];
 const FEET = ['locked', 'free'];
 const JOINT_KEYS = ['head', 'leftWrist', 'rightWrist'] as const;
+// A time further than this from performance.now() is on another clock (seconds, Date.now()), not late.
+const CLOCK_SLACK_MS = 1000;
 
 export class FullBody {
   /** The 22 joints' names, in the order of `pose`'s lists. */
@@ -95,12 +126,16 @@ export class FullBody {
   readonly root: THREE.Object3D;
   /** Called when synthesis fails; the body holds its last pose meanwhile. */
   onError: (error: Error) => void = (error) => console.error(error);
+  /** Called when the model's new pose arrives: from the `update` that first draws it, with the pose it returns. */
+  onPose: (pose: BodyPose) => void = () => {};
   /** @internal Every 30 Hz tracking frame as it is made (the demo's session recorder). */
   onTrackingFrame: (frame: TrackingFrame) => void = () => {};
   private live: LiveSession;
   private factor = 1;
-  private newest: LiveSample | null = null;  // as read, unscaled: calibration measures it
+  private newest: LiveSample | null = null;  // as read, unscaled: calibration and reach measure it
   private drawn: PoseFrame | null = null;
+  private drawnTime = 0;  // the reading time (ms) of the model's pose `drawn` was made from
+  private told: PoseFrame | null = null;  // the model's pose onPose was last told of
   private shown: BodyPose | null = null;
   private disposed = false;
 
@@ -111,7 +146,8 @@ export class FullBody {
     this.live = this.startSession();
   }
 
-  /** Loads the model into a worker of its own; rejects, saying why, when it cannot be loaded. */
+  /** Loads the model into a worker of its own; rejects, saying why, when it cannot be loaded: a TypeError
+   * for a bad option, else an Error that names the model's file, the runtime's, or the backend that cannot run. */
   static async create(options: FullBodyOptions): Promise<FullBody> {
     const files = modelFiles(options?.model);
     const backend = options.backend ?? 'auto';
@@ -123,13 +159,14 @@ export class FullBody {
     if (onProgress !== undefined && typeof onProgress !== 'function') throw new TypeError(`FullBody.create: onProgress must be a function, got ${shown(onProgress)}`);
     const engine = new Engine();
     engine.onProgress = (file, loaded, total) => onProgress?.({ file, loaded, total });
-    const start = () => engine.start(backend, { [MODEL]: files }, runtime);
+    // An app that asks for WebGPU is told where it cannot run, not given WASM.
+    const start = () => engine.start(backend, { [MODEL]: files }, runtime, backend !== 'webgpu');
     let ready: Ready;
     try {
       ready = await start();
     } catch (err) {
       engine.close();
-      throw new Error(`FullBody could not load the model ${files.onnx}: ${(err as Error).message}`);
+      throw startFailure(err as Error, files);
     }
     const { steps, samples } = initialSampling(ready.defaultSampling, ready.backend, { steps: null, samples: null });
     const settings: LiveSettings = { model: MODEL, sampling: { steps, samples }, window: ready.window, smooth: true, reach: true,
@@ -171,6 +208,16 @@ export class FullBody {
     }
   }
 
+  /** Where the model runs: 'webgpu' or 'wasm' (after a WebGPU failure under 'auto', WASM). */
+  get backend(): Backend {
+    return this.engine.ready!.backend;
+  }
+
+  /** Why it runs there, and how: "WebGPU has no adapter here: using WASM (4 threads); diffusion: int8 weights". */
+  get backendNote(): string {
+    return this.engine.ready!.note;
+  }
+
   /** The body at the latest `update` (or `updateFromXRFrame`); null until the model's first pose. */
   get pose(): BodyPose | null {
     return this.shown;
@@ -192,12 +239,22 @@ export class FullBody {
     return this.live;
   }
 
-  /** One reading of the head and wrists, at any rate; throws a TypeError naming what is wrong with it. */
+  /**
+   * One reading of WebXR's poses, at any rate: the viewer's and each hand's (its controller's grip, or
+   * its tracked hand's wrist joint), in the reference space the scene is drawn in; carried to the
+   * model's joints here. Throws a TypeError naming what is wrong with it, a RangeError for a time on
+   * another clock than performance.now()'s (ms).
+   */
   push(reading: TrackingReading): void {
     this.pushSample(checkReading(reading));
   }
 
-  /** @internal A reading as the demo's own sources make it (unscaled). */
+  /** @internal A reading of the model's own joints (scripts/latency/page.js's scripted person), `time` in ms. */
+  pushJoints(reading: JointReading): void {
+    this.pushSample(checkJointReading(reading));
+  }
+
+  /** @internal A reading as the demo's own sources make it (unscaled, time in seconds). */
   pushSample(sample: LiveSample): void {
     this.checkOpen('push');
     this.newest = sample;
@@ -211,15 +268,23 @@ export class FullBody {
    */
   updateFromXRFrame(frame: XRFrame, referenceSpace: XRReferenceSpace, now = performance.now()): BodyPose | null {
     if (!frame || !referenceSpace) throw new TypeError('FullBody.updateFromXRFrame needs the XR frame and its reference space (renderer.xr.getReferenceSpace())');
-    this.pushSample({ time: now / 1000, joints: readXrFrame(frame, referenceSpace, 1) });
+    this.push({ time: now, ...readXrPoses(frame, referenceSpace) });
     return this.update(now);
   }
 
-  /** The pose to draw at `now` (ms, on `performance.now()`'s clock), into `pose`: once per display frame. */
+  /** The pose to draw at `now` (ms, on `performance.now()`'s clock, as `push`'s times), into `pose`: once per display frame. */
   update(now = performance.now()): BodyPose | null {
     this.checkOpen('update');
-    this.drawn = this.guard.pass(this.live.pose(now));
-    this.shown = this.drawn && this.bodyPose(this.drawn);
+    checkClock(now, 'FullBody.update: now');
+    const made = this.live.pose(now);
+    this.drawn = this.guard.pass(made);
+    if (this.drawn && this.drawn === made) this.drawnTime = this.live.latestReadAt()!;  // held poses keep their time
+    this.shown = this.drawn && this.bodyPose(this.drawn, now);
+    const model = this.live.latestPose();
+    if (this.shown && this.drawn === made && model !== this.told) {
+      this.told = model;
+      this.onPose(this.shown);
+    }
     return this.shown;
   }
 
@@ -231,15 +296,25 @@ export class FullBody {
   }
 
   /**
-   * With the user standing straight: their head's height against the model's scales all tracking to
-   * the model's body, and `root` draws the body back at the user's size. Returns the factor; throws a
-   * CalibrationError, and changes nothing, where the head is not tracked or not at a standing height.
+   * Scales all tracking to the model's body, and `root` draws the body back at the user's size; for
+   * `push` and `updateFromXRFrame` alike. Without `height`: measured, with the user standing straight,
+   * from their head's height (the newest reading's) against the model's. With `height`: from the user's
+   * standing height in metres, told by the app (nothing measured). Returns the factor. Throws, and
+   * changes nothing, where it cannot: a CalibrationError where the head is not tracked or not at a
+   * standing height, a TypeError or RangeError for a height that is not a number of metres or not a person's.
    */
-  calibrate(): number {
+  calibrate(options?: { height?: number }): number {
     this.checkOpen('calibrate');
-    const head = this.newest?.joints[0];
-    if (!head?.pos.every(Number.isFinite)) throw new CalibrationError('the headset is not tracked; calibrate while it is');
-    this.factor = calibrationScale(head.pos[1], defaultSkeleton);
+    if (options !== undefined && (options === null || typeof options !== 'object')) throw new TypeError(`FullBody.calibrate takes { height } or nothing, got ${shown(options)}`);
+    let factor: number;
+    if (options?.height !== undefined) {
+      factor = calibrationScale(headHeightOfStature(checkHeight(options.height)), defaultSkeleton);
+    } else {
+      const head = this.newest?.joints[0];
+      if (!head?.pos.every(Number.isFinite)) throw new CalibrationError('the headset is not tracked; calibrate while it is');
+      factor = calibrationScale(head.pos[1], defaultSkeleton);
+    }
+    this.factor = factor;
     this.view.setScale(this.factor);
     this.view.update();
     this.live = this.startSession();  // the scaled tracking jumps: the model's window starts afresh
@@ -252,11 +327,17 @@ export class FullBody {
     if (this.ownsEngine) this.engine.close();
   }
 
-  /** The joints where `root` draws them (its matrix holds the calibration's 1 / scale, and the demo's mirror). */
-  private bodyPose(pose: PoseFrame): BodyPose {
+  /** The joints where `root` draws them (its matrix holds the calibration's 1 / scale, and the demo's mirror),
+   * and the tracked ones' distances from the newest reading (at the user's size: model metres / scale). */
+  private bodyPose(pose: PoseFrame, now: number): BodyPose {
     const at = new THREE.Vector3();
     const { globalPos } = defaultSkeleton.forwardKinematics(pose.localRot, pose.rootPos);
-    return { rotations: pose.localRot, positions: globalPos.map((p) => at.set(...p).applyMatrix4(this.root.matrix).toArray()) };
+    const off = (k: number) => {
+      const read = this.newest?.joints[k];
+      return read ? distance(globalPos[TRACKED[k]].map((v) => v / this.factor), read.pos) : null;
+    };
+    return { rotations: pose.localRot, positions: globalPos.map((p) => at.set(...p).applyMatrix4(this.root.matrix).toArray()),
+      time: this.drawnTime, latency: now - this.drawnTime, reach: { head: off(0), leftWrist: off(1), rightWrist: off(2) } };
   }
 
   private startSession(): LiveSession {
@@ -269,6 +350,14 @@ export class FullBody {
   private checkOpen(method: string): void {
     if (this.disposed) throw new Error(`FullBody.${method}: this body has been disposed`);
   }
+}
+
+/** The error `create` rejects with: named by the part that failed. */
+function startFailure(err: Error, files: ModelFiles): Error {
+  const part = err instanceof StartError ? err.part : 'model';
+  if (part === 'backend') return new Error(`FullBody.create: backend 'webgpu' cannot run here: ${err.message} ('auto' or 'wasm' would run on WASM)`);
+  if (part === 'runtime') return new Error(`FullBody.create: runtime: ${err.message}`);
+  return new Error(`FullBody could not load the model ${files.onnx}: ${err.message}`);
 }
 
 /** The model and its description as absolute URLs (the worker would resolve relative ones against its own). */
@@ -292,6 +381,16 @@ function runtimeFolder(runtime: unknown): string | undefined {
 }
 
 const shown = (v: unknown) => (v !== null && typeof v === 'object' && 'length' in v ? `[${Array.from(v as ArrayLike<unknown>).join(', ')}]` : String(v));
+const distance = (a: ArrayLike<number>, b: ArrayLike<number>) => Math.hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]);
+
+/** A time on performance.now()'s clock (ms), or a RangeError that says which clock it looks like. */
+function checkClock(time: number, what: string): void {
+  const now = performance.now();
+  if (Math.abs(time - now) <= CLOCK_SLACK_MS) return;
+  const looks = Math.abs(time * 1000 - now) <= CLOCK_SLACK_MS ? ': seconds?' : time > 1e12 ? ': Date.now()?' : '';
+  throw new RangeError(`${what} is ${time}, ${(Math.abs(time - now) / 1000).toFixed(1)} s ${time < now ? 'before' : 'after'} performance.now() (${now.toFixed(0)}); `
+    + `times are milliseconds on performance.now()'s clock, as an XRFrame's and requestAnimationFrame's are${looks}`);
+}
 
 /** `n` finite numbers, or null. */
 function finiteNumbers(v: unknown, n: number): number[] | null {
@@ -299,20 +398,69 @@ function finiteNumbers(v: unknown, n: number): number[] | null {
   return numbers.length === n && numbers.every(Number.isFinite) ? numbers as number[] : null;
 }
 
+/** A reading's time: finite, and on performance.now()'s clock; in seconds, as the live path takes it. */
+function readingTime(reading: { time: unknown }): number {
+  if (typeof reading.time !== 'number' || !Number.isFinite(reading.time)) throw new TypeError(`FullBody.push: time must be a finite number of milliseconds, got ${shown(reading.time)}`);
+  checkClock(reading.time, 'FullBody.push: time');
+  return reading.time / 1000;
+}
+
+/** `q` unless it is not a rotation's quaternion (4 finite numbers, not all 0). */
+function checkQuat(q: number[] | null, key: string, got: unknown): Quat {
+  if (!q || !(Math.hypot(...q) > 1e-9)) throw new TypeError(`FullBody.push: ${key} must be a quaternion [x, y, z, w] of 4 finite numbers, not all 0; got ${shown(got)}`);
+  return q as Quat;
+}
+
+/** A user's height for `calibrate`: a finite number of metres, within a person's. */
+function checkHeight(height: unknown): number {
+  const [low, high] = PLAUSIBLE_STATURE_M;
+  if (typeof height !== 'number' || !Number.isFinite(height)) throw new TypeError(`FullBody.calibrate: height must be a finite number of metres, got ${shown(height)}`);
+  if (height < low || height > high) {
+    throw new RangeError(`FullBody.calibrate: height must be the user's standing height in metres, from ${low} to ${high}; got ${height}${height > 100 ? ' (centimetres?)' : ''}`);
+  }
+  return height;
+}
+
+/** An XRRigidTransform's (or three.js's) `{ x, y, z }` and `{ x, y, z, w }`, checked, as plain numbers. */
+function checkTransform(t: XrTransform | null | undefined, key: string, what: string): XrTransform | null {
+  if (t === null) return null;
+  if (typeof t !== 'object') throw new TypeError(`FullBody.push: ${key} is ${t === undefined ? 'missing' : shown(t)}; it must be ${what}, or null where it is not tracked`);
+  const xyz = (p: unknown, keys: string) => (p !== null && typeof p === 'object' ? finiteNumbers([...keys].map((c) => (p as Record<string, unknown>)[c]), keys.length) : null);
+  const p = xyz(t.position, 'xyz');
+  if (!p) throw new TypeError(`FullBody.push: ${key}.position must be { x, y, z } of finite numbers (metres), got ${showObject(t.position)}`);
+  const [x, y, z, w] = checkQuat(xyz(t.orientation, 'xyzw'), `${key}.orientation`, showObject(t.orientation));
+  return { position: { x: p[0], y: p[1], z: p[2] }, orientation: { x, y, z, w } };
+}
+
+const showObject = (v: unknown) => (v !== null && typeof v === 'object' ? JSON.stringify(v, (_k, x) => (typeof x === 'number' && !Number.isFinite(x) ? String(x) : x)) : String(v));
+
+function checkHand(hand: XrHand | null | undefined, key: string): XrHand | null {
+  const what = `{ grip } (the controller's grip pose) or { wrist } (the tracked hand's wrist joint's)`;
+  if (hand === null) return null;
+  if (typeof hand !== 'object' || ('grip' in hand) === ('wrist' in hand)) {
+    throw new TypeError(`FullBody.push: ${key} is ${hand === undefined ? 'missing' : showObject(hand)}; it must be ${what}, or null where it is not tracked`);
+  }
+  return 'grip' in hand ? { grip: checkTransform(hand.grip, `${key}.grip`, 'a pose { position, orientation }')! }
+    : { wrist: checkTransform(hand.wrist, `${key}.wrist`, 'a pose { position, orientation }')! };
+}
+
+function checkReading(reading: TrackingReading): LiveSample {
+  if (reading === null || typeof reading !== 'object') throw new TypeError(`FullBody.push: a reading is { time, viewer, left, right }, got ${shown(reading)}`);
+  const time = readingTime(reading);
+  const poses: XrPoses = { viewer: checkTransform(reading.viewer, 'viewer', 'the viewer pose\'s transform { position, orientation }'),
+    left: checkHand(reading.left, 'left'), right: checkHand(reading.right, 'right') };
+  return { time, joints: jointsFromXr(poses, 1) };
+}
+
 function checkJoint(joint: TrackedJoint | null | undefined, key: string): JointSample | null {
   if (joint === null) return null;
   if (typeof joint !== 'object') throw new TypeError(`FullBody.push: ${key} is ${joint === undefined ? 'missing' : shown(joint)}; it must be { position, rotation }, or null where it is not tracked`);
   const pos = finiteNumbers(joint.position, 3);
   if (!pos) throw new TypeError(`FullBody.push: ${key}.position must be 3 finite numbers (metres), got ${shown(joint.position)}`);
-  const rot = finiteNumbers(joint.rotation, 4);
-  if (!rot || !(Math.hypot(...rot) > 1e-9)) {
-    throw new TypeError(`FullBody.push: ${key}.rotation must be a quaternion [x, y, z, w] of 4 finite numbers, not all 0; got ${shown(joint.rotation)}`);
-  }
-  return { rot: quatToMatrix(rot), pos: pos as Vec3 };
+  return { rot: quatToMatrix(checkQuat(finiteNumbers(joint.rotation, 4), `${key}.rotation`, joint.rotation)), pos: pos as Vec3 };
 }
 
-function checkReading(reading: TrackingReading): LiveSample {
+function checkJointReading(reading: JointReading): LiveSample {
   if (reading === null || typeof reading !== 'object') throw new TypeError(`FullBody.push: a reading is { time, head, leftWrist, rightWrist }, got ${shown(reading)}`);
-  if (!Number.isFinite(reading.time)) throw new TypeError(`FullBody.push: time must be a finite number of seconds, got ${shown(reading.time)}`);
-  return { time: reading.time, joints: JOINT_KEYS.map((key) => checkJoint(reading[key], key)) as LiveSample['joints'] };
+  return { time: readingTime(reading), joints: JOINT_KEYS.map((key) => checkJoint(reading[key], key)) as LiveSample['joints'] };
 }

@@ -4,7 +4,7 @@
  * reading: TrackingResampler.atNewestReading) → the latest poses, interpolated at the display rate. Every live source (WebXR, the desktop puppet, a replayed stream) goes through it.
  * With `reach`, the drawn pose's head and wrists are put at the newest reading at every display
  * frame (reach.ts, on this thread), so the hands stay on the controllers however long the model
- * takes; the body is carried along the floor with the head, its spine and legs stay the model's.
+ * takes; the body is carried with the head (the head on the tracked head), its spine and legs stay the model's.
  * `handOffsetCm` measures what is left: each drawn wrist's distance from its newest reading.
  * With `feet`, the foot stage (kinematics/feet.ts) runs last at every display frame, with the
  * newest pose's contact estimates: a planted foot stays where it was put down, none goes under the floor.
@@ -103,6 +103,11 @@ export class LiveSession {
     return this.latest?.pose ?? null;
   }
 
+  /** The time (ms) of the newest reading the newest pose's window ends at; null before the first pose. */
+  latestReadAt(): number | null {
+    return this.latest?.readAt ?? null;
+  }
+
   /** Which feet the foot stage holds planted at the last drawn frame; null while it is off. */
   plantedFeet(): PlantedFeet | null {
     return this.settings().feet ? { left: this.feet.legs[0].planted, right: this.feet.legs[1].planted } : null;
@@ -136,11 +141,12 @@ export class LiveSession {
   /** `pose` with its head and wrists at the newest reading of the tracking frame `newest`. */
   private reached(pose: PoseFrame, newest: TrackingFrame): PoseFrame {
     const reading = this.resampler.newestReading(newest);
-    // The model's body is for tracking of a while ago: carried along the floor to where the head
-    // is now (the model hangs the pelvis under the tracked head), so that the head stands under the
-    // headset and the hands are within reach of the controllers; its height stays the model's.
+    // The model's body is for tracking of a while ago: carried to where the head is now (the model
+    // hangs the pelvis under the tracked head), so that the head is on the headset's and the hands
+    // are within reach of the controllers; the foot stage then bends the legs to the floor (a crouch
+    // the model has not caught up with yet) or holds a planted foot.
     const head = defaultSkeleton.forwardKinematics(pose.localRot, pose.rootPos).globalPos[HEAD];
-    const rootPos: Vec3 = [pose.rootPos[0] + reading.pos[0][0] - head[0], pose.rootPos[1], pose.rootPos[2] + reading.pos[0][2] - head[2]];
+    const rootPos = pose.rootPos.map((v, c) => v + reading.pos[0][c] - head[c]) as Vec3;
     const drawn = { localRot: reachTracking(defaultSkeleton, pose.localRot, rootPos, reading), rootPos };
     const { globalPos } = defaultSkeleton.forwardKinematics(drawn.localRot, drawn.rootPos);
     TRACKED.slice(1).forEach((joint, i) => {

@@ -58,8 +58,15 @@ export function toSource(joint: JointSample, offset: RigidOffset, scale = 1): Jo
   return compose(scaledJoint(joint, 1 / scale), invert(offset));
 }
 
+/** A rigid pose as WebXR gives it (an XRRigidTransform: metres, and a unit quaternion), or as three.js
+ * holds one (an Object3D's `position` and `quaternion`). */
+export interface XrTransform {
+  position: { x: number; y: number; z: number };
+  orientation: { x: number; y: number; z: number; w: number };
+}
+
 /** A rigid transform as WebXR gives it (position and [x, y, z, w] orientation), as a joint sample. */
-export function fromTransform(t: { position: DOMPointReadOnly; orientation: DOMPointReadOnly }): JointSample {
+export function fromTransform(t: XrTransform): JointSample {
   const q = t.orientation;
   return { rot: quatToMatrix([q.x, q.y, q.z, q.w]), pos: [t.position.x, t.position.y, t.position.z] };
 }
