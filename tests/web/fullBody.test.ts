@@ -1,8 +1,8 @@
 // The library's class on the live path with a stand-in worker, on a clock of the test's own
 // (performance.now()): WebXR's poses carried to the model's joints, bad readings and other clocks
 // refused by name, a non-finite model pose never given out, each pose's time, latency and reach,
-// the head on the tracked head, calibration (measured or from a height) scaling tracking in and the
-// body back out, and which feet are planted.
+// the head on the tracked head, calibration (measured or from a height, and the arms from a T-pose)
+// scaling tracking in and the body back out, and which feet are planted.
 import { readFileSync } from 'node:fs';
 import * as THREE from 'three';
 import { afterEach, beforeEach, describe, expect, it, vi } from 'vitest';
@@ -11,13 +11,15 @@ import { type BodyPose, FullBody, type TrackingReading, type XrTransform } from 
 import { ANKLE_FLOOR } from '../../web/src/kinematics/feet';
 import { matrixToQuat, quatToMatrix, type Vec3 } from '../../web/src/kinematics/rotations';
 import { defaultSkeleton } from '../../web/src/kinematics/skeleton';
-import type { JointSample } from '../../web/src/live/TrackingResampler';
+import type { JointSample, LiveSample } from '../../web/src/live/TrackingResampler';
 import type { PoseFrame } from '../../web/src/model/synthesis';
 import { PoseGuard } from '../../web/src/model/poseGuard';
 import { parseRecording } from '../../web/src/recording/recording';
 import { BodyView } from '../../web/src/xr/BodyView';
+import { modelArms } from '../../web/src/xr/armCalibration';
 import { CalibrationError, standingHeadHeight } from '../../web/src/xr/calibration';
 import { GRIP_TO_WRIST, HAND_WRIST_TO_WRIST, type RigidOffset, toSource, VIEWER_TO_HEAD } from '../../web/src/xr/xrPoses';
+import { tPose } from './tPose';
 
 const walk = parseRecording(readFileSync('public/recordings/walk.json', 'utf8'));
 const gt = walk.groundTruth!;
@@ -233,7 +235,8 @@ describe('FullBody.calibrate', () => {
     expect(() => b.calibrate({ height: 180 })).toThrow(new RangeError(
       'FullBody.calibrate: height must be the user\'s standing height in metres, from 1.2 and 2.3; got 180 (centimetres?)'.replace(' and ', ' to ')));
     expect(() => b.calibrate({ height: 0.5 })).toThrow(RangeError);
-    expect(() => b.calibrate(5 as never)).toThrow('FullBody.calibrate takes { height } or nothing, got 5');
+    expect(() => b.calibrate(5 as never)).toThrow('FullBody.calibrate takes { height, pose } or nothing, got 5');
+    expect(() => b.calibrate({ pose: 'A' as 'T' })).toThrow(new TypeError('FullBody.calibrate: pose must be \'T\' (arms out to the sides) or left out, got A'));
     expect(b.scale).toBe(1);
   });
 
@@ -269,6 +272,65 @@ describe('FullBody.calibrate', () => {
     // The model's own body, by that rule, is its height's.
     const modelHeight = (standingHeadHeight(defaultSkeleton) + 0.1) / 0.936;
     expect(body().calibrate({ height: modelHeight })).toBeCloseTo(1, 12);
+  });
+});
+
+describe('FullBody.calibrate({ pose: \'T\' })', () => {
+  /** The model's joints `joints` as WebXR would read them (viewer and grips), at `time` ms. */
+  const readingOf = (time: number, [head, left, right]: LiveSample['joints']): TrackingReading => ({
+    time, viewer: head && xrPose(head, VIEWER_TO_HEAD), left: left && { grip: xrPose(left, GRIP_TO_WRIST.left) }, right: right && { grip: xrPose(right, GRIP_TO_WRIST.right) } });
+  async function hold(b: FullBody, joints: LiveSample['joints'], seconds: number): Promise<void> {
+    for (let i = 0; i < seconds * 90; i++) {
+      clock += 1000 / 90;
+      b.push(readingOf(clock, joints));
+      b.update();
+      await new Promise((r) => setTimeout(r, 0));
+    }
+  }
+
+  it('measures a long-armed person\'s span, and gives the model their hands where its own arms reach', async () => {
+    const b = body();
+    const person = tPose(1.1, 0.05);  // 1.1 × the model with each arm 5 cm longer
+    await hold(b, person, 0.2);
+    const scale = b.calibrate({ pose: 'T' });
+    const { arm, span } = modelArms(defaultSkeleton);
+    expect(scale).toBeCloseTo(standingHeadHeight(defaultSkeleton) / person[0]!.pos[1], 12);
+    expect(b.calibration).toEqual({ scale, armScale: expect.closeTo(arm / (arm + 0.05), 12), headHeight: person[0]!.pos[1],
+      span: expect.closeTo((span + 0.1) * 1.1, 9) });
+    await hold(b, person, 0.5);
+    // The model is given its own T-pose: head and hands where its skeleton has them.
+    const given = b.session.newestTracking()!.pos;
+    tPose().forEach((j, k) => expect(distance(given[k], j!.pos)).toBeLessThan(1e-9));
+    // Reach is measured to those places, at the person's size.
+    const pose = b.update()!;
+    expect(pose.reach.leftWrist).toBeCloseTo(distance(pose.positions[20], tPose(1 / scale)[1]!.pos), 9);
+    // A calibration by height alone leaves the arms the model's again.
+    b.calibrate();
+    expect(b.calibration).toMatchObject({ armScale: 1, span: null });
+  });
+
+  it('says why a T-pose is not one, and changes nothing', async () => {
+    const b = body();
+    await stand(b, 0.2, 1.1);  // standing, arms down
+    b.calibrate();
+    const before = b.calibration;
+    expect(() => b.calibrate({ pose: 'T' })).toThrow(CalibrationError);
+    expect(() => b.calibrate({ pose: 'T' })).toThrow(/^not a T-pose: the left hand is 0\.\d\d m below its shoulder; hold both arms straight out/);
+    await hold(b, tPose(1.1, -0.2), 0.1);  // elbows bent
+    expect(() => b.calibrate({ pose: 'T' })).toThrow(/^arm span 0\.\d\d m is not a T-pose's for this height/);
+    await hold(b, tPose(1.1).map((j, k) => (k === 2 ? null : j)) as LiveSample['joints'], 0.1);
+    expect(() => b.calibrate({ pose: 'T' })).toThrow('the right hand is not tracked; hold your arms out (a T-pose) while head and both hands are');
+    expect(b.calibration).toEqual(before);
+  });
+
+  it('takes the arms from a T-pose beside a height told by the app', async () => {
+    const b = body();
+    await hold(b, tPose(), 0.1);
+    b.calibrate({ height: 1.8, pose: 'T' });
+    const { arm, span } = modelArms(defaultSkeleton);
+    const { scale, armScale } = b.calibration;
+    expect(scale).toBeCloseTo(standingHeadHeight(defaultSkeleton) / (0.936 * 1.8 - 0.1), 12);
+    expect(armScale).toBeCloseTo(arm / (arm + (span * scale - span) / 2), 12);
   });
 });
 

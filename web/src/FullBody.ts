@@ -21,6 +21,7 @@ import { PoseGuard } from './model/poseGuard';
 import type { PoseFrame } from './model/synthesis';
 import { type Backend, type ModelFiles, type ModelName, StartError } from './worker/protocol';
 import { BodyView } from './xr/BodyView';
+import { armScaled, measureTPose } from './xr/armCalibration';
 import { CalibrationError, calibrationScale, headHeightOfStature, PLAUSIBLE_STATURE_M } from './xr/calibration';
 import { jointsFromXr, readXrPoses, type XrHand, type XrPoses } from './xr/readXrFrame';
 import { scaledJoint, type XrTransform } from './xr/xrPoses';
@@ -85,8 +86,9 @@ export interface JointReading {
   rightWrist: TrackedJoint | null;
 }
 
-/** Metres (at the user's size) from the drawn head and wrists to where the newest reading has them;
- * null where that reading has no such pose. A hand out of the arm's reach stays this far from it. */
+/** Metres (at the user's size) from the drawn head and wrists to where the newest reading, calibrated,
+ * puts them (after `calibrate({ pose: 'T' })` a hand's place carried along its arm to the model's
+ * arm length); null where that reading has no such pose. A hand out of the arm's reach stays this far from it. */
 export interface Reach { head: number | null; leftWrist: number | null; rightWrist: number | null }
 
 /** The body at one display frame: 22 joints, in the order of `FullBody.joints`. */
@@ -101,6 +103,19 @@ export interface BodyPose {
   /** Milliseconds from `time` to this update's `now`: how old the model's part of the body is. */
   latency: number;
   reach: Reach;
+}
+
+/** What the calibration measured and what it scales by (`FullBody.calibrate`). */
+export interface Calibration {
+  /** Tracking is multiplied by this before the model: the model's standing head height over the user's (1 uncalibrated). */
+  scale: number;
+  /** After `scale`, each hand's offset from its shoulder is multiplied by this: the model's arm length
+   * over the user's, from a T-pose's arm span (1 without one). */
+  armScale: number;
+  /** The user's head joint standing, metres above the floor: measured, or from the height told; null uncalibrated. */
+  headHeight: number | null;
+  /** The user's arm span in the T-pose (wrist to wrist, metres); null without one. */
+  span: number | null;
 }
 
 /** What `applyTo` poses: a Mannequin, or an avatar from `FullBody.loadAvatar`. */
@@ -132,7 +147,10 @@ export class FullBody {
   onTrackingFrame: (frame: TrackingFrame) => void = () => {};
   private live: LiveSession;
   private factor = 1;
-  private newest: LiveSample | null = null;  // as read, unscaled: calibration and reach measure it
+  private arms: Omit<Calibration, 'scale'> = { armScale: 1, headHeight: null, span: null };
+  private newest: LiveSample | null = null;  // as read, unscaled: calibration measures it
+  private target: LiveSample['joints'] = [null, null, null];  // the newest reading as the model was given it: reach measures it
+  private lastHead: JointSample | null = null;  // unscaled: the arms' shoulders where a reading has no head
   private drawn: PoseFrame | null = null;
   private drawnTime = 0;  // the reading time (ms) of the model's pose `drawn` was made from
   private told: PoseFrame | null = null;  // the model's pose onPose was last told of
@@ -234,6 +252,11 @@ export class FullBody {
     return this.factor;
   }
 
+  /** What the latest `calibrate` measured, and its scales. */
+  get calibration(): Calibration {
+    return { scale: this.factor, ...this.arms };
+  }
+
   /** @internal The live path (the demo's HUD, markers and tests read it); a new one after calibration. */
   get session(): LiveSession {
     return this.live;
@@ -258,7 +281,16 @@ export class FullBody {
   pushSample(sample: LiveSample): void {
     this.checkOpen('push');
     this.newest = sample;
-    this.live.push({ time: sample.time, joints: sample.joints.map((j) => j && scaledJoint(j, this.factor)) as LiveSample['joints'] });
+    this.lastHead = sample.joints[0] ?? this.lastHead;
+    this.target = this.calibrated(sample.joints);
+    this.live.push({ time: sample.time, joints: this.target });
+  }
+
+  /** Joints as read → as the model is given them: scaled by the height, then the hands by the arms. */
+  private calibrated(joints: LiveSample['joints']): LiveSample['joints'] {
+    const scaled = joints.map((j) => j && scaledJoint(j, this.factor)) as LiveSample['joints'];
+    const head = scaled[0] ?? (this.lastHead && scaledJoint(this.lastHead, this.factor));
+    return armScaled(scaled, head, this.arms.armScale, defaultSkeleton);
   }
 
   /**
@@ -299,22 +331,32 @@ export class FullBody {
    * Scales all tracking to the model's body, and `root` draws the body back at the user's size; for
    * `push` and `updateFromXRFrame` alike. Without `height`: measured, with the user standing straight,
    * from their head's height (the newest reading's) against the model's. With `height`: from the user's
-   * standing height in metres, told by the app (nothing measured). Returns the factor. Throws, and
-   * changes nothing, where it cannot: a CalibrationError where the head is not tracked or not at a
-   * standing height, a TypeError or RangeError for a height that is not a number of metres or not a person's.
+   * standing height in metres, told by the app (nothing measured). With `pose: 'T'`, the user standing
+   * in a T-pose (arms straight out level to the sides): their arm span (the newest reading's wrists)
+   * against the model's also gives the arm scale, by which each hand's offset from its shoulder is
+   * multiplied after the height's scale (without it the arm scale is 1). Returns the factor (the
+   * height's); `calibration` says what was measured. Throws, and changes nothing, where it cannot: a
+   * CalibrationError where the head is not tracked or not at a standing height, or the T-pose is not one
+   * (a hand not tracked, not level with its shoulder, not out to the side, a span no person of that
+   * height has), a TypeError or RangeError for a height that is not a number of metres or not a person's.
    */
-  calibrate(options?: { height?: number }): number {
+  calibrate(options?: { height?: number; pose?: 'T' }): number {
     this.checkOpen('calibrate');
-    if (options !== undefined && (options === null || typeof options !== 'object')) throw new TypeError(`FullBody.calibrate takes { height } or nothing, got ${shown(options)}`);
-    let factor: number;
+    if (options !== undefined && (options === null || typeof options !== 'object')) throw new TypeError(`FullBody.calibrate takes { height, pose } or nothing, got ${shown(options)}`);
+    if (options?.pose !== undefined && options.pose !== 'T') throw new TypeError(`FullBody.calibrate: pose must be 'T' (arms out to the sides) or left out, got ${shown(options.pose)}`);
+    let headHeight: number;
     if (options?.height !== undefined) {
-      factor = calibrationScale(headHeightOfStature(checkHeight(options.height)), defaultSkeleton);
+      headHeight = headHeightOfStature(checkHeight(options.height));
     } else {
       const head = this.newest?.joints[0];
       if (!head?.pos.every(Number.isFinite)) throw new CalibrationError('the headset is not tracked; calibrate while it is');
-      factor = calibrationScale(head.pos[1], defaultSkeleton);
+      headHeight = head.pos[1];
     }
+    const factor = calibrationScale(headHeight, defaultSkeleton);
+    const arms = options?.pose === 'T' ? measureTPose(this.newest?.joints ?? [null, null, null], factor, defaultSkeleton) : null;
     this.factor = factor;
+    this.arms = { armScale: arms?.armScale ?? 1, headHeight, span: arms?.span ?? null };
+    if (this.newest) this.target = this.calibrated(this.newest.joints);
     this.view.setScale(this.factor);
     this.view.update();
     this.live = this.startSession();  // the scaled tracking jumps: the model's window starts afresh
@@ -328,13 +370,13 @@ export class FullBody {
   }
 
   /** The joints where `root` draws them (its matrix holds the calibration's 1 / scale, and the demo's mirror),
-   * and the tracked ones' distances from the newest reading (at the user's size: model metres / scale). */
+   * and the tracked ones' distances from the newest reading as the model was given it (at the user's size: model metres / scale). */
   private bodyPose(pose: PoseFrame, now: number): BodyPose {
     const at = new THREE.Vector3();
     const { globalPos } = defaultSkeleton.forwardKinematics(pose.localRot, pose.rootPos);
     const off = (k: number) => {
-      const read = this.newest?.joints[k];
-      return read ? distance(globalPos[TRACKED[k]].map((v) => v / this.factor), read.pos) : null;
+      const target = this.target[k];
+      return target ? distance(globalPos[TRACKED[k]], target.pos) / this.factor : null;
     };
     return { rotations: pose.localRot, positions: globalPos.map((p) => at.set(...p).applyMatrix4(this.root.matrix).toArray()),
       time: this.drawnTime, latency: now - this.drawnTime, reach: { head: off(0), leftWrist: off(1), rightWrist: off(2) } };

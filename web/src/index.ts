@@ -3,7 +3,7 @@
  * tracks into a whole body and poses an avatar with it; Mannequin is an avatar that needs no file.
  */
 export { FullBody } from './FullBody';
-export type { Avatar, BodyPose, FullBodyOptions, LoadProgress, Reach, TrackingReading, XrHand, XrTransform } from './FullBody';
+export type { Avatar, BodyPose, Calibration, FullBodyOptions, LoadProgress, Reach, TrackingReading, XrHand, XrTransform } from './FullBody';
 export { Mannequin, type MannequinOptions } from './avatar/Mannequin';
 export type { GlbAvatar } from './avatar/GlbAvatar';
 export { CalibrationError } from './xr/calibration';
