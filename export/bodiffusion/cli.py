@@ -184,12 +184,35 @@ def cmd_card(args) -> int:
 
 
 def cmd_recording(args) -> int:
-    from .browser.recording import make_recording, write_recording
-    rec = make_recording(args.mocap, Skeleton.load(args.skeleton), start_s=args.start, seconds=args.seconds,
-                         true_fps=args.true_fps, licence=args.licence)
+    from .browser.recording import make_recording, t_pose_recording, write_recording
+    if (args.mocap is None) == (not args.t_pose):
+        raise SystemExit("bodiffusion recording: give --mocap (a clip) or --t-pose (the body standing in its T-pose), not both")
+    body = _body_scales(args.body)
+    if args.t_pose:
+        rec = t_pose_recording(Skeleton.load(args.skeleton), body, seconds=args.seconds or 1.0)
+    else:
+        rec = make_recording(args.mocap, Skeleton.load(args.skeleton), start_s=args.start, seconds=args.seconds,
+                             true_fps=args.true_fps, licence=args.licence, body=body)
     write_recording(rec, args.out)
     print(f"wrote {args.out}: {rec['frames']} frames at {rec['fps']:g} Hz from {rec['source']}")
     return 0
+
+
+def _body_scales(text: str | None) -> dict[str, float]:
+    """`arms=1.1,legs=0.93` → {"arms": 1.1, "legs": 0.93}; a part or scale that is not one is an error naming it."""
+    from .data.proportions import PARTS
+    scales: dict[str, float] = {}
+    for item in filter(None, (text or "").split(",")):
+        part, _, value = item.partition("=")
+        try:
+            scale = float(value)
+        except ValueError:
+            scale = float("nan")
+        if part not in PARTS or not 0.5 <= scale <= 1.5:
+            raise SystemExit(f"bodiffusion recording: --body {item!r}: each item is PART=SCALE, a part of "
+                             f"{', '.join(PARTS)} and a scale from 0.5 to 1.5")
+        scales[part] = scale
+    return scales
 
 
 def cmd_contact_train(args) -> int:
@@ -344,7 +367,11 @@ def build_parser() -> argparse.ArgumentParser:
     ca.set_defaults(func=cmd_card)
 
     rec = sub.add_parser("recording", help="make a demo recording (tracking + ground truth) from a mocap clip")
-    rec.add_argument("--mocap", required=True, help="one BVH or AMC file (an AMC finds its ASF in ../asf)")
+    rec.add_argument("--mocap", help="one BVH or AMC file (an AMC finds its ASF in ../asf)")
+    rec.add_argument("--t-pose", dest="t_pose", action="store_true",
+                     help="instead of a clip, the body standing still in its T-pose (a calibration's), --seconds long (1 s)")
+    rec.add_argument("--body", help="a person of other proportions, e.g. arms=1.1,legs=0.93 (parts: arms, legs, "
+                                    "shoulders, torso): that body's tracking, the ground truth on ours after calibration")
     rec.add_argument("--out", required=True)
     rec.add_argument("--start", type=float, default=0.0, help="seconds into the clip")
     rec.add_argument("--seconds", type=float, help="length (default: to the end)")
