@@ -176,7 +176,10 @@ describe('?feet=free', () => {
 
 describe('the contact model', () => {
   it('is not needed: a model description without one gives feet above the floor, no crash', async () => {
-    const { contact_model: _, ...without } = servedJson('bodiffusion.json');
+    // As the exporter writes a model without one: no contact_model, and no contact files in its list.
+    const { contact_model: _, files, ...rest } = servedJson('bodiffusion.json');
+    const graphsOnly = (list: { name: string }[]) => list.filter((f) => !f.name.startsWith('contact.'));
+    const without = { ...rest, files: { webgpu: graphsOnly(files.webgpu), wasm: graphsOnly(files.wasm) } };
     const { page, log } = await openPage(site.browser, `${site.url}?backend=wasm&recording=squat.json${CHEAP}`, async (p) => {
       await p.route(/models\/bodiffusion\.json$/, (route) => route.fulfill({ status: 200, contentType: 'application/json', body: JSON.stringify(without) }));
     });

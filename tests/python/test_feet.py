@@ -41,11 +41,23 @@ def test_a_planted_foot_holds_while_the_body_slides_and_lets_go_without_a_jump()
     assert np.linalg.norm(left[39, [0, 2]] - left[0, [0, 2]]) < 0.5 * 0.099  # half of the 9.9 cm the pose's own went
     step = np.linalg.norm(np.diff(left, axis=0), axis=-1)
     own = np.linalg.norm(np.diff(positions(local, root)[:, 7], axis=0), axis=-1).max()
-    assert step.max() < own + 0.15 / (0.2 * FPS) + 1e-6  # eased back over 0.2 s: no jump
+    assert step.max() < own + 0.15 / (0.3 * FPS) + 1e-6  # eased back over 0.3 s: no jump
     assert np.allclose(p[-1, 7], positions(local, root)[-1, 7], atol=1e-6)  # back on the pose's own ankle
     assert np.allclose(out[:, 8], local[:, 8]) and np.allclose(out[:, 5], local[:, 5])  # the right leg untouched
     untouched = [j for j in range(22) if j not in LEG_JOINTS]
     assert np.allclose(out[:, untouched], local[:, untouched])
+
+
+def test_a_planted_foot_keeps_its_turn_so_that_its_toe_does_not_pivot():
+    frames = 30
+    local, root = standing(frames)
+    yaw = np.deg2rad(np.linspace(0.0, 40.0, frames))  # the pose's left foot turns 40° about its planted ankle
+    local[:, 7] = np.stack([[[np.cos(a), 0, np.sin(a)], [0, 1, 0], [-np.sin(a), 0, np.cos(a)]] for a in yaw])
+    planted = np.tile([1.0, 0.0, 1.0, 0.0], (frames, 1))
+    held = positions(place_feet(SKELETON, local, root, planted, FPS, FootSettings(follow_s=0.0)), root)[:, 10]
+    free = positions(place_feet(SKELETON, local, root, np.zeros((frames, 4)), FPS), root)[:, 10]
+    assert np.linalg.norm(free[-1, [0, 2]] - free[0, [0, 2]]) > 0.05  # the pose's own toe swings round
+    assert np.linalg.norm(held[:, [0, 2]] - held[0, [0, 2]], axis=-1).max() < 0.005  # the planted one stays
 
 
 def test_a_crouch_never_puts_a_foot_joint_under_the_floor():

@@ -49,6 +49,19 @@ describe('the foot stage against Python', () => {
 });
 
 describe('the foot stage', () => {
+  it('keeps a planted foot turned as it was put down, so that its toe does not pivot', () => {
+    const frames = 30;
+    const { local, root } = standing(frames);
+    local.forEach((l, f) => { l[7] = axisRotation('Y', ((40 * Math.PI) / 180) * (f / (frames - 1))); });  // the pose's left foot turns 40°
+    const toes = (contact: number[]) => placeFeet(local, root, local.map(() => contact), { ...DEFAULT_FOOT_SETTINGS, followS: 0 })
+      .map((l, f) => positions(l, root[f])[10]);
+    const flat = (a: Vec3, b: Vec3) => Math.hypot(a[0] - b[0], a[2] - b[2]);
+    const free = toes([0, 0, 0, 0]);
+    expect(flat(free[frames - 1], free[0])).toBeGreaterThan(0.05);  // the pose's own toe swings round
+    const held = toes([1, 0, 1, 0]);
+    for (const toe of held) expect(flat(toe, held[0])).toBeLessThan(0.005);  // the planted one stays
+  });
+
   it('holds a planted foot while the body slides, and lets go without a jump', () => {
     const frames = 60;
     const { local, root } = standing(frames);
@@ -62,7 +75,7 @@ describe('the foot stage', () => {
     expect(Math.hypot(left[39][0] - left[0][0], left[39][2] - left[0][2])).toBeLessThan(0.5 * 0.099);  // half of the 9.9 cm the pose's own went
     const steps = left.slice(1).map((p, f) => distance(p, left[f]));
     const ownStep = Math.max(...own.slice(1).map((p, f) => distance(p, own[f])));
-    expect(Math.max(...steps)).toBeLessThan(ownStep + 0.15 / (0.2 * FPS) + 1e-6);  // eased back over 0.2 s: no jump
+    expect(Math.max(...steps)).toBeLessThan(ownStep + 0.15 / (0.3 * FPS) + 1e-6);  // eased back over 0.3 s: no jump
     expect(distance(left[frames - 1], own[frames - 1])).toBeLessThan(1e-6);  // back on the pose's own ankle
     const untouched = Array.from({ length: 22 }, (_, j) => j).filter((j) => !LEFT_LEG.includes(j));  // the right leg and the rest
     out.forEach((l, f) => expect(worstDiff(untouched.map((j) => l[j]), untouched.map((j) => local[f][j]))).toBeLessThan(1e-12));

@@ -11,15 +11,16 @@ rate and evaluation at the model's 30 Hz. Per leg:
   planted height (between ANKLE_FLOOR and ANKLE_PLANTED); below `release_below` it lets go, and
   also where the pose's own ankle has gone more than `drift_m` from it (the estimate was wrong);
   meanwhile the anchor creeps towards the pose's own ankle over `follow_s` (the model's foot is
-  often right about where the foot is, wrong in that it slides there);
+  often right about where the foot is, wrong in that it slides there); the foot's world rotation is
+  held with it (creeping alike), so that the toe does not pivot about a planted ankle;
 - easing: the ankle's target is the pose's own ankle moved towards the anchor by a weight that
   rises over `plant_s` and falls over `release_s` (through a smoothstep, so that the foot starts and
   stops moving gently), so that neither planting nor letting go jumps;
 - the floor: the target is never lower than ANKLE_FLOOR, and an anchor more than OVERREACH beyond
   the leg's reach is let go rather than stretching the leg (the leg points at it meanwhile);
 - the leg: the knee bends in the plane of the predicted leg (the model's knee direction), the hip
-  swings the ankle onto the target, and the foot keeps its predicted world orientation, pitched up
-  about the ankle where its toe would be under TOE_FLOOR.
+  swings the ankle onto the target, and the foot takes its world rotation (the pose's own eased
+  towards the planted one), pitched up about the ankle where its toe would be under TOE_FLOOR.
 The pelvis and the upper body are left as they are. The TypeScript twin is web/src/kinematics/feet.ts;
 tests/fixtures/feet.json pins both.
 """
@@ -29,7 +30,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..core.rotations import rotation_between
+from ..core.rotations import matrix_to_quat, quat_slerp, quat_to_matrix, rotation_between
 from ..core.skeleton import PARENTS, Skeleton
 from .two_bone import reachable, two_bone, unit
 
@@ -48,17 +49,23 @@ OVERREACH = 0.02  # metres beyond the straight leg at which an anchor is let go 
 
 @dataclass(frozen=True)
 class FootSettings:
-    """The defaults were chosen on training clips (10 per source, online, as shown, the shipped
-    contact.onnx): of the settings tried, the lowest MPJPE whose foot skating stays under 3 × the
-    ground truth's — 2.21 cm and 3.6 cm/s (GT 1.2) against 2.11 and 6.5 with the feet free; holding
-    each anchor where it was put down (follow_s 0) skated less (1.8–2.2 cm/s) but cost 2.31–2.45 cm."""
+    """The defaults were chosen on the validation split (every clip, online, as shown, the shipped
+    contact.onnx, the foot's turn held): of the settings tried, the least foot skating whose MPJPE
+    and jitter rise less than 2 % over the feet-free body's — 2.0 × the ground truth's skating
+    against 8.5 × free, +1.6 % MPJPE, +1.6 % jitter. The contact estimate is under-confident on new
+    performers, so a foot plants above 0.5 (per joint, 0.7 caught 67 % of the truly planted frames
+    and 0.5 91 %, leaving 84 % of the others free rather than 94 %). The anchor's slow creep (5 s)
+    and the longer release (0.3 s) trade a little MPJPE for less skating and jitter: holding anchors
+    fixed skated less still (1.9 ×) but cost +3 % MPJPE and +7 % jitter, and letting go over 0.2 s
+    raised jitter 4.7 % rather than 1.0 % (with a 3 s creep). The model's foot is mostly right about
+    where the foot is."""
 
-    plant_above: float = 0.7  # contact probability that plants a free foot
-    release_below: float = 0.5  # … under which a planted one lets go
+    plant_above: float = 0.5  # contact probability that plants a free foot
+    release_below: float = 0.3  # … under which a planted one lets go
     plant_s: float = 0.0  # seconds over which a foot comes to rest (its anchor is where it is: no jump)
-    release_s: float = 0.2  # seconds over which a foot let go returns to the pose's own
+    release_s: float = 0.3  # seconds over which a foot let go returns to the pose's own
     drift_m: float = 0.2  # a planted foot lets go when the pose's own ankle is this far from its anchor (horizontally)
-    follow_s: float = 1.0  # time constant (s) over which a planted anchor creeps towards the pose's own ankle; 0: held
+    follow_s: float = 5.0  # time constant (s) over which a planted anchor creeps towards the pose's own ankle; 0: held
 
     def __post_init__(self):
         if not (0 <= self.release_below <= self.plant_above <= 1 and self.plant_s >= 0 and self.release_s >= 0
@@ -88,14 +95,17 @@ class FootLock:
         self.planted = [False, False]
         self.weight = [0.0, 0.0]
         self.anchor = [np.zeros(3), np.zeros(3)]
+        self.anchor_turn = [np.array([0.0, 0.0, 0.0, 1.0]), np.array([0.0, 0.0, 0.0, 1.0])]  # each planted foot's world rotation
         self.shown: list[np.ndarray | None] = [None, None]  # each ankle where it was last drawn
+        self.shown_turn: list[np.ndarray | None] = [None, None]  # … and turned
 
-    def targets(self, pos: np.ndarray, contact: np.ndarray | None, dt: float) -> np.ndarray:
-        """Joint positions (22, 3) of a frame's pose, its contact probabilities (4,) of the left and
-        right ankle and toe (None: no estimate, the floor only) and `dt` seconds since the last frame
-        → where each ankle goes (2, 3); the state moves on to this frame."""
+    def targets(self, pos: np.ndarray, glob: np.ndarray, contact: np.ndarray | None, dt: float) -> tuple[np.ndarray, np.ndarray]:
+        """Joint positions (22, 3) and world rotations (22, 3, 3) of a frame's pose, its contact
+        probabilities (4,) of the left and right ankle and toe (None: no estimate, the floor only) and
+        `dt` seconds since the last frame → where each ankle goes (2, 3) and how it is turned (2, 3, 3);
+        the state moves on to this frame."""
         s = self.settings
-        out = np.empty((2, 3))
+        out, turns = np.empty((2, 3)), np.empty((2, 3, 3))
         for leg, (hip, knee, ankle, _, _) in enumerate(LEGS):
             p = 0.0 if contact is None else max(float(contact[leg]), float(contact[leg + 2]))
             longest = sum(_bone_lengths(self.skeleton, knee, ankle)) + OVERREACH
@@ -103,48 +113,58 @@ class FootLock:
                 self.planted[leg] = True
                 where = self.shown[leg]
                 self.anchor[leg] = np.array([where[0], min(max(where[1], ANKLE_FLOOR), ANKLE_PLANTED), where[2]])
+                self.anchor_turn[leg] = self.shown_turn[leg]
             elif self.planted[leg] and (p < s.release_below or np.linalg.norm(self.anchor[leg] - pos[hip]) > longest
                                         or np.linalg.norm((self.anchor[leg] - pos[ankle])[[0, 2]]) > s.drift_m):
                 self.planted[leg] = False
+            own_turn = matrix_to_quat(glob[ankle])
             if self.planted[leg] and s.follow_s > 0:
                 creep = 1 - np.exp(-dt / s.follow_s)
                 self.anchor[leg][[0, 2]] += creep * (pos[ankle][[0, 2]] - self.anchor[leg][[0, 2]])
+                self.anchor_turn[leg] = quat_slerp(self.anchor_turn[leg], own_turn, creep)
             self.weight[leg] = _ramp(self.weight[leg], 1.0 if self.planted[leg] else 0.0, dt,
                                      s.plant_s if self.planted[leg] else s.release_s)
             w = self.weight[leg]
-            target = pos[ankle] + w * w * (3 - 2 * w) * (self.anchor[leg] - pos[ankle])  # smoothstep: no kick at either end
+            eased = w * w * (3 - 2 * w)  # smoothstep: no kick at either end
+            target = pos[ankle] + eased * (self.anchor[leg] - pos[ankle])
             target[1] = max(target[1], ANKLE_FLOOR)
             out[leg] = target
+            # A planted foot keeps its turn as well as its place (else its toe pivots about the ankle).
+            turns[leg] = glob[ankle] if eased == 0 else quat_to_matrix(quat_slerp(own_turn, self.anchor_turn[leg], eased))
+            self.shown_turn[leg] = matrix_to_quat(turns[leg])
             # Where the leg will put it (on the ray from the hip, as far as it reaches): the next anchor.
             to = target - pos[hip]
             self.shown[leg] = pos[hip] + unit(to) * reachable(np.linalg.norm(to), *_bone_lengths(self.skeleton, knee, ankle), REACH_MARGIN)
-        return out
+        return out, turns
 
     def step(self, local_rot: np.ndarray, root_pos: np.ndarray, contact: np.ndarray | None, dt: float) -> np.ndarray:
         """Local rotations (22, 3, 3) at root (3,), contact probabilities (4,) (or None), `dt` seconds
         since the last frame → the pose's local rotations with its legs placed."""
         local = np.array(local_rot, dtype=np.float64)[None]
         glob, pos = self.skeleton.forward_kinematics(local, np.asarray(root_pos, dtype=np.float64)[None])
-        place_legs(self.skeleton, local, glob, pos, self.targets(pos[0], contact, dt)[None])
+        targets, turns = self.targets(pos[0], glob[0], contact, dt)
+        place_legs(self.skeleton, local, glob, pos, targets[None], turns[None])
         return local[0]
 
 
-def place_legs(skeleton: Skeleton, local: np.ndarray, glob: np.ndarray, pos: np.ndarray, targets: np.ndarray) -> None:
+def place_legs(skeleton: Skeleton, local: np.ndarray, glob: np.ndarray, pos: np.ndarray, targets: np.ndarray,
+               turns: np.ndarray) -> None:
     """Frames' local rotations (F, 22, 3, 3), in place: each leg's ankle onto its target (F, 2, 3) by
-    two-bone IK (or as near as the leg reaches), its world rotation kept, then its toe lifted onto
-    TOE_FLOOR where it would be under it; `glob`, `pos` the frames' forward kinematics before."""
+    two-bone IK (or as near as the leg reaches), turned to its world rotation (F, 2, 3, 3), then its toe
+    lifted onto TOE_FLOOR where it would be under it; `glob`, `pos` the frames' forward kinematics before."""
     for leg, (hip, knee, ankle, toe, hinge) in enumerate(LEGS):
         target = targets[:, leg]
         h, k, a = pos[:, hip], pos[:, knee], pos[:, ankle]
         moved = np.any(target != a, axis=-1)  # a free foot above the floor keeps its leg as it is
+        turned = np.any(turns[:, leg] != glob[:, ankle], axis=(-1, -2))
         upper, lower = _bone_lengths(skeleton, knee, ankle)
         bend, swing = two_bone(h, k, a, glob[:, knee], hinge, target, upper, lower, REACH_MARGIN)
         reach = reachable(np.linalg.norm(target - h, axis=-1), upper, lower, REACH_MARGIN)
         hip_glob = np.where(moved[:, None, None], swing @ glob[:, hip], glob[:, hip])
         knee_glob = np.where(moved[:, None, None], swing @ bend @ glob[:, knee], glob[:, knee])
         ankle_pos = np.where(moved[:, None], h + unit(target - h) * reach[:, None], a)
-        ankle_glob, lifted = _lifted(glob[:, ankle], ankle_pos, skeleton.offsets[toe])
-        m, changed = moved[:, None, None], (moved | lifted)[:, None, None]  # the rest keeps its rotations exactly
+        ankle_glob, lifted = _lifted(turns[:, leg], ankle_pos, skeleton.offsets[toe])
+        m, changed = moved[:, None, None], (moved | turned | lifted)[:, None, None]  # the rest keeps its rotations exactly
         local[:, hip] = np.where(m, _t(glob[:, PARENTS[hip]]) @ hip_glob, local[:, hip])
         local[:, knee] = np.where(m, _t(hip_glob) @ knee_glob, local[:, knee])
         local[:, ankle] = np.where(changed, _t(knee_glob) @ ankle_glob, local[:, ankle])
@@ -180,6 +200,6 @@ def place_feet(skeleton: Skeleton, local_rot: np.ndarray, root_pos: np.ndarray, 
         return local
     glob, pos = skeleton.forward_kinematics(local, np.asarray(root_pos, dtype=np.float64))
     lock = FootLock(skeleton, settings)
-    targets = np.stack([lock.targets(p, None if contact is None else contact[i], 1.0 / fps) for i, p in enumerate(pos)])
-    place_legs(skeleton, local, glob, pos, targets)
+    placed = [lock.targets(p, g, None if contact is None else contact[i], 1.0 / fps) for i, (p, g) in enumerate(zip(pos, glob))]
+    place_legs(skeleton, local, glob, pos, np.stack([t for t, _ in placed]), np.stack([r for _, r in placed]))
     return local

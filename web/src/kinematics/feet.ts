@@ -5,7 +5,7 @@
  * It runs last (after the 1€ filter and the arms' IK), one shown frame at a time and causally, so
  * that the live path runs it at the display rate and playback at the recording's.
  */
-import { type Mat3, type Vec3, apply, multiply, rotationBetween, transpose } from './rotations';
+import { type Mat3, type Quat, type Vec3, apply, matrixToQuat, multiply, quatSlerp, quatToMatrix, rotationBetween, transpose } from './rotations';
 import type { Skeleton } from './skeleton';
 import { add, clamp, norm, reachable, sub, twoBone, unit } from './twoBone';
 
@@ -37,7 +37,7 @@ export interface FootSettings {
 }
 
 /** Python's FootSettings() defaults; feet.test.ts holds them equal to tests/fixtures/feet.json's. */
-export const DEFAULT_FOOT_SETTINGS: FootSettings = { plantAbove: 0.7, releaseBelow: 0.5, plantS: 0, releaseS: 0.2, driftM: 0.2, followS: 1 };
+export const DEFAULT_FOOT_SETTINGS: FootSettings = { plantAbove: 0.5, releaseBelow: 0.3, plantS: 0, releaseS: 0.3, driftM: 0.2, followS: 5 };
 
 /** A leg's state: whether its foot is planted, and how far (0 … 1) its ankle is carried to the anchor. */
 export interface LegState { planted: boolean; weight: number }
@@ -53,7 +53,9 @@ export class FootLock {
   /** Left leg, right leg. */
   readonly legs: [LegState, LegState] = [{ planted: false, weight: 0 }, { planted: false, weight: 0 }];
   private readonly anchor: [Vec3, Vec3] = [[0, 0, 0], [0, 0, 0]];
+  private readonly anchorTurn: [Quat, Quat] = [[0, 0, 0, 1], [0, 0, 0, 1]];  // each planted foot's world rotation
   private readonly shown: [Vec3 | null, Vec3 | null] = [null, null];  // each ankle where it was last drawn
+  private readonly shownTurn: [Quat, Quat] = [[0, 0, 0, 1], [0, 0, 0, 1]];  // … and turned
 
   constructor(private readonly skeleton: Skeleton, readonly settings: FootSettings = DEFAULT_FOOT_SETTINGS) {
     const { plantAbove, releaseBelow, plantS, releaseS, driftM, followS } = settings;
@@ -78,14 +80,17 @@ export class FootLock {
   step(localRot: Mat3[], rootPos: Vec3, contact: ArrayLike<number> | null, dt: number): Mat3[] {
     const local = [...localRot];
     const { globalRot, globalPos } = this.skeleton.forwardKinematics(local, rootPos);
-    placeLegs(this.skeleton, local, globalRot, globalPos, this.targets(globalPos, contact, dt));
+    const { targets, turns } = this.targets(globalPos, globalRot, contact, dt);
+    placeLegs(this.skeleton, local, globalRot, globalPos, targets, turns);
     return local;
   }
 
-  /** A frame's joint positions, its contact probabilities and `dt` → where each ankle goes; the state moves on to this frame. */
-  targets(pos: Vec3[], contact: ArrayLike<number> | null, dt: number): [Vec3, Vec3] {
+  /** A frame's joint positions and world rotations, its contact probabilities and `dt` → where each
+   * ankle goes and how it is turned; the state moves on to this frame. */
+  targets(pos: Vec3[], glob: Mat3[], contact: ArrayLike<number> | null, dt: number): { targets: [Vec3, Vec3]; turns: [Mat3, Mat3] } {
     const s = this.settings;
-    return LEGS.map(([hip, knee, ankle], leg) => {
+    const turns: Mat3[] = [];
+    const targets = LEGS.map(([hip, knee, ankle], leg) => {
       const state = this.legs[leg];
       const p = contact === null ? 0 : Math.max(contact[leg], contact[leg + 2]);
       const [upper, lower] = boneLengths(this.skeleton, knee, ankle);
@@ -93,13 +98,16 @@ export class FootLock {
       if (!state.planted && p > s.plantAbove && where !== null) {
         state.planted = true;
         this.anchor[leg] = [where[0], clamp(where[1], ANKLE_FLOOR, ANKLE_PLANTED), where[2]];
+        this.anchorTurn[leg] = this.shownTurn[leg];
       } else if (state.planted && (p < s.releaseBelow || norm(sub(this.anchor[leg], pos[hip])) > upper + lower + OVERREACH
         || Math.hypot(this.anchor[leg][0] - pos[ankle][0], this.anchor[leg][2] - pos[ankle][2]) > s.driftM)) {
         state.planted = false;
       }
+      const ownTurn = matrixToQuat(glob[ankle]);
       if (state.planted && s.followS > 0) {  // the anchor creeps towards the pose's own ankle
         const creep = 1 - Math.exp(-dt / s.followS);
         for (const i of [0, 2]) this.anchor[leg][i] += creep * (pos[ankle][i] - this.anchor[leg][i]);
+        this.anchorTurn[leg] = quatSlerp(this.anchorTurn[leg], ownTurn, creep);
       }
       state.weight = ramp(state.weight, state.planted ? 1 : 0, dt, state.planted ? s.plantS : s.releaseS);
       const w = state.weight;
@@ -108,11 +116,15 @@ export class FootLock {
       const anchor = this.anchor[leg];
       const target: Vec3 = [0, 1, 2].map((i) => a[i] + eased * (anchor[i] - a[i])) as Vec3;
       target[1] = Math.max(target[1], ANKLE_FLOOR);
+      // A planted foot keeps its turn as well as its place (else its toe pivots about the ankle).
+      turns[leg] = eased === 0 ? glob[ankle] : quatToMatrix(quatSlerp(ownTurn, this.anchorTurn[leg], eased));
+      this.shownTurn[leg] = matrixToQuat(turns[leg]);
       // Where the leg will put it (on the ray from the hip, as far as it reaches): the next anchor.
       const to = sub(target, pos[hip]);
       this.shown[leg] = add(pos[hip], scale(unit(to), reachable(norm(to), ...boneLengths(this.skeleton, knee, ankle), REACH_MARGIN)));
       return target;
     }) as [Vec3, Vec3];
+    return { targets, turns: turns as [Mat3, Mat3] };
   }
 }
 
@@ -125,10 +137,10 @@ function boneLengths(skeleton: Skeleton, knee: number, ankle: number): [number, 
 
 /**
  * A frame's local rotations, in place: each leg's ankle onto its target by two-bone IK (or as near as
- * the leg reaches), its world rotation kept, then its toe lifted onto TOE_FLOOR where it would be
- * under it; `glob`, `pos` the frame's forward kinematics before.
+ * the leg reaches), turned to its world rotation in `turns`, then its toe lifted onto TOE_FLOOR where
+ * it would be under it; `glob`, `pos` the frame's forward kinematics before.
  */
-export function placeLegs(skeleton: Skeleton, local: Mat3[], glob: Mat3[], pos: Vec3[], targets: [Vec3, Vec3]): void {
+export function placeLegs(skeleton: Skeleton, local: Mat3[], glob: Mat3[], pos: Vec3[], targets: [Vec3, Vec3], turns: [Mat3, Mat3]): void {
   LEGS.forEach(([hip, knee, ankle, toe, hinge], leg) => {
     const target = targets[leg];
     const [h, k, a] = [pos[hip], pos[knee], pos[ankle]];
@@ -144,7 +156,7 @@ export function placeLegs(skeleton: Skeleton, local: Mat3[], glob: Mat3[], pos: 
       local[hip] = multiply(transpose(glob[skeleton.parents[hip]]), hipGlob);
       local[knee] = multiply(transpose(hipGlob), kneeGlob);
     }
-    const ankleGlob = lifted(glob[ankle], anklePos, skeleton.offsets[toe]);
+    const ankleGlob = lifted(turns[leg], anklePos, skeleton.offsets[toe]);
     // The rest keeps its rotations exactly.
     if (moved || ankleGlob !== glob[ankle]) local[ankle] = multiply(transpose(kneeGlob), ankleGlob);
   });
