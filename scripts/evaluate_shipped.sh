@@ -46,4 +46,18 @@ base() { [ "$REGRESSION" = 1 ] || return 0; "$@"; }
   onall --model $D --steps 5 --json "$OUT/diffusion_online_all_5.json"
 ) &
 wait
+# As the page shows the body (the weights it loads on WASM, 1€, the arms' IK, the foot stage), with
+# the feet free and locked; then the bodies of other proportions (offline, 8 clips per source).
+mkdir -p "$OUT/shown" "$OUT/proportions"
+(
+  onall --model $D --steps 5 --shown --feet free --json "$OUT/shown/bodiffusion_feet_free.json"
+  onall --model $D --steps 5 --shown --json "$OUT/shown/bodiffusion_feet_locked.json"
+  off --model $D --steps 5 --max-clips 8 --proportions --json "$OUT/proportions/bodiffusion.json"
+) &
+(
+  base onall --model $R --shown --feet free --json "$OUT/shown/regression_feet_free.json"
+  base onall --model $R --shown --json "$OUT/shown/regression_feet_locked.json"
+  base off --model $R --max-clips 8 --proportions --json "$OUT/proportions/regression.json"
+) &
+wait
 .venv/bin/bodiffusion card --evals "$OUT" --card public/models/MODEL_CARD.md

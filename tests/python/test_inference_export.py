@@ -126,6 +126,20 @@ def test_metrics_of_a_perfect_and_an_offset_prediction():
     assert lifted["foot_skate_cm_s"] == pytest.approx(0.0, abs=1e-9)  # only horizontal speed counts
 
 
+def test_the_lag_of_a_delayed_prediction():
+    # A pelvis bobbing as in a walk; the prediction is the same motion late by 0, 2 and 2.5 frames, then early by
+    # one (the parabola through the best three lags is close, not exact, for a cost that is not a parabola).
+    frames = np.arange(120)
+    bob = lambda t: np.stack([0.04 * np.sin(t / 3.0), 0.9 + 0.03 * np.sin(t / 2.0), 0.01 * t], -1)  # noqa: E731
+    rot = np.broadcast_to(np.eye(3), (120, 22, 3, 3))
+    assert summarise([clip_sums(SKELETON, rot, bob(frames), rot, bob(frames), 30.0)])["lag_frames"] == pytest.approx(0.0, abs=0.05)
+    assert summarise([clip_sums(SKELETON, rot, bob(frames - 2.0), rot, bob(frames), 30.0)])["lag_frames"] == pytest.approx(2.0, abs=0.05)
+    half = summarise([clip_sums(SKELETON, rot, bob(frames - 2.5), rot, bob(frames), 30.0)])["lag_frames"]
+    assert 2.3 < half < 2.7
+    early = summarise([clip_sums(SKELETON, rot, bob(frames + 1.0), rot, bob(frames), 30.0)])["lag_frames"]
+    assert early == pytest.approx(-1.0, abs=0.05)
+
+
 @pytest.fixture(scope="module")
 def exported(tmp_path_factory):
     tmp = tmp_path_factory.mktemp("export")

@@ -12,7 +12,10 @@ sliding [mm per frame]: each frame, the horizontal displacement of each ankle an
 height is under a threshold (ankle 8 cm, toe 4 cm), weighted by 2 − 2^(h/H), summed over the joints
 and averaged over the frames (contact from the motion's own heights, as EgoEgo and EgoAllo do). Each
 of these with the ground truth's beside it. With a contact estimate (the foot stage's), its
-balanced accuracy and F1 against the ground truth's planted labels (model/contact.py).
+balanced accuracy and F1 against the ground truth's planted labels (model/contact.py). The
+model's own lag [frames]: the delay of the predicted pelvis's velocity behind the true one that
+matches them best (least squares over LAG_FRAMES, refined between frames by a parabola through the
+best three): a causal model can trail the motion it is given by several frames.
 """
 from __future__ import annotations
 
@@ -25,9 +28,10 @@ from ..model.contact import contact_counts, contact_labels, contact_scores
 CONTACT_SPEED_M_S = 0.3  # AvatarJLM's 0.005 m per frame at 60 Hz
 METRIC_KEYS = ("mpjre_deg", "mpjre_geodesic_deg", "mpjpe_cm", "mpjve_cm_s", "jitter", "jitter_gt", "hand_pe_cm",
                "upper_pe_cm", "lower_pe_cm", "root_pe_cm", "fcacc", "foot_skate_cm_s", "foot_skate_gt_cm_s", "floor_cm", "floor_gt_cm",
-               "foot_slide_mm", "foot_slide_gt_mm")
+               "foot_slide_mm", "foot_slide_gt_mm", "lag_frames")
 CONTACT_KEYS = ("contact_fcacc", "contact_f1")  # where a contact estimate was given
 SLIDE_HEIGHT_M = np.array([0.08, 0.08, 0.04, 0.04])  # EgoEgo's thresholds: FOOT_JOINTS' ankles, toes
+LAG_FRAMES = np.arange(-3, 11)  # delays of the prediction behind the truth that the lag is sought among
 
 
 def _under_floor(p: np.ndarray) -> float:
@@ -41,6 +45,27 @@ def _egoego_slide(p: np.ndarray) -> float:
     step = np.linalg.norm(np.diff(feet[..., [0, 2]], axis=0), axis=-1)
     weight = np.where(h < SLIDE_HEIGHT_M, 2 - np.power(2.0, np.clip(h, 0, None) / SLIDE_HEIGHT_M), 0.0)
     return float((step * weight).sum() * 1000)
+
+
+def _lag_costs(vel_p: np.ndarray, vel_g: np.ndarray) -> np.ndarray:
+    """Pelvis velocities (F, 3) → the squared error summed over the same frames t for each delay L
+    in LAG_FRAMES between the prediction at t and the truth at t − L (len(LAG_FRAMES),)."""
+    first, end = LAG_FRAMES.max(), len(vel_p) + min(LAG_FRAMES.min(), 0)
+    if end <= first:
+        return np.zeros(len(LAG_FRAMES))
+    t = np.arange(first, end)
+    return np.array([np.sum((vel_p[t] - vel_g[t - lag]) ** 2) for lag in LAG_FRAMES])
+
+
+def _best_lag(costs: np.ndarray) -> float:
+    if not costs.any():  # no clip long enough
+        return float("nan")
+    i = int(np.argmin(costs))
+    if 0 < i < len(costs) - 1:
+        a, b, c = costs[i - 1:i + 2]
+        curve = a - 2 * b + c
+        return float(LAG_FRAMES[i] + (0.5 * (a - c) / curve if curve > 0 else 0.0))
+    return float(LAG_FRAMES[i])
 
 
 def clip_sums(skeleton: Skeleton, pred_rot, pred_root, gt_rot, gt_root, fps: float, contact=None) -> dict:
@@ -73,6 +98,7 @@ def clip_sums(skeleton: Skeleton, pred_rot, pred_root, gt_rot, gt_root, fps: flo
         "skate": slide(vel_p), "skate_gt": slide(vel_g),
         "floor": _under_floor(p), "floor_gt": _under_floor(g), "floor_n": len(p) * len(FOOT_JOINTS),
         "slide": _egoego_slide(p), "slide_gt": _egoego_slide(g), "slide_n": max(len(p) - 1, 0),
+        "lag": _lag_costs(vel_p[:, 0], vel_g[:, 0]),
         **({} if contact is None else contact_counts(contact[1:], contact_labels(skeleton, gt_rot, gt_root, fps))),
     }
 
@@ -101,5 +127,6 @@ def summarise(sums: list[dict]) -> dict:
         "floor_gt_cm": ratio("floor_gt", "floor_n") * 100,
         "foot_slide_mm": ratio("slide", "slide_n"),
         "foot_slide_gt_mm": ratio("slide_gt", "slide_n"),
+        "lag_frames": _best_lag(total["lag"]),
         **(contact_scores(total) if "c_tp" in total else {}),
     }

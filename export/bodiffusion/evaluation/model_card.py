@@ -263,7 +263,7 @@ def _feet_cells(row: dict) -> list[str]:
     return [f"{row['mpjpe_cm']:.2f}", f"{row['lower_pe_cm']:.2f}", f"{row['jitter']:.2f} ({row['jitter_gt']:.2f})",
             f"{row['foot_skate_cm_s']:.1f} ({row['foot_skate_gt_cm_s']:.1f}, {skate:.1f}×)",
             f"{row['floor_cm']:.2f} ({row['floor_gt_cm']:.2f})", f"{row['foot_slide_mm']:.2f} ({row['foot_slide_gt_mm']:.2f})",
-            f"{row['fcacc']:.1f}", contact]
+            f"{row['fcacc']:.1f}", contact, f"{row['lag_frames']:.2f}" if "lag_frames" in row else "–"]
 
 
 def _feet_goals(free: dict, locked: dict) -> list[str]:
@@ -294,10 +294,12 @@ def shown_section(shown_dir: Path) -> str:
         return "\n".join([SHOWN[0], "", "(no as-shown reports)", "", SHOWN[1]])
     r0 = next(iter(reports.values()))
     head = ["MPJPE", "Lower PE", "Jitter (GT)", "Skate cm/s (GT, ratio)", "Floor cm (GT)", "Slide mm/frame (GT)",
-            "FCAcc % (pose)", "contact FCAcc / F1 %"]
+            "FCAcc % (pose)", "contact FCAcc / F1 %", "lag frames"]
     lines = [SHOWN[0], "", f"Online, as the live page shows the body ({r0['clips']} validation clips, {r0['frames']} frames: "
              "the whole split; the weights the page loads on WASM, the 1€ filter, the arms' IK, then the feet free or "
-             "locked by the foot stage). In brackets the ground truth's own.", "",
+             "locked by the foot stage). In brackets the ground truth's own. *Lag*: the delay (30 Hz frames) of the "
+             "shown pelvis's velocity behind the true one that matches them best (the model's own and the 1€ "
+             "filter's; the foot stage does not move the pelvis).", "",
              "| model | feet | " + " | ".join(head) + " |", "|---|---|" + "---|" * len(head)]
     for (model, feet), r in sorted(reports.items(), key=lambda kv: (kv[0][0] != "bodiffusion", kv[0][1] != "free")):
         lines.append(f"| {NAMES.get(model, model)} | {feet} | " + " | ".join(_feet_cells(r["overall"])) + " |")
