@@ -21,6 +21,8 @@ export interface HudValues {
   latencyMs?: [number, number];
   /** Said when non-finite poses were held back (PoseGuard). */
   poseNote?: string;
+  /** In XR: what the calibration measured and its scales. */
+  calibration?: string;
   /** In XR: the platform's own body (WebXR body tracking) against ours, or that there is none. */
   platformBody?: string;
   /** The spread view's lines (SpreadView), while it is on. */
@@ -61,6 +63,7 @@ export class Hud {
       ...(v.floorCm ? [`floor      ${f(v.floorCm[0], 2)} cm under (truth ${f(v.floorCm[1], 2)})`] : []),
       ...(v.feet ? [`feet       ${v.feet}`] : []),
       ...(v.tracking ? [`tracking   ${v.tracking}`] : []),
+      ...(v.calibration ? [`body       ${v.calibration}`] : []),
       ...(v.latencyMs ? [`latency    ${f(v.latencyMs[0], 0)} ms median, ${f(v.latencyMs[1], 0)} ms p95`] : []),
       ...(v.poseNote ? [`pose       ${v.poseNote}`] : []),
       ...(v.platformBody ? [`platform   ${v.platformBody}`] : []),

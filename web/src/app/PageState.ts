@@ -265,7 +265,7 @@ export class PageState implements PanelActions {
     this.settings.source = 'xr';
     this.applySource();
     this.parts.stage.setPassthrough(mode === 'immersive-ar');
-    this.status.say('Stand straight and pull a trigger (or pinch) to calibrate your height; squeeze to switch mirror / first person.');
+    this.status.say('Stand straight, arms out to the sides (a T-pose), and pull a trigger (or pinch) to calibrate your height and arms; squeeze to switch mirror / first person.');
   }
 
   private leaveXr(): void {

@@ -5,6 +5,7 @@
  */
 import { writeBvh } from '../export/bvh';
 import { defaultSkeleton as skeleton } from '../kinematics/skeleton';
+import { parseRecording } from '../recording/recording';
 import { XrSource } from '../sources/XrSource';
 import type { EmulatedHeadset } from '../xr/EmulatedHeadset';
 import type { XrPanel } from '../xr/XrPanel';
@@ -108,6 +109,15 @@ export function installTestApi({ page, engine, stage, display, xrPanel, clock, e
       emulator: () => emulator,
       followRecording: () => { if (playback.recording) emulator?.follow(playback.recording); },
       holdRecording: (seconds: number) => { if (playback.recording) emulator?.holdAt(playback.recording, seconds); },
+      /** The emulated person plays (`hold` null) or stands at `hold` seconds into a recording of their own, not the page's. */
+      emulate: (text: string, hold: number | null) => {
+        const rec = parseRecording(text);
+        if (hold === null) emulator?.follow(rec);
+        else emulator?.holdAt(rec, hold);
+      },
+      /** The live body calibrated as an app calls it (the trigger's flow is XrSource's). */
+      calibrate: (options?: { height?: number; pose?: 'T' }) => page.live?.body.calibrate(options),
+      calibration: () => page.live?.body.calibration ?? null,
       recorder: { start: () => recorder.start(), stop: () => { recorder.stop(); return recorder.toJson('test session'); },
         frames: () => recorder.frames, recording: () => recorder.recording },
       spread: () => spread.state(),

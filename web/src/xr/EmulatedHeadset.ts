@@ -29,6 +29,8 @@ export class EmulatedHeadset {
   private readonly offsets: Record<'controller' | 'hand', Partial<Record<Side, JointSample>>> = { controller: {}, hand: {} };
   /** Where the last update meant each wrist joint to be (room metres). */
   readonly wristTargets: Partial<Record<Side, JointSample>> = {};
+  /** Seconds into the recording at the last update (not wrapped at its end). */
+  time = 0;
   userScale = 1;
 
   constructor() {
@@ -84,7 +86,8 @@ export class EmulatedHeadset {
   update(now: number, frame?: XRFrame, space?: XRReferenceSpace | null): void {
     if (frame && space) this.measureOffsets(frame, space);
     if (!this.recording) return;
-    const sample = recordingSample(this.recording, this.heldAt ?? (now - this.startMs) / 1000);
+    this.time = this.heldAt ?? (now - this.startMs) / 1000;
+    const sample = recordingSample(this.recording, this.time);
     const place = (target: Placeable, s: JointSample) => {
       target.position.set(s.pos[0], s.pos[1], s.pos[2]);
       const q = matrixToQuat(s.rot);

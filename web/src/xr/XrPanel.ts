@@ -15,10 +15,10 @@ export class XrPanel extends THREE.Mesh<THREE.PlaneGeometry, THREE.MeshBasicMate
   lines: string[] = [];
 
   constructor() {
-    super(new THREE.PlaneGeometry(0.9, 0.9 * (416 / 768)), new THREE.MeshBasicMaterial({ transparent: true }));
-    // Fourteen lines of up to 56 characters: the live HUD (the platform body's line the longest; the feet's, a pose note) and the recording's.
+    super(new THREE.PlaneGeometry(0.9, 0.9 * (443 / 768)), new THREE.MeshBasicMaterial({ transparent: true }));
+    // Fifteen lines of up to 56 characters: the live HUD (the platform body's line the longest; the feet's, a pose note, the calibration's) and the recording's.
     this.canvas.width = 768;
-    this.canvas.height = 416;
+    this.canvas.height = 443;
     this.texture = new THREE.CanvasTexture(this.canvas);
     this.material.map = this.texture;
     this.visible = false;
