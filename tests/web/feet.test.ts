@@ -38,7 +38,8 @@ describe('the foot stage against Python', () => {
       worst = Math.max(worst, worstDiff(out, feet.output[f].map((m) => fromRows(m))));
     });
     console.log(`foot stage: worst difference from Python ${worst.toExponential(2)} over ${feet.dt.length} frames`);
-    expect(worst).toBeLessThan(1e-8);
+    // The vectors hold 9 decimals; the planted foot's turn (quaternion slerps) carries that rounding to ~1e-8.
+    expect(worst).toBeLessThan(5e-8);
   });
 
   it('has the settings and floors Python has (a retune there fails here until this side follows)', () => {
