@@ -2,7 +2,7 @@ import { readFileSync } from 'node:fs';
 import basicSsl from '@vitejs/plugin-basic-ssl';
 import { defaultClientConditions } from 'vite';
 import { defineConfig, type Plugin } from 'vitest/config';
-import { ORT_FILES } from './web/src/worker/runtimeFiles.ts';
+import { ORT_FILES } from './web/lib/worker/runtimeFiles.ts';
 
 // onnxruntime-web's threaded runtime starts its thread pool from its own .mjs, so that file and its
 // .wasm are served as they are, under /ort/ (copied into the build, mapped in the dev server).

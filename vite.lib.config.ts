@@ -1,4 +1,4 @@
-// `npm run build:lib` (and `npm pack`, through `prepack`): the library (web/src/index.ts) as ES
+// `npm run build:lib` (and `npm pack`, through `prepack`): the library (web/lib/index.ts) as ES
 // modules in dist-lib/: index.js, the inference worker in assets/, three's avatar loaders in a chunk
 // of their own (loaded with the first avatar file), onnxruntime's runtime in ort/ and runtime.js,
 // which names it; three.js stays the app's own. The declarations come from tsconfig.lib.json.
@@ -21,7 +21,7 @@ function libraryRuntime(): Plugin {
       return RUNTIME_MODULE.test(source) ? { id: './runtime.js', external: true } : null;
     },
     generateBundle() {
-      this.emitFile({ type: 'asset', fileName: 'runtime.js', source: `// onnxruntime-web's runtime, beside the library (web/src/worker/runtime.ts).
+      this.emitFile({ type: 'asset', fileName: 'runtime.js', source: `// onnxruntime-web's runtime, beside the library (web/lib/worker/runtime.ts).
 export function defaultRuntime() {
   return { mjs: ${url('.mjs')}, wasm: ${url('.wasm')} };
 }
@@ -40,7 +40,7 @@ export default defineConfig({
     outDir: '../dist-lib',
     emptyOutDir: true,
     target: 'es2022',
-    lib: { entry: 'src/index.ts', formats: ['es'], fileName: 'index' },
+    lib: { entry: 'lib/index.ts', formats: ['es'], fileName: 'index' },
     rollupOptions: { external: [/^three($|\/)/] },
   },
   worker: { format: 'es' },

@@ -17,12 +17,12 @@ import { spawnSync } from 'node:child_process';
 import { readFileSync, writeFileSync } from 'node:fs';
 import { cpus } from 'node:os';
 import { join } from 'node:path';
-import { eulerToMatrix, matrixToQuat, type Quat, type Vec3 } from '../web/src/kinematics/rotations';
-import { defaultSkeleton } from '../web/src/kinematics/skeleton';
-import type { PoseTiming } from '../web/src/live/LiveSession';
-import { wasmThreads } from '../web/src/model/pageSampling';
-import { standingHeadHeight } from '../web/src/xr/calibration';
 import { launch, openPage, startExample } from '../tests/browser/harness';
+import { eulerToMatrix, matrixToQuat, type Quat, type Vec3 } from '../web/lib/kinematics/rotations';
+import { defaultSkeleton } from '../web/lib/kinematics/skeleton';
+import type { PoseTiming } from '../web/lib/live/LiveSession';
+import { wasmThreads } from '../web/lib/model/pageSampling';
+import { standingHeadHeight } from '../web/lib/xr/calibration';
 
 const args = process.argv.slice(2);
 const option = (name: string, fallback: string) => (args.includes(name) ? args[args.indexOf(name) + 1] : fallback);

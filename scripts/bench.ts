@@ -3,12 +3,12 @@
  * onnxruntime-web (WASM) and onnxruntime-node (CPU): ms per denoiser forward, ms per window at
  * 5/10/20/50 DDIM steps, and the real-time factor of streaming (causal) mode: synthesised frames
  * per second of compute ÷ 30. Streaming runs what the built page runs on WASM on this machine
- * (web/src/model/pageSampling.ts): its threads and its steps and samples. Where the sidecar names a
+ * (web/lib/model/pageSampling.ts): its threads and its steps and samples. Where the sidecar names a
  * WASM variant (int8 weights), it is measured beside the float32 model, alternating, two rounds.
  * Then the spread view's update (web/src/app/SpreadView.ts): K samples of the spread model at the
  * newest frame of a window, on WASM; and the foot-contact estimator's (the sidecar's contact_model): one
  * online window, and a whole clip's frames batched as offline. Medians over repeats, both runtimes in one run. First, what the
- * page adds per display frame on its own thread: the foot stage (web/src/kinematics/feet.ts) and the
+ * page adds per display frame on its own thread: the foot stage (web/lib/kinematics/feet.ts) and the
  * arms' IK (reach.ts), per call over a real clip's poses (tests/fixtures/features.json; the foot stage
  * also over tests/fixtures/feet.json's, the same walk sunk into the floor: both legs' IK every frame).
  */
@@ -16,14 +16,14 @@ import { readFileSync, writeFileSync } from 'node:fs';
 import { cpus } from 'node:os';
 import * as ortNode from 'onnxruntime-node';
 import * as ortWeb from 'onnxruntime-web';
-import { FootLock } from '../web/src/kinematics/feet';
-import { fromRows, type Mat3, type Vec3 } from '../web/src/kinematics/rotations';
-import { reachTracking } from '../web/src/kinematics/reach';
-import type { TrackingFrame } from '../web/src/kinematics/features';
-import { defaultSkeleton } from '../web/src/kinematics/skeleton';
-import { checkContactSidecar, checkSidecar, ContactModel, DiffusionModel } from '../web/src/model/models';
-import { initialSampling, wasmThreads } from '../web/src/model/pageSampling';
-import { contactsPerFrame, latestContact, sampleLatest, synthesizeLatest } from '../web/src/model/synthesis';
+import type { TrackingFrame } from '../web/lib/kinematics/features';
+import { FootLock } from '../web/lib/kinematics/feet';
+import { reachTracking } from '../web/lib/kinematics/reach';
+import { fromRows, type Mat3, type Vec3 } from '../web/lib/kinematics/rotations';
+import { defaultSkeleton } from '../web/lib/kinematics/skeleton';
+import { checkContactSidecar, checkSidecar, ContactModel, DiffusionModel } from '../web/lib/model/models';
+import { initialSampling, wasmThreads } from '../web/lib/model/pageSampling';
+import { contactsPerFrame, latestContact, sampleLatest, synthesizeLatest } from '../web/lib/model/synthesis';
 import { parseRecording } from '../web/src/recording/recording';
 
 const STEPS = [5, 10, 20, 50];

@@ -5,10 +5,10 @@ import { cpus } from 'node:os';
 import * as ort from 'onnxruntime-web';
 import type { Browser, Page } from 'playwright-core';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
-import { defaultSkeleton } from '../../web/src/kinematics/skeleton';
-import { checkSidecar, DiffusionModel } from '../../web/src/model/models';
-import { wasmThreads } from '../../web/src/model/pageSampling';
-import { type PoseFrame, synthesizeOffline } from '../../web/src/model/synthesis';
+import { defaultSkeleton } from '../../web/lib/kinematics/skeleton';
+import { checkSidecar, DiffusionModel } from '../../web/lib/model/models';
+import { wasmThreads } from '../../web/lib/model/pageSampling';
+import { type PoseFrame, synthesizeOffline } from '../../web/lib/model/synthesis';
 import { parseRecording, type Recording } from '../../web/src/recording/recording';
 import { launch, openPage, startPreview, waitFor } from './harness';
 

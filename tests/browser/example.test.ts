@@ -6,8 +6,8 @@
 import { existsSync, readFileSync } from 'node:fs';
 import type { Browser, Page } from 'playwright-core';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
-import { ANKLE_FLOOR, TOE_FLOOR } from '../../web/src/kinematics/feet';
-import type { Vec3 } from '../../web/src/kinematics/rotations';
+import { ANKLE_FLOOR, TOE_FLOOR } from '../../web/lib/kinematics/feet';
+import type { Vec3 } from '../../web/lib/kinematics/rotations';
 import { launch, type Logged, openPage, startExample, waitFor } from './harness';
 import { distance, expectOnTheFloor, footHeights, installQuest, RIGHT_WRIST, stand as standAt, seen as seenOn, wristOffsets } from './quest';
 

@@ -1,6 +1,6 @@
 // The library as an outside app installs it: `npm pack`, then a fresh app in a temporary folder that
-// `npm install`s the tarball and three from the registry, its page the README's "Use it in your app"
-// snippet (read from README.md) and beside it the example (examples/minimal.*), built by vite with
+// `npm install`s the tarball and three from the registry, its page the app of "Use it in your app"
+// (read from docs/library.md) and beside it the example (examples/minimal.*), built by vite with
 // no import map and no file copied by hand, served with the isolation headers and driven in Chromium
 // with an emulated Quest 3: a body, finite, its wrists on the controllers and its feet on the floor.
 import { execFileSync } from 'node:child_process';
@@ -9,18 +9,17 @@ import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import type { Browser, Page } from 'playwright-core';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
-import { ANKLE_FLOOR, TOE_FLOOR } from '../../web/src/kinematics/feet';
+import { ANKLE_FLOOR, TOE_FLOOR } from '../../web/lib/kinematics/feet';
 import { launch, type Logged, openPage, startSite, waitFor } from './harness';
 import { expectOnTheFloor, footHeights, installQuest, seen, stand, wristOffsets } from './quest';
 
 const THREE_VERSION = JSON.parse(readFileSync('node_modules/three/package.json', 'utf8')).version;
 const VITE = join(process.cwd(), 'node_modules/vite/bin/vite.js');
 
-/** The README's app: the first js block of its "Use it in your app" section. */
-function readmeApp(): string {
-  const section = readFileSync('README.md', 'utf8').split('\n## Use it in your app\n')[1].split('\n## ')[0];
-  const app = section.match(/```js\n([\s\S]*?)```/)?.[1];
-  if (!app) throw new Error('README.md\'s "Use it in your app" has no js block');
+/** The library's page's app: the first js block of docs/library.md ("Use it in your app"). */
+function documentedApp(): string {
+  const app = readFileSync('docs/library.md', 'utf8').match(/```js\n([\s\S]*?)```/)?.[1];
+  if (!app) throw new Error('docs/library.md has no js block');
   return app;
 }
 
@@ -41,7 +40,7 @@ beforeAll(async () => {
   mkdirSync(app);
   writeFileSync(join(app, 'package.json'), JSON.stringify({ name: 'an-app', private: true, type: 'module' }));
   writeFileSync(join(app, 'index.html'), '<!doctype html>\n<meta charset="utf-8">\n<title>an app</title>\n<link rel="icon" href="data:,">\n<body style="margin: 0">\n<script type="module" src="/main.js"></script>\n');
-  writeFileSync(join(app, 'main.js'), readmeApp());
+  writeFileSync(join(app, 'main.js'), documentedApp());
   for (const f of ['minimal.html', 'minimal.js']) copyFileSync(join('examples', f), join(app, f));
   writeFileSync(join(app, 'vite.config.js'), "export default { build: { rollupOptions: { input: ['index.html', 'minimal.html'] } } };\n");
   run('npm', ['install', '--no-audit', '--no-fund', tarball, `three@${THREE_VERSION}`], app);
@@ -111,9 +110,9 @@ describe('the packed library in an app built by vite', () => {
     expect(Math.min(leftToe, rightToe)).toBeGreaterThanOrEqual(TOE_FLOOR - 1e-3);
   }
 
-  it('runs the README\'s app: a body on the controllers and the floor, the model\'s bytes counted to the end', async () => {
+  it('runs the documented app: a body on the controllers and the floor, the model\'s bytes counted to the end', async () => {
     const { page, log, progress } = await open('');
-    await expectBody(page, 'the README\'s app');
+    await expectBody(page, 'the documented app');
     // Every file the description lists for the backend, counted against their sizes.
     const sidecar = JSON.parse(readFileSync('public/models/bodiffusion.json', 'utf8'));
     const totals = Object.values(sidecar.files as Record<string, { bytes: number }[]>).map((files) => files.reduce((n, f) => n + f.bytes, 0));

@@ -7,8 +7,8 @@
 import { readFileSync } from 'node:fs';
 import type { Browser, Page } from 'playwright-core';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
-import type { Vec3 } from '../../web/src/kinematics/rotations';
-import { defaultSkeleton as skeleton } from '../../web/src/kinematics/skeleton';
+import type { Vec3 } from '../../web/lib/kinematics/rotations';
+import { defaultSkeleton as skeleton } from '../../web/lib/kinematics/skeleton';
 import { parseRecording } from '../../web/src/recording/recording';
 import { launch, type Logged, openPage, startPreview, waitFor } from './harness';
 

@@ -6,9 +6,9 @@
 import { readFileSync } from 'node:fs';
 import type { Page } from 'playwright-core';
 import { expect } from 'vitest';
-import { matrixToQuat, quatToMatrix, type Vec3 } from '../../web/src/kinematics/rotations';
+import { matrixToQuat, quatToMatrix, type Vec3 } from '../../web/lib/kinematics/rotations';
+import { GRIP_TO_WRIST, toJoint, toSource, VIEWER_TO_HEAD } from '../../web/lib/xr/xrPoses';
 import { parseRecording } from '../../web/src/recording/recording';
-import { GRIP_TO_WRIST, toJoint, toSource, VIEWER_TO_HEAD } from '../../web/src/xr/xrPoses';
 
 const STANDING = parseRecording(readFileSync('public/recordings/walk.json', 'utf8')).tracking[0];
 export const [LEFT_WRIST, RIGHT_WRIST] = [20, 21];

@@ -1,6 +1,6 @@
 // The spread view: K samples of the paper-recipe ε-model drawn around the shown body, their spread and cost in the HUD.
 import { describe, expect, it } from 'vitest';
-import { NUM_JOINTS } from '../../web/src/kinematics/skeleton';
+import { NUM_JOINTS } from '../../web/lib/kinematics/skeleton';
 import { openPage, waitFor } from './harness';
 import { servedSite } from './servedSite';
 

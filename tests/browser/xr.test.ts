@@ -4,13 +4,13 @@
 // session round-trips, and that a platform body (a scripted XRBody: iwer has none) is compared with ours.
 import type { Browser, Page } from 'playwright-core';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
-import type { Vec3 } from '../../web/src/kinematics/rotations';
-import { quatToMatrix } from '../../web/src/kinematics/rotations';
-import { defaultSkeleton as skeleton } from '../../web/src/kinematics/skeleton';
+import type { Vec3 } from '../../web/lib/kinematics/rotations';
+import { quatToMatrix } from '../../web/lib/kinematics/rotations';
+import { defaultSkeleton as skeleton } from '../../web/lib/kinematics/skeleton';
+import { standingHeadHeight } from '../../web/lib/xr/calibration';
+import { toJoint, VIEWER_TO_HEAD } from '../../web/lib/xr/xrPoses';
 import { parseRecording } from '../../web/src/recording/recording';
-import { standingHeadHeight } from '../../web/src/xr/calibration';
 import { PLATFORM_JOINTS } from '../../web/src/xr/platformBody';
-import { toJoint, VIEWER_TO_HEAD } from '../../web/src/xr/xrPoses';
 import { launch, type Logged, openPage, startPreview, waitFor } from './harness';
 import { installScriptedBody, uninstallScriptedBody } from './scriptedBody';
 

@@ -1,5 +1,5 @@
 """A body model's sidecar lists every file the browser's worker loads on each backend, with its size
-(export_onnx.write_sidecar; web/src/model/models.ts checks the list, the library counts progress by it)."""
+(export_onnx.write_sidecar; web/lib/model/models.ts checks the list, the library counts progress by it)."""
 import json
 from pathlib import Path
 

@@ -2,10 +2,10 @@
 // carried along the line from its head-estimated shoulder so that a longer or shorter arm's hand
 // lands where the model's reaches; what is not a T-pose is refused by name.
 import { describe, expect, it } from 'vitest';
-import { axisRotation, type Vec3 } from '../../web/src/kinematics/rotations';
-import { defaultSkeleton as skeleton } from '../../web/src/kinematics/skeleton';
-import { armScaled, measureTPose, modelArms, shouldersOf } from '../../web/src/xr/armCalibration';
-import { CalibrationError } from '../../web/src/xr/calibration';
+import { axisRotation, type Vec3 } from '../../web/lib/kinematics/rotations';
+import { defaultSkeleton as skeleton } from '../../web/lib/kinematics/skeleton';
+import { armScaled, measureTPose, modelArms, shouldersOf } from '../../web/lib/xr/armCalibration';
+import { CalibrationError } from '../../web/lib/xr/calibration';
 import { tPose } from './tPose';
 
 const distance = (a: number[], b: number[]) => Math.hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]);

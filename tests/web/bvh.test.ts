@@ -1,9 +1,9 @@
 // The BVH export re-read with the BVH conventions (ZXY Euler, centimetres) gives the motion back.
 import { describe, expect, it } from 'vitest';
-import features from '../fixtures/features.json';
+import { eulerToMatrix, fromRows } from '../../web/lib/kinematics/rotations';
+import { defaultSkeleton } from '../../web/lib/kinematics/skeleton';
 import { matrixToEulerZXY, writeBvh } from '../../web/src/export/bvh';
-import { eulerToMatrix, fromRows } from '../../web/src/kinematics/rotations';
-import { defaultSkeleton } from '../../web/src/kinematics/skeleton';
+import features from '../fixtures/features.json';
 
 describe('BVH export', () => {
   const poses = features.local_rot.map((frame, f) => ({ localRot: frame.map((m) => fromRows(m)), rootPos: features.root_pos[f] as [number, number, number] }));

@@ -1,5 +1,5 @@
 import { describe, expect, it } from 'vitest';
-import { type AdapterLike, chooseBackend, softwareAdapter } from '../../web/src/worker/chooseBackend';
+import { type AdapterLike, chooseBackend, softwareAdapter } from '../../web/lib/worker/chooseBackend';
 
 const gpu = (adapter: AdapterLike | null) => ({ requestAdapter: async () => adapter });
 // What headless Chromium on this machine reports (GPUAdapter.info, 2026-12-15).

@@ -3,11 +3,11 @@
 import { readFileSync } from 'node:fs';
 import * as ort from 'onnxruntime-web';
 import { describe, expect, it } from 'vitest';
+import type { TrackingFrame } from '../../web/lib/kinematics/features';
+import { fromRows } from '../../web/lib/kinematics/rotations';
+import { checkContactSidecar, checkSidecar, ContactModel } from '../../web/lib/model/models';
+import { contactsPerFrame, latestContact } from '../../web/lib/model/synthesis';
 import features from '../fixtures/features.json';
-import type { TrackingFrame } from '../../web/src/kinematics/features';
-import { fromRows } from '../../web/src/kinematics/rotations';
-import { checkContactSidecar, checkSidecar, ContactModel } from '../../web/src/model/models';
-import { contactsPerFrame, latestContact } from '../../web/src/model/synthesis';
 
 ort.env.wasm.numThreads = 1;
 

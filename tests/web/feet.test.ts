@@ -1,13 +1,13 @@
 // The foot stage in TypeScript against Python's (tests/fixtures/feet.json), and what it must do
 // (the twin of tests/python/test_feet.py).
 import { describe, expect, it } from 'vitest';
-import features from '../fixtures/features.json';
-import feet from '../fixtures/feet.json';
 import {
   ANKLE_FLOOR, ANKLE_PLANTED, DEFAULT_FOOT_SETTINGS, FootLock, type FootSettings, OVERREACH, REACH_MARGIN, TOE_FLOOR,
-} from '../../web/src/kinematics/feet';
-import { axisRotation, fromRows, identity, type Mat3, type Vec3 } from '../../web/src/kinematics/rotations';
-import { defaultSkeleton as skeleton } from '../../web/src/kinematics/skeleton';
+} from '../../web/lib/kinematics/feet';
+import { axisRotation, fromRows, identity, type Mat3, type Vec3 } from '../../web/lib/kinematics/rotations';
+import { defaultSkeleton as skeleton } from '../../web/lib/kinematics/skeleton';
+import features from '../fixtures/features.json';
+import feet from '../fixtures/feet.json';
 
 const FPS = 30;
 const ANKLES = [7, 8];

@@ -5,12 +5,12 @@
 import { existsSync, readFileSync } from 'node:fs';
 import * as THREE from 'three';
 import { describe, expect, it, vi } from 'vitest';
-import { BodyView } from '../../web/src/xr/BodyView';
-import { GlbAvatar, REQUIRED_JOINTS } from '../../web/src/avatar/GlbAvatar';
-import { MAX_AVATAR_BYTES } from '../../web/src/avatar/gltfFile';
-import { Mannequin } from '../../web/src/avatar/Mannequin';
-import { identity, type Vec3 } from '../../web/src/kinematics/rotations';
-import { defaultSkeleton as skeleton, HEAD, NUM_JOINTS } from '../../web/src/kinematics/skeleton';
+import { GlbAvatar, REQUIRED_JOINTS } from '../../web/lib/avatar/GlbAvatar';
+import { MAX_AVATAR_BYTES } from '../../web/lib/avatar/gltfFile';
+import { Mannequin } from '../../web/lib/avatar/Mannequin';
+import { identity, type Vec3 } from '../../web/lib/kinematics/rotations';
+import { defaultSkeleton as skeleton, HEAD, NUM_JOINTS } from '../../web/lib/kinematics/skeleton';
+import { BodyView } from '../../web/lib/xr/BodyView';
 import { parseRecording } from '../../web/src/recording/recording';
 import { generator, pick } from './seeded';
 

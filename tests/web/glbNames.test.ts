@@ -1,5 +1,5 @@
 import { describe, expect, it } from 'vitest';
-import { normaliseBoneName } from '../../web/src/avatar/GlbAvatar';
+import { normaliseBoneName } from '../../web/lib/avatar/GlbAvatar';
 
 describe('GLB bone names', () => {
   it('reduce common rigs to one spelling per side', () => {

@@ -1,14 +1,14 @@
 // The TypeScript kinematics against the vectors Python wrote (tests/fixtures), to 1e-5.
 import { describe, expect, it } from 'vitest';
-import fk from '../fixtures/fk.json';
-import features from '../fixtures/features.json';
-import rotations from '../fixtures/rotations.json';
-import { condition, heading, poseFromPrediction, type TrackingFrame } from '../../web/src/kinematics/features';
+import { condition, heading, poseFromPrediction, type TrackingFrame } from '../../web/lib/kinematics/features';
 import {
   type Mat3, axisAngleToMatrix, eulerToMatrix, fromRows, lerp, matrixTo6d, matrixToAxisAngle, matrixToQuat, multiply, quatSlerp,
   quatToMatrix, rotationBetween, sixdToMatrix, slerp, yawRotation,
-} from '../../web/src/kinematics/rotations';
-import { TRACKED, defaultSkeleton } from '../../web/src/kinematics/skeleton';
+} from '../../web/lib/kinematics/rotations';
+import { TRACKED, defaultSkeleton } from '../../web/lib/kinematics/skeleton';
+import features from '../fixtures/features.json';
+import fk from '../fixtures/fk.json';
+import rotations from '../fixtures/rotations.json';
 
 const TOL = 1e-5;
 

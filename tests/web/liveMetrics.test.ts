@@ -1,7 +1,7 @@
 // The HUD's live jitter: only over four consecutive frames of the synthesis; its foot skating and floor penetration.
 import { describe, expect, it } from 'vitest';
+import type { Vec3 } from '../../web/lib/kinematics/rotations';
 import { FootMetrics, jitter, JitterWindow } from '../../web/src/app/liveMetrics';
-import type { Vec3 } from '../../web/src/kinematics/rotations';
 
 const FPS = 30;
 // One joint moving with a constant jerk of 6 m/s³ along x: x(t) = t³ (its third difference × fps³ is 6).

@@ -2,14 +2,14 @@
 // and its feet on the floor (the foot stage at the display rate, with the newest pose's contacts).
 import { readFileSync } from 'node:fs';
 import { describe, expect, it } from 'vitest';
-import type { Engine } from '../../web/src/app/Engine';
-import { ANKLE_FLOOR, TOE_FLOOR } from '../../web/src/kinematics/feet';
-import { type Vec3 } from '../../web/src/kinematics/rotations';
-import { defaultSkeleton } from '../../web/src/kinematics/skeleton';
-import { LiveSession } from '../../web/src/live/LiveSession';
-import type { Contact, PoseFrame } from '../../web/src/model/synthesis';
-import type { LiveSample } from '../../web/src/live/TrackingResampler';
-import type { TrackingFrame } from '../../web/src/kinematics/features';
+import type { Engine } from '../../web/lib/Engine';
+import type { TrackingFrame } from '../../web/lib/kinematics/features';
+import { ANKLE_FLOOR, TOE_FLOOR } from '../../web/lib/kinematics/feet';
+import { type Vec3 } from '../../web/lib/kinematics/rotations';
+import { defaultSkeleton } from '../../web/lib/kinematics/skeleton';
+import { LiveSession } from '../../web/lib/live/LiveSession';
+import type { LiveSample } from '../../web/lib/live/TrackingResampler';
+import type { Contact, PoseFrame } from '../../web/lib/model/synthesis';
 import { parseRecording } from '../../web/src/recording/recording';
 
 const walk = parseRecording(readFileSync('public/recordings/walk.json', 'utf8'));

@@ -1,9 +1,9 @@
 // The platform's body (WebXR Body Tracking) on our 22 joints, read from a scripted XRBody, and drawn
 // on our skeleton from its positions alone.
 import { describe, expect, it } from 'vitest';
-import { eulerToMatrix, type Vec3 } from '../../web/src/kinematics/rotations';
+import { eulerToMatrix, type Vec3 } from '../../web/lib/kinematics/rotations';
+import { defaultSkeleton as skeleton } from '../../web/lib/kinematics/skeleton';
 import { poseFromPositions } from '../../web/src/kinematics/poseFromPositions';
-import { defaultSkeleton as skeleton } from '../../web/src/kinematics/skeleton';
 import { type BodyFrame, meanJointDistance, offersBody, PLATFORM_JOINTS, readPlatformBody } from '../../web/src/xr/platformBody';
 import { PlatformComparison } from '../../web/src/xr/PlatformComparison';
 import { generator } from './seeded';

@@ -1,11 +1,11 @@
 // Nothing non-finite reaches the avatar: a model that returns NaN, through the real synthesis.
 import { describe, expect, it } from 'vitest';
+import type { TrackingFrame } from '../../web/lib/kinematics/features';
+import { fromRows } from '../../web/lib/kinematics/rotations';
+import { defaultSkeleton } from '../../web/lib/kinematics/skeleton';
+import { isFinitePose, PoseGuard } from '../../web/lib/model/poseGuard';
+import { type MotionModel, synthesizeLatest } from '../../web/lib/model/synthesis';
 import features from '../fixtures/features.json';
-import type { TrackingFrame } from '../../web/src/kinematics/features';
-import { fromRows } from '../../web/src/kinematics/rotations';
-import { defaultSkeleton } from '../../web/src/kinematics/skeleton';
-import { isFinitePose, PoseGuard } from '../../web/src/model/poseGuard';
-import { type MotionModel, synthesizeLatest } from '../../web/src/model/synthesis';
 
 const tracking: TrackingFrame[] = features.track_rot.map((rot, f) => ({
   rot: rot.map((m) => fromRows(m)) as TrackingFrame['rot'],

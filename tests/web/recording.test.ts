@@ -1,8 +1,8 @@
 import { readFileSync, readdirSync } from 'node:fs';
 import { join } from 'node:path';
 import { describe, expect, it } from 'vitest';
+import { defaultSkeleton, TRACKED } from '../../web/lib/kinematics/skeleton';
 import { MAX_BYTES, RecordingError, parseRecording } from '../../web/src/recording/recording';
-import { defaultSkeleton, TRACKED } from '../../web/src/kinematics/skeleton';
 
 const dir = join(__dirname, '../../public/recordings');
 const walk = readFileSync(join(dir, 'walk.json'), 'utf8');

@@ -4,8 +4,8 @@
 import { readFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { describe, expect, it } from 'vitest';
-import type { Mat3 } from '../../web/src/kinematics/rotations';
-import { NUM_JOINTS } from '../../web/src/kinematics/skeleton';
+import type { Mat3 } from '../../web/lib/kinematics/rotations';
+import { NUM_JOINTS } from '../../web/lib/kinematics/skeleton';
 import { FPS_RANGE, MAX_FRAMES, parseRecording, type Recording, RecordingError, ROOM_RADIUS_M } from '../../web/src/recording/recording';
 import { MODEL_FPS, resampleRecording } from '../../web/src/recording/resample';
 import { generator, pick } from './seeded';

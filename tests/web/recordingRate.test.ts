@@ -5,12 +5,12 @@ import { readFileSync } from 'node:fs';
 import { join } from 'node:path';
 import * as ort from 'onnxruntime-web';
 import { describe, expect, it } from 'vitest';
+import type { TrackingFrame } from '../../web/lib/kinematics/features';
+import { type Mat3, matrixToAxisAngle, multiply, quatSlerp, transpose } from '../../web/lib/kinematics/rotations';
+import { defaultSkeleton } from '../../web/lib/kinematics/skeleton';
+import { checkSidecar, DiffusionModel } from '../../web/lib/model/models';
+import { type PoseFrame, synthesizeOffline } from '../../web/lib/model/synthesis';
 import { writeBvh } from '../../web/src/export/bvh';
-import type { TrackingFrame } from '../../web/src/kinematics/features';
-import { type Mat3, matrixToAxisAngle, multiply, quatSlerp, transpose } from '../../web/src/kinematics/rotations';
-import { defaultSkeleton } from '../../web/src/kinematics/skeleton';
-import { checkSidecar, DiffusionModel } from '../../web/src/model/models';
-import { type PoseFrame, synthesizeOffline } from '../../web/src/model/synthesis';
 import { parseRecording } from '../../web/src/recording/recording';
 import { MODEL_FPS, resampleRecording } from '../../web/src/recording/resample';
 

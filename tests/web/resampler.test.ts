@@ -1,7 +1,7 @@
 import { describe, expect, it } from 'vitest';
-import { type JointSample, type LiveSample, TrackingResampler } from '../../web/src/live/TrackingResampler';
-import { type Vec3, yawRotation } from '../../web/src/kinematics/rotations';
-import type { TrackingFrame } from '../../web/src/kinematics/features';
+import type { TrackingFrame } from '../../web/lib/kinematics/features';
+import { type Vec3, yawRotation } from '../../web/lib/kinematics/rotations';
+import { type JointSample, type LiveSample, TrackingResampler } from '../../web/lib/live/TrackingResampler';
 
 // A known motion: walking forward at 1 m/s while turning at 1 rad/s; hands at fixed offsets.
 function truth(t: number): [JointSample, JointSample, JointSample] {

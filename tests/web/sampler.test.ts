@@ -3,17 +3,17 @@ import { readFileSync } from 'node:fs';
 import { join } from 'node:path';
 import * as ort from 'onnxruntime-web';
 import { describe, expect, it } from 'vitest';
+import type { TrackingFrame } from '../../web/lib/kinematics/features';
+import { fromRows } from '../../web/lib/kinematics/rotations';
+import { defaultSkeleton } from '../../web/lib/kinematics/skeleton';
+import { ddimSample, ddimTimesteps, type Prediction } from '../../web/lib/model/ddim';
+import { frameNoise } from '../../web/lib/model/frameNoise';
+import { checkSidecar, DiffusionModel } from '../../web/lib/model/models';
+import { onnxDenoiser } from '../../web/lib/model/onnxDenoiser';
+import { synthesizeLatest, synthesizeOnline } from '../../web/lib/model/synthesis';
+import features from '../fixtures/features.json';
 import sampler from '../fixtures/sampler.json';
 import sidecar from '../fixtures/tiny-denoiser.json';
-import { ddimSample, ddimTimesteps, type Prediction } from '../../web/src/model/ddim';
-import features from '../fixtures/features.json';
-import type { TrackingFrame } from '../../web/src/kinematics/features';
-import { fromRows } from '../../web/src/kinematics/rotations';
-import { defaultSkeleton } from '../../web/src/kinematics/skeleton';
-import { frameNoise } from '../../web/src/model/frameNoise';
-import { checkSidecar, DiffusionModel } from '../../web/src/model/models';
-import { synthesizeLatest, synthesizeOnline } from '../../web/src/model/synthesis';
-import { onnxDenoiser } from '../../web/src/model/onnxDenoiser';
 
 ort.env.wasm.numThreads = 1;
 

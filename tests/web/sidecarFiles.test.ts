@@ -3,7 +3,7 @@
 // description's own wasm_variant and contact_model, and against the shipped files.
 import { readFileSync, statSync } from 'node:fs';
 import { describe, expect, it } from 'vitest';
-import { checkSidecar, filesOn } from '../../web/src/model/models';
+import { checkSidecar, filesOn } from '../../web/lib/model/models';
 
 const read = (name: string) => JSON.parse(readFileSync(`public/models/${name}.json`, 'utf8'));
 

@@ -3,16 +3,16 @@ import { readFileSync } from 'node:fs';
 import { join } from 'node:path';
 import * as ort from 'onnxruntime-web';
 import { describe, expect, it } from 'vitest';
+import type { TrackingFrame } from '../../web/lib/kinematics/features';
+import { apply, axisRotation, fromRows, identity } from '../../web/lib/kinematics/rotations';
+import { defaultSkeleton, HEAD, NUM_JOINTS } from '../../web/lib/kinematics/skeleton';
+import { checkSidecar, DiffusionModel } from '../../web/lib/model/models';
+import { type PoseFrame, sampleLatest, synthesizeLatest } from '../../web/lib/model/synthesis';
+import { jointSpread, LEGS, spreadByPart } from '../../web/src/app/spreadMetrics';
+import { Throttle } from '../../web/src/app/Throttle';
 import features from '../fixtures/features.json';
 import sampler from '../fixtures/sampler.json';
 import sidecar from '../fixtures/tiny-denoiser.json';
-import { jointSpread, LEGS, spreadByPart } from '../../web/src/app/spreadMetrics';
-import { Throttle } from '../../web/src/app/Throttle';
-import type { TrackingFrame } from '../../web/src/kinematics/features';
-import { apply, axisRotation, fromRows, identity } from '../../web/src/kinematics/rotations';
-import { defaultSkeleton, HEAD, NUM_JOINTS } from '../../web/src/kinematics/skeleton';
-import { checkSidecar, DiffusionModel } from '../../web/src/model/models';
-import { type PoseFrame, sampleLatest, synthesizeLatest } from '../../web/src/model/synthesis';
 
 ort.env.wasm.numThreads = 1;
 

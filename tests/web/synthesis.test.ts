@@ -3,15 +3,15 @@ import { readFileSync } from 'node:fs';
 import { join } from 'node:path';
 import * as ort from 'onnxruntime-web';
 import { describe, expect, it } from 'vitest';
+import type { TrackingFrame } from '../../web/lib/kinematics/features';
+import { fromRows } from '../../web/lib/kinematics/rotations';
+import { defaultSkeleton } from '../../web/lib/kinematics/skeleton';
+import { checkSidecar, RegressionModel } from '../../web/lib/model/models';
+import { DEFAULT_ONE_EURO, FIXTURE_ONE_EURO, OneEuroPoseFilter } from '../../web/lib/model/oneEuroFilter';
+import { type PoseFrame, synthesizeLatest, synthesizeOffline, synthesizeOnline } from '../../web/lib/model/synthesis';
 import features from '../fixtures/features.json';
 import synthesis from '../fixtures/synthesis.json';
 import sidecarJson from '../fixtures/tiny-regression.json';
-import type { TrackingFrame } from '../../web/src/kinematics/features';
-import { fromRows } from '../../web/src/kinematics/rotations';
-import { defaultSkeleton } from '../../web/src/kinematics/skeleton';
-import { checkSidecar, RegressionModel } from '../../web/src/model/models';
-import { DEFAULT_ONE_EURO, FIXTURE_ONE_EURO, OneEuroPoseFilter } from '../../web/src/model/oneEuroFilter';
-import { type PoseFrame, synthesizeLatest, synthesizeOffline, synthesizeOnline } from '../../web/src/model/synthesis';
 
 ort.env.wasm.numThreads = 1;
 

@@ -1,8 +1,8 @@
 /** A person standing in a T-pose on the floor, as the model's tracked joints: the model's rest pose
  * with each arm `longer` metres longer (wrists further out) and the whole body `size` times the model's. */
-import { identity, type Vec3 } from '../../web/src/kinematics/rotations';
-import { defaultSkeleton, TRACKED } from '../../web/src/kinematics/skeleton';
-import type { LiveSample } from '../../web/src/live/TrackingResampler';
+import { identity, type Vec3 } from '../../web/lib/kinematics/rotations';
+import { defaultSkeleton, TRACKED } from '../../web/lib/kinematics/skeleton';
+import type { LiveSample } from '../../web/lib/live/TrackingResampler';
 
 export function tPose(size = 1, longer = 0, moved: { left?: Vec3; right?: Vec3 } = {}): LiveSample['joints'] {
   const rest = defaultSkeleton.restPositions();

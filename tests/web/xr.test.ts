@@ -1,15 +1,15 @@
 // The WebXR mapping (poses → joints, calibration, the mirror) and the live session's recording.
 import * as THREE from 'three';
 import { describe, expect, it } from 'vitest';
-import { apply, eulerToMatrix, identity, type Mat3, multiply, transpose, type Vec3 } from '../../web/src/kinematics/rotations';
-import { defaultSkeleton as skeleton, HEAD } from '../../web/src/kinematics/skeleton';
-import { RollingStats } from '../../web/src/live/RollingStats';
+import { apply, eulerToMatrix, identity, type Mat3, multiply, transpose, type Vec3 } from '../../web/lib/kinematics/rotations';
+import { defaultSkeleton as skeleton, HEAD } from '../../web/lib/kinematics/skeleton';
+import { RollingStats } from '../../web/lib/live/RollingStats';
+import { BodyView, MIRROR_DISTANCE_M } from '../../web/lib/xr/BodyView';
+import { CalibrationError, calibrationScale, standingHeadHeight } from '../../web/lib/xr/calibration';
+import { GRIP_TO_WRIST, HAND_WRIST_TO_WRIST, toJoint, toSource, VIEWER_TO_HEAD } from '../../web/lib/xr/xrPoses';
 import { SessionRecorder } from '../../web/src/live/SessionRecorder';
 import { parseRecording, RecordingError, writeRecording } from '../../web/src/recording/recording';
-import { BodyView, MIRROR_DISTANCE_M } from '../../web/src/xr/BodyView';
 import { XrPanel } from '../../web/src/xr/XrPanel';
-import { CalibrationError, calibrationScale, standingHeadHeight } from '../../web/src/xr/calibration';
-import { GRIP_TO_WRIST, HAND_WRIST_TO_WRIST, toJoint, toSource, VIEWER_TO_HEAD } from '../../web/src/xr/xrPoses';
 
 const column = (m: Mat3, c: number): Vec3 => [m[c], m[3 + c], m[6 + c]];
 function expectVec(a: ArrayLike<number>, b: ArrayLike<number>, tol = 1e-9) {

@@ -5,15 +5,15 @@
  * are PageState's; each source yields its display frame (sources/), BodyDisplay draws it, the HUD
  * shows its numbers, the panel (Panel) sets the settings; testApi.ts lets the tests read it all.
  */
+import { Engine } from '../lib/Engine';
 import { BodyDisplay } from './app/BodyDisplay';
-import { Engine } from './app/Engine';
 import { onFileDrop } from './app/files';
 import { FrameClock } from './app/FrameClock';
 import { Hud } from './app/Hud';
 import { PageState } from './app/PageState';
 import { Panel } from './app/Panel';
-import { SpreadView } from './app/SpreadView';
 import { readPageOptions } from './app/settings';
+import { SpreadView } from './app/SpreadView';
 import { Stage } from './app/Stage';
 import { StatusLine } from './app/StatusLine';
 import { installTestApi } from './app/testApi';

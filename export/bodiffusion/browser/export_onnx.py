@@ -78,7 +78,7 @@ def export_model(checkpoint: str | Path, out_dir: str | Path, name: str | None =
 def files_by_backend(meta: dict, folder: Path) -> dict:
     """Every file beside a body model's sidecar that the page's worker loads on each backend, in its
     order, with its size (the library's progress counts against it): the graph (on WASM the int8
-    `wasm_variant`), then the contact model's sidecar and graph. web/src/model/models.ts checks it."""
+    `wasm_variant`), then the contact model's sidecar and graph. web/lib/model/models.ts checks it."""
     graph = f"{meta['name']}.onnx"
     contact = [meta["contact_model"].removesuffix(".onnx") + ".json", meta["contact_model"]] if meta.get("contact_model") else []
     graphs = {"webgpu": graph, "wasm": meta.get("wasm_variant", graph)}

@@ -12,7 +12,7 @@ put at their tracking), and the 1€ filter alone, with its settings and its def
 page's DEFAULT_ONE_EURO must equal).
 feet.json: the foot stage (synthesis/feet.py) on the features clip's walk, slid, lowered into the
 floor and crouched, with contact probabilities that plant and lift each foot, at uneven display
-steps; its settings and floors (which web/src/kinematics/feet.ts must equal).
+steps; its settings and floors (which web/lib/kinematics/feet.ts must equal).
 """
 from __future__ import annotations
 

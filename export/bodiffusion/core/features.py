@@ -5,7 +5,7 @@ writes it: [position (3), rotation 6D (6), linear velocity m/s (3), angular velo
 R[t-1]ᵀR[t] (6)], all in the window's canonical frame: translated so the head at the window's
 last frame is at x = z = 0 and turned about +Y so that the head's heading there faces +Z.
 A window of W frames is computed from W + 1 tracking frames: the first only gives velocities.
-The TypeScript twin is web/src/kinematics/features.ts.
+The TypeScript twin is web/lib/kinematics/features.ts.
 """
 from __future__ import annotations
 

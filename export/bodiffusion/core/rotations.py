@@ -1,6 +1,6 @@
 """Rotation conversions on numpy arrays of any batch shape (matrices act on column vectors).
 
-The TypeScript twin is web/src/kinematics/rotations.ts; tests/fixtures/rotations.json keeps
+The TypeScript twin is web/lib/kinematics/rotations.ts; tests/fixtures/rotations.json keeps
 them equal.
 """
 from __future__ import annotations

@@ -2,7 +2,7 @@
 
 Rest pose = T-pose facing +Z, left side at +X, +Y up; all local rotations identity. The offsets
 live in skeleton.json at the package's root (export/bodiffusion/skeleton.json, one folder up),
-where the browser reads it too (web/src/kinematics).
+where the browser reads it too (web/lib/kinematics).
 """
 from __future__ import annotations
 

@@ -12,7 +12,7 @@ error by √(1−ᾱ)/√ᾱ, 157× at the top step; L_simple is then the MSE of
 regression's loss, since standardised units would weigh a channel that hardly moves a million
 times over). The loss is L_simple + λ · L_vlb, the vlb term seeing the mean through a
 stop-gradient. Sampling is DDIM over any respaced subset of the timesteps with any η (0:
-deterministic from the starting noise). The TypeScript sampler (web/src) runs the same DDIM loop
+deterministic from the starting noise). The TypeScript sampler (web/lib) runs the same DDIM loop
 from the schedule this module exports.
 """
 from __future__ import annotations

@@ -1,5 +1,5 @@
 """The diffusion model's noise for numbered frames, the same in Python and TypeScript
-(web/src/model/frameNoise.ts; the shared vectors in tests/fixtures/sampler.json pin both).
+(web/lib/model/frameNoise.ts; the shared vectors in tests/fixtures/sampler.json pin both).
 
 Counter-based, so that any frame's values can be made alone, in any order and batch: a frame's
 key is a hash of (seed, sample, frame number), its i-th uniform is splitmix32's i-th output from

@@ -21,7 +21,7 @@ rate and evaluation at the model's 30 Hz. Per leg:
 - the leg: the knee bends in the plane of the predicted leg (the model's knee direction), the hip
   swings the ankle onto the target, and the foot takes its world rotation (the pose's own eased
   towards the planted one), pitched up about the ankle where its toe would be under TOE_FLOOR.
-The pelvis and the upper body are left as they are. The TypeScript twin is web/src/kinematics/feet.ts;
+The pelvis and the upper body are left as they are. The TypeScript twin is web/lib/kinematics/feet.ts;
 tests/fixtures/feet.json pins both.
 """
 from __future__ import annotations

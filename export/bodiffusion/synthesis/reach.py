@@ -8,7 +8,7 @@ plane of the predicted arm, so the model's elbow direction is kept), then the sh
 wrist onto the target (the smallest rotation); a target out of reach gets the arm pointing at it.
 The wrist and the head then take their tracked world rotations. Nothing else moves: the pelvis
 hangs under the head from the spine, which this leaves alone. The TypeScript twin is
-web/src/kinematics/reach.ts.
+web/lib/kinematics/reach.ts.
 """
 from __future__ import annotations
 

@@ -7,7 +7,7 @@ joint's 6D rotation, one cutoff per joint from the speed of its 6D vector (the v
 filter, so that a joint's six numbers move together); the pelvis is hung under the tracked head
 afterwards, so the head never lags. Frames come numbered: the step follows the real gap between
 them, and a frame number that does not move forward starts the filter afresh.
-The TypeScript twin is web/src/model/oneEuroFilter.ts, whose DEFAULT_ONE_EURO the shared vectors
+The TypeScript twin is web/lib/model/oneEuroFilter.ts, whose DEFAULT_ONE_EURO the shared vectors
 hold to the defaults here (`bodiffusion fixtures` writes them into tests/fixtures/synthesis.json).
 """
 from __future__ import annotations

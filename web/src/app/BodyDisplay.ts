@@ -6,14 +6,14 @@
  * Draws each frame a source yields, error colours included, and keeps the orbit camera on the body.
  */
 import * as THREE from 'three';
-import type { GlbAvatar } from '../avatar/GlbAvatar';
+import type { GlbAvatar } from '../../lib/avatar/GlbAvatar';
+import { Mannequin } from '../../lib/avatar/Mannequin';
+import { defaultSkeleton as skeleton } from '../../lib/kinematics/skeleton';
+import type { PoseFrame } from '../../lib/model/synthesis';
+import { BodyView } from '../../lib/xr/BodyView';
 import { FaintBodies } from '../avatar/FaintBodies';
-import { Mannequin } from '../avatar/Mannequin';
 import { TrackerMarkers } from '../avatar/TrackerMarkers';
-import { defaultSkeleton as skeleton } from '../kinematics/skeleton';
-import type { PoseFrame } from '../model/synthesis';
 import type { SourceFrame } from '../sources/Source';
-import { BodyView } from '../xr/BodyView';
 import type { Settings } from './settings';
 import type { Stage } from './Stage';
 

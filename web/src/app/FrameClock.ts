@@ -1,5 +1,5 @@
 /** The display frames' clock: the step since the last frame, the render rate and the frame intervals. */
-import { RollingStats } from '../live/RollingStats';
+import { RollingStats } from '../../lib/live/RollingStats';
 
 export class FrameClock {
   /** Frames per second, smoothed (the HUD's). */

@@ -5,14 +5,16 @@
  * and the live session's recording. The sources, the panel and the drawing read it; every change
  * goes through its methods.
  */
-import { GlbAvatar } from '../avatar/GlbAvatar';
+import { GlbAvatar } from '../../lib/avatar/GlbAvatar';
+import type { Engine } from '../../lib/Engine';
+import { FullBody } from '../../lib/FullBody';
+import { defaultSkeleton as skeleton } from '../../lib/kinematics/skeleton';
+import { initialSampling } from '../../lib/model/pageSampling';
+import { PoseGuard } from '../../lib/model/poseGuard';
+import type { ModelFiles, ModelName, Sampling } from '../../lib/worker/protocol';
 import { writeBvh } from '../export/bvh';
-import { FullBody } from '../FullBody';
-import { defaultSkeleton as skeleton } from '../kinematics/skeleton';
 import type { DesktopPuppet } from '../live/DesktopPuppet';
 import { SessionRecorder } from '../live/SessionRecorder';
-import { initialSampling } from '../model/pageSampling';
-import { PoseGuard } from '../model/poseGuard';
 import { MAX_BYTES, parseRecording } from '../recording/recording';
 import { MODEL_FPS, resampleRecording } from '../recording/resample';
 import type { LiveSource } from '../sources/LiveSource';
@@ -21,11 +23,9 @@ import { PuppetSource } from '../sources/PuppetSource';
 import type { Source } from '../sources/Source';
 import { StreamSource } from '../sources/StreamSource';
 import { XrSource } from '../sources/XrSource';
-import type { ModelFiles, ModelName, Sampling } from '../worker/protocol';
 import type { XrPanel } from '../xr/XrPanel';
 import { XrSession } from '../xr/XrSession';
 import type { BodyDisplay } from './BodyDisplay';
-import type { Engine } from './Engine';
 import { saveFile } from './files';
 import type { Panel, PanelActions } from './Panel';
 import type { PageOptions, Quality, Settings, SourceName } from './settings';

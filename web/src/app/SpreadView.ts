@@ -5,14 +5,14 @@
  * shown body errs, public/models/eval/spread/epsilon-paper.json), draws them as faint bodies around the shown one,
  * and gives the HUD their per-joint spread and what they cost.
  */
+import type { Engine } from '../../lib/Engine';
+import type { TrackingFrame } from '../../lib/kinematics/features';
+import type { Vec3 } from '../../lib/kinematics/rotations';
+import { defaultSkeleton as skeleton } from '../../lib/kinematics/skeleton';
+import type { PoseFrame } from '../../lib/model/synthesis';
+import type { ModelName, Timing } from '../../lib/worker/protocol';
 import type { FaintBodies } from '../avatar/FaintBodies';
-import type { TrackingFrame } from '../kinematics/features';
-import type { Vec3 } from '../kinematics/rotations';
-import { defaultSkeleton as skeleton } from '../kinematics/skeleton';
-import type { PoseFrame } from '../model/synthesis';
 import type { Source, SourceFrame } from '../sources/Source';
-import type { ModelName, Timing } from '../worker/protocol';
-import type { Engine } from './Engine';
 import type { Settings } from './settings';
 import { jointSpread, spreadByPart } from './spreadMetrics';
 import type { StatusLine } from './StatusLine';

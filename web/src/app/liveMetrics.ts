@@ -1,5 +1,5 @@
 /** Live error of the shown pose against the recording's ground truth (REFERENCE §4 definitions). */
-import type { Vec3 } from '../kinematics/rotations';
+import type { Vec3 } from '../../lib/kinematics/rotations';
 
 export const LOWER_BODY = [0, 1, 2, 4, 5, 7, 8, 10, 11];
 

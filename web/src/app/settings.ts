@@ -2,8 +2,8 @@
  * The page's settings (what the panel shows and sets, and the tests read and set as
  * `window.__bodiffusion.state`) and the options the address starts the page with.
  */
-import type { Backend, ModelName } from '../worker/protocol';
-import type { ViewMode } from '../xr/BodyView';
+import type { Backend, ModelName } from '../../lib/worker/protocol';
+import type { ViewMode } from '../../lib/xr/BodyView';
 import { PageQuery } from './PageQuery';
 
 /** Where the shown body comes from: the recording played back, or a live source (WebXR while a session runs). */

@@ -4,9 +4,9 @@
  * measures it (there of head-relative positions; every sample's head is at the tracked head here, so
  * the same), so that the HUD's numbers compare with public/models/eval/spread/epsilon-paper.json.
  */
-import type { Vec3 } from '../kinematics/rotations';
-import type { Skeleton } from '../kinematics/skeleton';
-import type { PoseFrame } from '../model/synthesis';
+import type { Vec3 } from '../../lib/kinematics/rotations';
+import type { Skeleton } from '../../lib/kinematics/skeleton';
+import type { PoseFrame } from '../../lib/model/synthesis';
 import { mean } from './liveMetrics';
 
 /** Hips, knees, ankles, feet: evaluation/spread.py's lower body (the pelvis, pinned under the head, is not). */

@@ -3,14 +3,14 @@
  * and `npm run soak`; it reads the page and drives what a person would (files, sources, the
  * emulated headset, the session recorder).
  */
+import type { Engine } from '../../lib/Engine';
+import { defaultSkeleton as skeleton } from '../../lib/kinematics/skeleton';
 import { writeBvh } from '../export/bvh';
-import { defaultSkeleton as skeleton } from '../kinematics/skeleton';
 import { parseRecording } from '../recording/recording';
 import { XrSource } from '../sources/XrSource';
 import type { EmulatedHeadset } from '../xr/EmulatedHeadset';
 import type { XrPanel } from '../xr/XrPanel';
 import type { BodyDisplay } from './BodyDisplay';
-import type { Engine } from './Engine';
 import type { FrameClock } from './FrameClock';
 import type { PageState } from './PageState';
 import type { Settings, SourceName } from './settings';

@@ -4,9 +4,9 @@
  * stand where it stands (and overlay it in XR).
  */
 import * as THREE from 'three';
-import { defaultSkeleton as skeleton } from '../kinematics/skeleton';
-import type { PoseFrame } from '../model/synthesis';
-import { Mannequin } from './Mannequin';
+import { Mannequin } from '../../lib/avatar/Mannequin';
+import { defaultSkeleton as skeleton } from '../../lib/kinematics/skeleton';
+import type { PoseFrame } from '../../lib/model/synthesis';
 
 const COLOR = 0xc8c0ff;
 const OPACITY = 0.2;

@@ -1,6 +1,6 @@
 /** The three tracked points drawn as a headset and two controllers, posed by the tracking. */
 import * as THREE from 'three';
-import type { TrackingFrame } from '../kinematics/features';
+import type { TrackingFrame } from '../../lib/kinematics/features';
 
 export class TrackerMarkers extends THREE.Group {
   private readonly items: THREE.Object3D[];

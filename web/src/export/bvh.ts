@@ -1,7 +1,7 @@
 /** Writes a synthesised motion as BVH on the 22-joint skeleton (centimetres, ZXY Euler; opens in Blender). */
-import type { Mat3 } from '../kinematics/rotations';
-import type { Skeleton } from '../kinematics/skeleton';
-import type { PoseFrame } from '../model/synthesis';
+import type { Mat3 } from '../../lib/kinematics/rotations';
+import type { Skeleton } from '../../lib/kinematics/skeleton';
+import type { PoseFrame } from '../../lib/model/synthesis';
 
 const CM = 100;
 

@@ -6,8 +6,8 @@
  * skeleton's own, so on the same skeleton the positions come back exactly; a joint without a child
  * (head, wrists, feet) keeps its parent's axes.
  */
-import { type Mat3, type Vec3, apply, cross, fromRows, identity, multiply, rotationBetween, transpose } from './rotations';
-import type { Skeleton } from './skeleton';
+import { type Mat3, type Vec3, apply, cross, fromRows, identity, multiply, rotationBetween, transpose } from '../../lib/kinematics/rotations';
+import type { Skeleton } from '../../lib/kinematics/skeleton';
 
 const sub = (a: ArrayLike<number>, b: ArrayLike<number>): Vec3 => [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
 const norm = (a: ArrayLike<number>) => Math.hypot(a[0], a[1], a[2]);

@@ -3,8 +3,8 @@
  * A/D sideways, Q/E turn, C crouch), the mouse (with the button held) reaches with the right hand,
  * and both arms swing while walking.
  */
-import { type Mat3, type Vec3, apply, eulerToMatrix, multiply, yawRotation } from '../kinematics/rotations';
-import type { LiveSample } from './TrackingResampler';
+import { type Mat3, type Vec3, apply, eulerToMatrix, multiply, yawRotation } from '../../lib/kinematics/rotations';
+import type { LiveSample } from '../../lib/live/TrackingResampler';
 
 const HEAD_HEIGHT = 1.45;
 const WALK_SPEED = 1.2;

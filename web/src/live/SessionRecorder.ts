@@ -4,8 +4,8 @@
  * frame, as the user saw it). Frames before the first synthesised pose are not kept: a recording's
  * synthesis covers all of its frames.
  */
-import type { TrackingFrame } from '../kinematics/features';
-import type { PoseFrame } from '../model/synthesis';
+import type { TrackingFrame } from '../../lib/kinematics/features';
+import type { PoseFrame } from '../../lib/model/synthesis';
 import { MAX_FRAMES, writeRecording } from '../recording/recording';
 
 export class SessionRecorder {

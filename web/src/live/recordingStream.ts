@@ -1,7 +1,7 @@
 /** A recording replayed as if it were live tracking: its frames interpolated at any reading time. */
+import type { LiveSample } from '../../lib/live/TrackingResampler';
 import type { Recording } from '../recording/recording';
 import { trackingAt } from '../recording/resample';
-import type { LiveSample } from './TrackingResampler';
 
 /** The reading at `time` seconds into the recording (looping); joints for which `lost(k)` holds are null. */
 export function recordingSample(rec: Recording, time: number, lost: (k: number) => boolean = () => false): LiveSample {

@@ -3,9 +3,9 @@
  * every way a file can be wrong, and writing it (live sessions). Recordings made from mocap are
  * written by export/bodiffusion/browser/recording.py.
  */
-import type { TrackingFrame } from '../kinematics/features';
-import { type Mat3, type Vec3, matrixToQuat, quatToMatrix } from '../kinematics/rotations';
-import { NUM_JOINTS, defaultSkeleton } from '../kinematics/skeleton';
+import type { TrackingFrame } from '../../lib/kinematics/features';
+import { type Mat3, type Vec3, matrixToQuat, quatToMatrix } from '../../lib/kinematics/rotations';
+import { NUM_JOINTS, defaultSkeleton } from '../../lib/kinematics/skeleton';
 
 export const FORMAT_NAME = 'bodiffusion-recording';
 export const FORMAT_VERSION = 1;

@@ -5,8 +5,8 @@
  * the model every recording this way, whatever its rate; recordingStream.ts replays one as live
  * readings with the same interpolation.
  */
-import type { TrackingFrame } from '../kinematics/features';
-import { lerp, slerp } from '../kinematics/rotations';
+import type { TrackingFrame } from '../../lib/kinematics/features';
+import { lerp, slerp } from '../../lib/kinematics/rotations';
 import { type BodyTrack, type Recording, RecordingError } from './recording';
 
 /** The shipped models' rate (their sidecars' fps), at which the page synthesises, compares and exports. */

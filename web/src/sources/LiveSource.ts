@@ -5,10 +5,10 @@
  * 30 Hz tracking for the markers (faded where lost) and the HUD's live lines: the lost joints, the
  * latency and which feet are locked.
  */
-import type { FullBody } from '../FullBody';
-import type { LiveSession } from '../live/LiveSession';
-import type { PoseFrame } from '../model/synthesis';
-import type { Source, SourceFrame, TrackingWindow } from './Source';
+import type { FullBody } from '../../lib/FullBody';
+import type { LiveSession, TrackingWindow } from '../../lib/live/LiveSession';
+import type { PoseFrame } from '../../lib/model/synthesis';
+import type { Source, SourceFrame } from './Source';
 
 const JOINT_NAMES = ['head', 'left hand', 'right hand'];
 

@@ -6,18 +6,19 @@
  * clip, streaming on each newly streamed pose. Beside it the ghost (the ground truth, or the body
  * synthesised when it was recorded live), and against the ground truth the live metrics.
  */
-import { type Engine, type Synthesised, WorkerLostError } from '../app/Engine';
+import { type Engine, type Synthesised, WorkerLostError } from '../../lib/Engine';
+import { FootLock } from '../../lib/kinematics/feet';
+import type { Vec3 } from '../../lib/kinematics/rotations';
+import type { TrackingWindow } from '../../lib/live/LiveSession';
+import { defaultSkeleton as skeleton } from '../../lib/kinematics/skeleton';
+import type { PoseGuard } from '../../lib/model/poseGuard';
+import type { Contact, PoseFrame } from '../../lib/model/synthesis';
+import type { Sampling, Timing } from '../../lib/worker/protocol';
 import { FootMetrics, JitterWindow, jointErrors, LOWER_BODY, mean } from '../app/liveMetrics';
 import type { Settings } from '../app/settings';
 import type { StatusLine } from '../app/StatusLine';
-import { FootLock } from '../kinematics/feet';
-import type { Vec3 } from '../kinematics/rotations';
-import { defaultSkeleton as skeleton } from '../kinematics/skeleton';
-import type { PoseGuard } from '../model/poseGuard';
-import type { Contact, PoseFrame } from '../model/synthesis';
 import type { Recording } from '../recording/recording';
-import type { Sampling, Timing } from '../worker/protocol';
-import type { Source, SourceFrame, TrackingWindow } from './Source';
+import type { Source, SourceFrame } from './Source';
 
 // Frames: offline, a slow page's skipped frames up to this many count in the foot metrics (further: a scrub).
 const MAX_FILLED_FRAMES = 10;

@@ -1,5 +1,5 @@
 /** Live: the desktop puppet (W/A/S/D walk, Q/E turn, C crouch, shift-drag reaches with the right hand). */
-import type { FullBody } from '../FullBody';
+import type { FullBody } from '../../lib/FullBody';
 import type { DesktopPuppet } from '../live/DesktopPuppet';
 import { LiveSource } from './LiveSource';
 

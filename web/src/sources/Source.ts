@@ -4,9 +4,10 @@
  * replayed as a stream, the desktop puppet and WebXR. Each yields the frame's tracking and body;
  * the page draws them (BodyDisplay) and fills the HUD around the source's lines.
  */
+import type { TrackingFrame } from '../../lib/kinematics/features';
+import type { TrackingWindow } from '../../lib/live/LiveSession';
+import type { PoseFrame } from '../../lib/model/synthesis';
 import type { HudValues } from '../app/Hud';
-import type { TrackingFrame } from '../kinematics/features';
-import type { PoseFrame } from '../model/synthesis';
 
 /** The HUD's lines that come from the source (the page adds the render rate, backend, model and pose note). */
 export type SourceHud = Omit<HudValues, 'renderFps' | 'backend' | 'model' | 'poseNote'>;
@@ -28,12 +29,6 @@ export interface SourceFrame {
   hud: SourceHud;
   /** A frame of the recording not shown before: the HUD's error plot takes it. */
   newFrame: boolean;
-}
-
-/** A causal window of tracking: up to W + 1 frames, the last numbered `newest` in its stream (the diffusion noise's frame numbers). */
-export interface TrackingWindow {
-  recent: TrackingFrame[];
-  newest: number;
 }
 
 export interface Source {

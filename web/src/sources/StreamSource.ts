@@ -3,7 +3,7 @@
  * desktop puppet stands in until a recording is loaded). Joints can be dropped on purpose (tests,
  * demos), as a lost controller would be.
  */
-import type { FullBody } from '../FullBody';
+import type { FullBody } from '../../lib/FullBody';
 import type { DesktopPuppet } from '../live/DesktopPuppet';
 import { recordingSample } from '../live/recordingStream';
 import type { Recording } from '../recording/recording';

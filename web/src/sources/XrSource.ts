@@ -7,11 +7,11 @@
  * Where the browser has body tracking, the platform's own body comes along for comparison.
  */
 import * as THREE from 'three';
+import type { FullBody } from '../../lib/FullBody';
+import { MIRROR_DISTANCE_M } from '../../lib/xr/BodyView';
 import { type BodyDisplay, GHOST_OFFSET } from '../app/BodyDisplay';
 import type { Settings } from '../app/settings';
 import type { StatusLine } from '../app/StatusLine';
-import type { FullBody } from '../FullBody';
-import { MIRROR_DISTANCE_M } from '../xr/BodyView';
 import { PlatformComparison } from '../xr/PlatformComparison';
 import type { XrPanel } from '../xr/XrPanel';
 import type { XrSession } from '../xr/XrSession';

@@ -8,11 +8,11 @@
  * Tests and `npm run bench:xr` drive it.
  */
 import { metaQuest3, XRDevice } from 'iwer';
-import { matrixToQuat, quatToMatrix, type Vec3 } from '../kinematics/rotations';
+import { matrixToQuat, quatToMatrix, type Vec3 } from '../../lib/kinematics/rotations';
+import type { JointSample } from '../../lib/live/TrackingResampler';
+import { compose, fromTransform, GRIP_TO_WRIST, HAND_WRIST_TO_WRIST, invert, type Side, toSource, VIEWER_TO_HEAD } from '../../lib/xr/xrPoses';
 import { recordingSample } from '../live/recordingStream';
-import type { JointSample } from '../live/TrackingResampler';
 import type { Recording } from '../recording/recording';
-import { compose, fromTransform, GRIP_TO_WRIST, HAND_WRIST_TO_WRIST, invert, type Side, toSource, VIEWER_TO_HEAD } from './xrPoses';
 
 type Placeable = { position: { x: number; y: number; z: number; set(x: number, y: number, z: number): unknown };
   quaternion: { x: number; y: number; z: number; w: number; set(x: number, y: number, z: number, w: number): unknown } };

@@ -4,10 +4,10 @@
  * given back as a pose of our skeleton for the second ghost. A body that comes and goes from frame
  * to frame is shown while it is there, and the HUD's line says which it is.
  */
-import type { Vec3 } from '../kinematics/rotations';
+import type { Vec3 } from '../../lib/kinematics/rotations';
+import { defaultSkeleton as skeleton, NUM_JOINTS } from '../../lib/kinematics/skeleton';
+import type { PoseFrame } from '../../lib/model/synthesis';
 import { poseFromPositions } from '../kinematics/poseFromPositions';
-import { defaultSkeleton as skeleton, NUM_JOINTS } from '../kinematics/skeleton';
-import type { PoseFrame } from '../model/synthesis';
 import { type BodyFrame, meanJointDistance, offersBody, readPlatformBody } from './platformBody';
 
 const scaled = (p: Vec3, s: number): Vec3 => [p[0] * s, p[1] * s, p[2] * s];

@@ -7,9 +7,9 @@
 import type * as THREE from 'three';
 import { ARButton } from 'three/examples/jsm/webxr/ARButton.js';
 import { VRButton } from 'three/examples/jsm/webxr/VRButton.js';
-import type { JointSample } from '../live/TrackingResampler';
+import type { JointSample } from '../../lib/live/TrackingResampler';
+import { readXrFrame } from '../../lib/xr/readXrFrame';
 import { BODY_TRACKING } from './platformBody';
-import { readXrFrame } from './readXrFrame';
 
 export interface XrEvents {
   start(mode: 'immersive-vr' | 'immersive-ar'): void;

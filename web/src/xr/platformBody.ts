@@ -7,8 +7,8 @@
  * to our three, several in each foot), ours takes the joint with the same role: the chest, where the
  * neck and shoulders hang from, is our spine3, and 'spine-upper' is left out.
  */
-import type { Vec3 } from '../kinematics/rotations';
-import { defaultSkeleton as skeleton } from '../kinematics/skeleton';
+import type { Vec3 } from '../../lib/kinematics/rotations';
+import { defaultSkeleton as skeleton } from '../../lib/kinematics/skeleton';
 
 /** The feature descriptor a session asks for. */
 export const BODY_TRACKING = 'body-tracking';

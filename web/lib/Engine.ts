@@ -3,11 +3,11 @@
  * worker that falls silent (it posts 'alive' every second, however busy) or fails is taken for
  * dead: its requests are rejected and `onLost` says why, so that the page can start a new one.
  */
-import type { TrackingFrame } from '../kinematics/features';
-import type { Contact, PoseFrame } from '../model/synthesis';
+import type { TrackingFrame } from './kinematics/features';
+import type { Contact, PoseFrame } from './model/synthesis';
 import { ALIVE_EVERY_MS, type Backend, type ModelFiles, type ModelName, type Reply, type Request, type Runtime, type Sampling, StartError,
-  type Timing, packTracking, unpackContacts, unpackPoses } from '../worker/protocol';
-import { defaultRuntime } from '../worker/runtime';
+  type Timing, packTracking, unpackContacts, unpackPoses } from './worker/protocol';
+import { defaultRuntime } from './worker/runtime';
 
 export type Ready = Extract<Reply, { type: 'ready' }>;
 
@@ -37,7 +37,7 @@ export class Engine {
    * library's own: worker/runtime.ts). A failed start rejects with a StartError that says which part failed. */
   start(backend: Backend | 'auto', models: Partial<Record<ModelName, ModelFiles>>, runtime: Runtime = defaultRuntime(), fallback = true): Promise<Ready> {
     this.stop(new Error('the worker was restarted'));
-    const worker = new Worker(new URL('../worker/inference.worker.ts', import.meta.url), { type: 'module' });
+    const worker = new Worker(new URL('./worker/inference.worker.ts', import.meta.url), { type: 'module' });
     this.worker = worker;
     this.lastHeard = performance.now();
     this.watchdog = setInterval(() => {

@@ -9,8 +9,8 @@
  * milliseconds on performance.now()'s, as WebXR's frame times are.
  */
 import * as THREE from 'three';
-import { Engine, type Ready } from './app/Engine';
 import type { GlbAvatar } from './avatar/GlbAvatar';
+import { Engine, type Ready } from './Engine';
 import type { TrackingFrame } from './kinematics/features';
 import { type Mat3, type Quat, quatToMatrix, type Vec3 } from './kinematics/rotations';
 import { defaultSkeleton, TRACKED } from './kinematics/skeleton';
@@ -20,8 +20,8 @@ import { initialSampling } from './model/pageSampling';
 import { PoseGuard } from './model/poseGuard';
 import type { PoseFrame } from './model/synthesis';
 import { type Backend, type ModelFiles, type ModelName, StartError } from './worker/protocol';
-import { BodyView } from './xr/BodyView';
 import { armScaled, measureTPose } from './xr/armCalibration';
+import { BodyView } from './xr/BodyView';
 import { CalibrationError, calibrationScale, headHeightOfStature, PLAUSIBLE_STATURE_M } from './xr/calibration';
 import { jointsFromXr, readXrPoses, type XrHand, type XrPoses } from './xr/readXrFrame';
 import { scaledJoint, type XrTransform } from './xr/xrPoses';

@@ -11,14 +11,13 @@
  * Latency is measured from the newest reading a pose's window ends at to the display frame that
  * first draws that pose (both on the page's frame clock).
  */
-import { type Engine, WorkerLostError } from '../app/Engine';
+import { type Engine, WorkerLostError } from '../Engine';
 import type { TrackingFrame } from '../kinematics/features';
 import { FootLock } from '../kinematics/feet';
 import { reachTracking } from '../kinematics/reach';
-import { defaultSkeleton, HEAD, TRACKED } from '../kinematics/skeleton';
 import { lerp, slerp, type Vec3 } from '../kinematics/rotations';
+import { defaultSkeleton, HEAD, TRACKED } from '../kinematics/skeleton';
 import type { Contact, PoseFrame } from '../model/synthesis';
-import type { TrackingWindow } from '../sources/Source';
 import type { ModelName, Sampling, Timing } from '../worker/protocol';
 import { RollingStats } from './RollingStats';
 import { type LiveSample, TrackingResampler } from './TrackingResampler';
@@ -33,6 +32,12 @@ export interface LiveSettings {
   reach: boolean;
   /** The foot stage: planted feet held, none under the floor. */
   feet: boolean;
+}
+
+/** A causal window of tracking: up to W + 1 frames, the last numbered `newest` in its stream (the diffusion noise's frame numbers). */
+export interface TrackingWindow {
+  recent: TrackingFrame[];
+  newest: number;
 }
 
 /** Which feet the foot stage holds planted. */
