@@ -58,6 +58,8 @@ mkdir -p "$OUT/shown" "$OUT/proportions"
   base onall --model $R --shown --feet free --json "$OUT/shown/regression_feet_free.json"
   base onall --model $R --shown --json "$OUT/shown/regression_feet_locked.json"
   base off --model $R --max-clips 8 --proportions --json "$OUT/proportions/regression.json"
+  # The spread view's ε-model (the paper's recipe) as if it were the shown model: issue 25's third row.
+  onall --model public/models/spread.int8.onnx --steps 5 --shown --json "$OUT/shown/spread_feet_locked.json"
 ) &
 wait
 .venv/bin/bodiffusion card --evals "$OUT" --card public/models/MODEL_CARD.md

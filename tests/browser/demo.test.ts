@@ -281,7 +281,8 @@ describe('demo page on WASM, int8 weights (the default there)', () => {
 describe('demo page on WebGPU', () => {
   it('runs the model on WebGPU and agrees with WASM', async () => {
     const { page, log } = await openPage(browser, `${preview.url}?backend=webgpu&feet=free`);
-    await waitFor(page, () => api()?.ready(), 'the offline synthesis on WebGPU', 230_000);
+    // Software WebGPU (SwiftShader) is ~80× slower than WASM: on a loaded machine it needs minutes.
+    await waitFor(page, () => api()?.ready(), 'the offline synthesis on WebGPU', 400_000);
     expect(await page.evaluate(() => api().backend())).toMatch(/^webgpu/);
     const poses = await page.evaluate(() => api().offlinePoses());
     // Other arithmetic (SwiftShader's WebGPU), compounded over the DDIM steps: a looser tolerance,
@@ -292,5 +293,5 @@ describe('demo page on WebGPU', () => {
     expect(perFrame[Math.floor(perFrame.length * 0.85)]).toBeLessThan(2e-2);
     expect(log.errors).toEqual([]);
     await page.close();
-  });
+  }, 420_000);
 });

@@ -64,10 +64,12 @@ function clipFeet(poses: PagePose[], rec: Recording) {
     skatingCmS: (100 * skate) / planted };
 }
 
-/** The lowest ankle and toe drawn over `ms` of display frames. */
+/** The lowest ankle and toe drawn over `ms` of display frames, and on until 12 frames are drawn (a loaded
+ * machine's software GL may draw two a second). */
 async function drawnFeet(page: Page, ms: number): Promise<{ frames: number; minAnkle: number; minToe: number }> {
   await page.evaluate(() => api().drawnFeet.watch());
   await page.waitForTimeout(ms);
+  await waitFor(page, () => api().drawnFeet.read().frames >= 12, '12 drawn frames', 60_000);
   const drawn = await page.evaluate(() => api().drawnFeet.read());
   await page.evaluate(() => api().drawnFeet.stop());
   return drawn;

@@ -73,7 +73,23 @@ def test_a_crouch_never_puts_a_foot_joint_under_the_floor():
         assert p[-1, 7, 1] == pytest.approx(ANKLE_FLOOR, abs=0.02)
 
 
-def test_a_lock_out_of_reach_lets_go_rather_than_stretching_the_leg():
+def test_a_planted_foot_the_pose_has_moved_away_is_pulled_along_on_its_leash():
+    frames = 30
+    local, root = standing(frames)
+    swing = np.deg2rad(np.linspace(0.0, 25.0, frames))  # the pose's left leg swings forward 36 cm while "planted"
+    local[:, 1] = np.stack([[[1, 0, 0], [0, np.cos(a), -np.sin(a)], [0, np.sin(a), np.cos(a)]] for a in swing])
+    planted = np.tile([1.0, 0.0, 1.0, 0.0], (frames, 1))
+    own = positions(local, root)[:, 7]
+    assert np.linalg.norm(own[-1, [0, 2]] - own[0, [0, 2]]) > 0.3
+    leashed = positions(place_feet(SKELETON, local, root, planted, FPS, FootSettings(follow_s=0.0)), root)[:, 7]
+    behind = np.linalg.norm(leashed[:, [0, 2]] - own[:, [0, 2]], axis=-1)
+    # (within 1 cm: the straight leg falls just short of its anchor)
+    assert behind.max() <= FootSettings().leash_m + 0.01 and behind[-1] == pytest.approx(FootSettings().leash_m, abs=0.01)
+    held = positions(place_feet(SKELETON, local, root, planted, FPS, FootSettings(follow_s=0.0, leash_m=1.0)), root)[:, 7]
+    assert np.linalg.norm(held[:, [0, 2]] - held[0, [0, 2]], axis=-1).max() < 0.01  # a long leash holds it
+
+
+def test_a_lock_out_of_reach_is_pulled_along_rather_than_stretching_the_leg():
     frames = 30
     local, root = standing(frames)
     root[:, 0] = np.linspace(0.0, 1.2, frames)  # the body walks off 1.2 m while the estimate says planted
@@ -81,7 +97,7 @@ def test_a_lock_out_of_reach_lets_go_rather_than_stretching_the_leg():
     p = positions(out, root)
     reach = np.linalg.norm(p[:, 7] - p[:, 1], axis=-1)
     assert reach.max() <= np.linalg.norm(SKELETON.offsets[4]) + np.linalg.norm(SKELETON.offsets[7]) + 1e-6
-    assert np.linalg.norm(p[-1, 7, [0, 2]] - p[0, 7, [0, 2]]) > 0.5  # it was let go and followed the body
+    assert np.linalg.norm(p[-1, 7, [0, 2]] - p[0, 7, [0, 2]]) > 0.5  # it followed the body
 
 
 def test_a_pose_with_its_feet_on_the_floor_and_no_contact_is_left_as_it_is():

@@ -15,6 +15,7 @@ const FEET = [7, 8, 10, 11];  // ankles and toes
 const LEFT_LEG = [1, 4, 7];  // hip, knee, ankle
 
 const positions = (local: Mat3[], root: Vec3) => skeleton.forwardKinematics(local, root).globalPos;
+const flat = (a: Vec3, b: Vec3) => Math.hypot(a[0] - b[0], a[2] - b[2]);  // horizontal distance
 const distance = (a: ArrayLike<number>, b: ArrayLike<number>) => Math.hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]);
 const worstDiff = (a: Mat3[], b: Mat3[]) => Math.max(...a.flatMap((m, j) => Array.from(m, (v, i) => Math.abs(v - b[j][i]))));
 
@@ -56,7 +57,6 @@ describe('the foot stage', () => {
     local.forEach((l, f) => { l[7] = axisRotation('Y', ((40 * Math.PI) / 180) * (f / (frames - 1))); });  // the pose's left foot turns 40°
     const toes = (contact: number[]) => placeFeet(local, root, local.map(() => contact), { ...DEFAULT_FOOT_SETTINGS, followS: 0 })
       .map((l, f) => positions(l, root[f])[10]);
-    const flat = (a: Vec3, b: Vec3) => Math.hypot(a[0] - b[0], a[2] - b[2]);
     const free = toes([0, 0, 0, 0]);
     expect(flat(free[frames - 1], free[0])).toBeGreaterThan(0.05);  // the pose's own toe swings round
     const held = toes([1, 0, 1, 0]);
@@ -95,14 +95,32 @@ describe('the foot stage', () => {
     }
   });
 
-  it('lets go of an anchor out of reach rather than stretching the leg', () => {
+  it('pulls a planted foot the pose has moved away along on its leash', () => {
+    const frames = 30;
+    const { local, root } = standing(frames);
+    local.forEach((l, f) => {  // the pose's left leg swings forward 36 cm while "planted"
+      const a = ((25 * Math.PI) / 180) * (f / (frames - 1));
+      l[1] = axisRotation('X', a);
+    });
+    const planted = Array.from({ length: frames }, () => [1, 0, 1, 0]);
+    const own = local.map((l, f) => positions(l, root[f])[7]);
+    expect(flat(own[frames - 1], own[0])).toBeGreaterThan(0.3);
+    const leashed = placeFeet(local, root, planted, { ...DEFAULT_FOOT_SETTINGS, followS: 0 }).map((l, f) => positions(l, root[f])[7]);
+    const behind = leashed.map((p, f) => flat(p, own[f]));  // within 1 cm: the straight leg falls just short of its anchor
+    expect(Math.max(...behind)).toBeLessThanOrEqual(DEFAULT_FOOT_SETTINGS.leashM + 0.01);
+    expect(Math.abs(behind[frames - 1] - DEFAULT_FOOT_SETTINGS.leashM)).toBeLessThan(0.01);
+    const held = placeFeet(local, root, planted, { ...DEFAULT_FOOT_SETTINGS, followS: 0, leashM: 1 }).map((l, f) => positions(l, root[f])[7]);
+    for (const p of held) expect(flat(p, held[0])).toBeLessThan(0.01);  // a long leash holds it
+  });
+
+  it('pulls an anchor out of reach along rather than stretching the leg', () => {
     const frames = 30;
     const { local, root } = standing(frames);
     root.forEach((r, f) => { r[0] = (1.2 * f) / (frames - 1); });  // the body walks off 1.2 m while the estimate says planted
     const p = placeFeet(local, root, Array.from({ length: frames }, () => [1, 1, 1, 1])).map((l, f) => positions(l, root[f]));
     const leg = Math.hypot(...skeleton.offsets[4]) + Math.hypot(...skeleton.offsets[7]);
     for (const q of p) expect(distance(q[7], q[1])).toBeLessThanOrEqual(leg + 1e-6);
-    expect(Math.hypot(p[frames - 1][7][0] - p[0][7][0], p[frames - 1][7][2] - p[0][7][2])).toBeGreaterThan(0.5);  // let go, it followed
+    expect(Math.hypot(p[frames - 1][7][0] - p[0][7][0], p[frames - 1][7][2] - p[0][7][2])).toBeGreaterThan(0.5);  // it followed the body
   });
 
   it('leaves a pose with its feet above the floors and no contact as it is', () => {

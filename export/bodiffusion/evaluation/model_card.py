@@ -34,7 +34,8 @@ COLUMNS = [("mpjre_deg", "MPJRE°"), ("mpjre_geodesic_deg", "geodesic°"), ("mpj
            ("foot_skate_cm_s", "Skate"), ("foot_skate_gt_cm_s", "Skate GT")]
 
 
-NAMES = {"bodiffusion": "BoDiffusion (ours)", "regression": "regression baseline", "standing": "trivial: standing body"}
+NAMES = {"bodiffusion": "BoDiffusion (ours)", "regression": "regression baseline", "standing": "trivial: standing body",
+         "spread": "ε-model (the spread view's)"}
 PAPER_RECIPE = "BoDiffusion, the paper's recipe (ε)"  # reports in eval/epsilon: the model shipped before the x̂0 one
 
 

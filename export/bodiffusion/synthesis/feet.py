@@ -8,16 +8,18 @@ that frame, its contact estimate and the frames before — so that the page runs
 rate and evaluation at the model's 30 Hz. Per leg:
 - planting: when the contact estimate of its ankle or toe (model/contact.py) rises above
   `plant_above`, the ankle's anchor is where the ankle was last shown, horizontally, and at a
-  planted height (between ANKLE_FLOOR and ANKLE_PLANTED); below `release_below` it lets go, and
-  also where the pose's own ankle has gone more than `drift_m` from it (the estimate was wrong);
+  planted height (between ANKLE_FLOOR and ANKLE_PLANTED); below `release_below` it lets go;
   meanwhile the anchor creeps towards the pose's own ankle over `follow_s` (the model's foot is
-  often right about where the foot is, wrong in that it slides there); the foot's world rotation is
-  held with it (creeping alike), so that the toe does not pivot about a planted ankle;
+  often right about where the foot is, wrong in that it slides there) and is pulled along where the
+  pose's own ankle is more than `leash_m` from it (the estimate held a foot the model has moved, or
+  planted it in the wrong place); the foot's world rotation is held with it (creeping alike), so
+  that the toe does not pivot about a planted ankle;
 - easing: the ankle's target is the pose's own ankle moved towards the anchor by a weight that
   rises over `plant_s` and falls over `release_s` (through a smoothstep, so that the foot starts and
   stops moving gently), so that neither planting nor letting go jumps;
-- the floor: the target is never lower than ANKLE_FLOOR, and an anchor more than OVERREACH beyond
-  the leg's reach is let go rather than stretching the leg (the leg points at it meanwhile);
+- the floor and the leg's reach: the target is never lower than ANKLE_FLOOR, and an anchor more
+  than OVERREACH beyond the leg's reach from the hip is pulled towards the hip rather than
+  stretching the leg (the foot slides only as far as the body takes it);
 - the leg: the knee bends in the plane of the predicted leg (the model's knee direction), the hip
   swings the ankle onto the target, and the foot takes its world rotation (the pose's own eased
   towards the planted one), pitched up about the ankle where its toe would be under TOE_FLOOR.
@@ -44,34 +46,35 @@ ANKLE_FLOOR = 0.06
 ANKLE_PLANTED = 0.11
 TOE_FLOOR = 0.015
 REACH_MARGIN = 1e-3  # metres: a leg never quite straight, so that the knee's plane stays defined
-OVERREACH = 0.02  # metres beyond the straight leg at which an anchor is let go (a model's straight leg is on the limit)
+OVERREACH = 0.02  # metres beyond the straight leg at which an anchor is pulled along (a model's straight leg is on the limit)
 
 
 @dataclass(frozen=True)
 class FootSettings:
     """The defaults were chosen on the validation split (every clip, online, as shown, the shipped
-    contact.onnx, the foot's turn held): of the settings tried, the least foot skating whose MPJPE
-    and jitter rise less than 2 % over the feet-free body's — 2.0 × the ground truth's skating
-    against 8.5 × free, +1.6 % MPJPE, +1.6 % jitter. The contact estimate is under-confident on new
-    performers, so a foot plants above 0.5 (per joint, 0.7 caught 67 % of the truly planted frames
-    and 0.5 91 %, leaving 84 % of the others free rather than 94 %). The anchor's slow creep (5 s)
-    and the longer release (0.3 s) trade a little MPJPE for less skating and jitter: holding anchors
-    fixed skated less still (1.9 ×) but cost +3 % MPJPE and +7 % jitter, and letting go over 0.2 s
-    raised jitter 4.7 % rather than 1.0 % (with a 3 s creep). The model's foot is mostly right about
-    where the foot is."""
+    contact.onnx, BoDiffusion and the regression): of the settings tried, the least foot skating
+    whose MPJPE rises less than 2 % over the feet-free body's, with no source's much more — 2.2 × the
+    ground truth's skating against 8.5 × free, +1.7 % MPJPE, +0.7 % jitter (BoDiffusion; HDM05
+    +6 %). The contact estimate is under-confident on new performers, so a foot plants above 0.5
+    (per joint, 0.7 caught 67 % of the truly planted frames and 0.5 91 %, leaving 84 % of the others
+    free rather than 94 %). The leash is what keeps a wrong estimate from holding a foot where the
+    body no longer is (lying down, kneeling, a clip that starts mid-step): letting such a foot go
+    after 20 cm, only to plant it again where it was drawn, cost HDM05 +20 % MPJPE; letting it go at
+    30 cm rather than leashing it skated less (2.1 ×) at +2.3 % MPJPE (HDM05 +8 %), a 20 cm leash
+    with a 2 s creep 2.4 ×. A release over 0.5 s rather than 0.3 cost +4 % MPJPE."""
 
     plant_above: float = 0.5  # contact probability that plants a free foot
     release_below: float = 0.3  # … under which a planted one lets go
     plant_s: float = 0.0  # seconds over which a foot comes to rest (its anchor is where it is: no jump)
     release_s: float = 0.3  # seconds over which a foot let go returns to the pose's own
-    drift_m: float = 0.2  # a planted foot lets go when the pose's own ankle is this far from its anchor (horizontally)
+    leash_m: float = 0.15  # a planted anchor is never further than this from the pose's own ankle (horizontally): pulled along
     follow_s: float = 5.0  # time constant (s) over which a planted anchor creeps towards the pose's own ankle; 0: held
 
     def __post_init__(self):
         if not (0 <= self.release_below <= self.plant_above <= 1 and self.plant_s >= 0 and self.release_s >= 0
-                and self.drift_m > 0 and self.follow_s >= 0):
+                and self.leash_m > 0 and self.follow_s >= 0):
             raise ValueError(f"foot stage: need 0 ≤ release_below ≤ plant_above ≤ 1, non-negative times and a "
-                             f"positive drift, got {self}")
+                             f"positive leash, got {self}")
 
 
 def _ramp(weight: float, goal: float, dt: float, seconds: float) -> float:
@@ -79,6 +82,28 @@ def _ramp(weight: float, goal: float, dt: float, seconds: float) -> float:
         return goal
     step = dt / seconds
     return min(goal, weight + step) if goal > weight else max(goal, weight - step)
+
+
+def _leashed(anchor: np.ndarray, own: np.ndarray, leash: float) -> np.ndarray:
+    """The anchor, where it is within `leash` of the pose's own ankle horizontally, else pulled towards it to that."""
+    off = (anchor - own)[[0, 2]]
+    far = np.linalg.norm(off)
+    if far <= leash:
+        return anchor
+    out = anchor.copy()
+    out[[0, 2]] = own[[0, 2]] + off * (leash / far)
+    return out
+
+
+def _within_reach(anchor: np.ndarray, hip: np.ndarray, reach: float) -> np.ndarray:
+    """The anchor, where it is within `reach` of the hip, else pulled towards the hip to it (never under the floor)."""
+    to = anchor - hip
+    far = np.linalg.norm(to)
+    if far <= reach:
+        return anchor
+    out = hip + to * (reach / far)
+    out[1] = max(out[1], ANKLE_FLOOR)
+    return out
 
 
 def _bone_lengths(skeleton: Skeleton, knee: int, ankle: int) -> tuple[float, float]:
@@ -114,14 +139,15 @@ class FootLock:
                 where = self.shown[leg]
                 self.anchor[leg] = np.array([where[0], min(max(where[1], ANKLE_FLOOR), ANKLE_PLANTED), where[2]])
                 self.anchor_turn[leg] = self.shown_turn[leg]
-            elif self.planted[leg] and (p < s.release_below or np.linalg.norm(self.anchor[leg] - pos[hip]) > longest
-                                        or np.linalg.norm((self.anchor[leg] - pos[ankle])[[0, 2]]) > s.drift_m):
+            elif self.planted[leg] and p < s.release_below:
                 self.planted[leg] = False
             own_turn = matrix_to_quat(glob[ankle])
-            if self.planted[leg] and s.follow_s > 0:
-                creep = 1 - np.exp(-dt / s.follow_s)
-                self.anchor[leg][[0, 2]] += creep * (pos[ankle][[0, 2]] - self.anchor[leg][[0, 2]])
-                self.anchor_turn[leg] = quat_slerp(self.anchor_turn[leg], own_turn, creep)
+            if self.planted[leg]:
+                if s.follow_s > 0:
+                    creep = 1 - np.exp(-dt / s.follow_s)
+                    self.anchor[leg][[0, 2]] += creep * (pos[ankle][[0, 2]] - self.anchor[leg][[0, 2]])
+                    self.anchor_turn[leg] = quat_slerp(self.anchor_turn[leg], own_turn, creep)
+                self.anchor[leg] = _within_reach(_leashed(self.anchor[leg], pos[ankle], s.leash_m), pos[hip], longest)
             self.weight[leg] = _ramp(self.weight[leg], 1.0 if self.planted[leg] else 0.0, dt,
                                      s.plant_s if self.planted[leg] else s.release_s)
             w = self.weight[leg]

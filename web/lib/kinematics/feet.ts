@@ -18,7 +18,7 @@ export const ANKLE_PLANTED = 0.11;
 export const TOE_FLOOR = 0.015;
 /** Metres: a leg never quite straight, so that the knee's plane stays defined. */
 export const REACH_MARGIN = 1e-3;
-/** Metres beyond the straight leg at which an anchor is let go rather than stretching the leg. */
+/** Metres beyond the straight leg at which an anchor is pulled towards the hip rather than stretching the leg. */
 export const OVERREACH = 0.02;
 
 export interface FootSettings {
@@ -30,14 +30,14 @@ export interface FootSettings {
   plantS: number;
   /** Seconds over which a foot let go returns to the pose's own. */
   releaseS: number;
-  /** Metres: a planted foot lets go when the pose's own ankle is this far from its anchor (horizontally). */
-  driftM: number;
+  /** Metres: a planted anchor is never further than this from the pose's own ankle (horizontally): pulled along. */
+  leashM: number;
   /** Seconds: the time constant over which a planted anchor creeps towards the pose's own ankle; 0: held. */
   followS: number;
 }
 
 /** Python's FootSettings() defaults; feet.test.ts holds them equal to tests/fixtures/feet.json's. */
-export const DEFAULT_FOOT_SETTINGS: FootSettings = { plantAbove: 0.5, releaseBelow: 0.3, plantS: 0, releaseS: 0.3, driftM: 0.2, followS: 5 };
+export const DEFAULT_FOOT_SETTINGS: FootSettings = { plantAbove: 0.5, releaseBelow: 0.3, plantS: 0, releaseS: 0.3, leashM: 0.15, followS: 5 };
 
 /** A leg's state: whether its foot is planted, and how far (0 … 1) its ankle is carried to the anchor. */
 export interface LegState { planted: boolean; weight: number }
@@ -58,9 +58,9 @@ export class FootLock {
   private readonly shownTurn: [Quat, Quat] = [[0, 0, 0, 1], [0, 0, 0, 1]];  // … and turned
 
   constructor(private readonly skeleton: Skeleton, readonly settings: FootSettings = DEFAULT_FOOT_SETTINGS) {
-    const { plantAbove, releaseBelow, plantS, releaseS, driftM, followS } = settings;
-    if (!(releaseBelow >= 0 && releaseBelow <= plantAbove && plantAbove <= 1 && plantS >= 0 && releaseS >= 0 && driftM > 0 && followS >= 0)) {
-      throw new Error(`foot stage: need 0 ≤ releaseBelow ≤ plantAbove ≤ 1, non-negative times and a positive drift, got ${JSON.stringify(settings)}`);
+    const { plantAbove, releaseBelow, plantS, releaseS, leashM, followS } = settings;
+    if (!(releaseBelow >= 0 && releaseBelow <= plantAbove && plantAbove <= 1 && plantS >= 0 && releaseS >= 0 && leashM > 0 && followS >= 0)) {
+      throw new Error(`foot stage: need 0 ≤ releaseBelow ≤ plantAbove ≤ 1, non-negative times and a positive leash, got ${JSON.stringify(settings)}`);
     }
   }
 
@@ -99,15 +99,17 @@ export class FootLock {
         state.planted = true;
         this.anchor[leg] = [where[0], clamp(where[1], ANKLE_FLOOR, ANKLE_PLANTED), where[2]];
         this.anchorTurn[leg] = this.shownTurn[leg];
-      } else if (state.planted && (p < s.releaseBelow || norm(sub(this.anchor[leg], pos[hip])) > upper + lower + OVERREACH
-        || Math.hypot(this.anchor[leg][0] - pos[ankle][0], this.anchor[leg][2] - pos[ankle][2]) > s.driftM)) {
+      } else if (state.planted && p < s.releaseBelow) {
         state.planted = false;
       }
       const ownTurn = matrixToQuat(glob[ankle]);
-      if (state.planted && s.followS > 0) {  // the anchor creeps towards the pose's own ankle
-        const creep = 1 - Math.exp(-dt / s.followS);
-        for (const i of [0, 2]) this.anchor[leg][i] += creep * (pos[ankle][i] - this.anchor[leg][i]);
-        this.anchorTurn[leg] = quatSlerp(this.anchorTurn[leg], ownTurn, creep);
+      if (state.planted) {
+        if (s.followS > 0) {  // the anchor creeps towards the pose's own ankle
+          const creep = 1 - Math.exp(-dt / s.followS);
+          for (const i of [0, 2]) this.anchor[leg][i] += creep * (pos[ankle][i] - this.anchor[leg][i]);
+          this.anchorTurn[leg] = quatSlerp(this.anchorTurn[leg], ownTurn, creep);
+        }
+        this.anchor[leg] = withinReach(leashed(this.anchor[leg], pos[ankle], s.leashM), pos[hip], upper + lower + OVERREACH);
       }
       state.weight = ramp(state.weight, state.planted ? 1 : 0, dt, state.planted ? s.plantS : s.releaseS);
       const w = state.weight;
@@ -129,6 +131,24 @@ export class FootLock {
 }
 
 const scale = (a: Vec3, k: number): Vec3 => [a[0] * k, a[1] * k, a[2] * k];
+
+/** The anchor, where it is within `leash` of the pose's own ankle horizontally, else pulled towards it to that. */
+function leashed(anchor: Vec3, own: Vec3, leash: number): Vec3 {
+  const far = Math.hypot(anchor[0] - own[0], anchor[2] - own[2]);
+  if (far <= leash) return anchor;
+  const k = leash / far;
+  return [own[0] + (anchor[0] - own[0]) * k, anchor[1], own[2] + (anchor[2] - own[2]) * k];
+}
+
+/** The anchor, where it is within `reach` of the hip, else pulled towards the hip to it (never under the floor). */
+function withinReach(anchor: Vec3, hip: Vec3, reach: number): Vec3 {
+  const to = sub(anchor, hip);
+  const far = norm(to);
+  if (far <= reach) return anchor;
+  const out = add(hip, scale(to, reach / far));
+  out[1] = Math.max(out[1], ANKLE_FLOOR);
+  return out;
+}
 
 function boneLengths(skeleton: Skeleton, knee: number, ankle: number): [number, number] {
   return [norm(skeleton.offsets[knee]), norm(skeleton.offsets[ankle])];
