@@ -122,6 +122,7 @@ describe('FullBody.push', () => {
     expect(() => b.push(reading(Date.now()))).toThrow(/after performance\.now\(\) \(10000\); .*: Date\.now\(\)\?$/);
     expect(() => b.update(clock / 1000)).toThrow(/^FullBody\.update: now is 10, 10\.0 s before performance\.now\(\)/);
     expect(() => b.push(reading(clock - 900))).not.toThrow();  // a late reading is still this clock's
+    expect(() => b.update(clock - 2500)).not.toThrow();  // … and a stalled page's frame time, seconds late
   });
 
   it('takes null for a pose the browser does not give', async () => {

@@ -62,7 +62,8 @@ export type { XrTransform, XrHand };
  */
 export interface TrackingReading {
   /** Milliseconds on performance.now()'s clock (an XRFrame's time, requestAnimationFrame's); a reading
-   * no later than the one before is ignored, one more than a second off performance.now() is a RangeError. */
+   * no later than the one before is ignored; one more than a second ahead of performance.now(), or under a
+   * tenth of it and more than a second behind (seconds), is a RangeError. */
   time: number;
   viewer: XrTransform | null;
   left: XrHand | null;
@@ -129,7 +130,8 @@ const MODEL: ModelName = 'diffusion';
 const BACKENDS = ['auto', 'webgpu', 'wasm'];
 const FEET = ['locked', 'free'];
 const JOINT_KEYS = ['head', 'leftWrist', 'rightWrist'] as const;
-// A time further than this from performance.now() is on another clock (seconds, Date.now()), not late.
+// A time further ahead of performance.now() than this is on another clock (Date.now()); further behind, and a
+// tenth of it or less, too (seconds).
 const CLOCK_SLACK_MS = 1000;
 
 export class FullBody {
@@ -425,10 +427,12 @@ function runtimeFolder(runtime: unknown): string | undefined {
 const shown = (v: unknown) => (v !== null && typeof v === 'object' && 'length' in v ? `[${Array.from(v as ArrayLike<unknown>).join(', ')}]` : String(v));
 const distance = (a: ArrayLike<number>, b: ArrayLike<number>) => Math.hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]);
 
-/** A time on performance.now()'s clock (ms), or a RangeError that says which clock it looks like. */
+/** A time on performance.now()'s clock (ms), or a RangeError that says which clock it looks like: one
+ * more than a second ahead of it, or behind it by more than a second and under a tenth of it (seconds).
+ * A frame's time seconds late is still this clock's: a stalled page (software GL, a busy machine). */
 function checkClock(time: number, what: string): void {
   const now = performance.now();
-  if (Math.abs(time - now) <= CLOCK_SLACK_MS) return;
+  if (time - now <= CLOCK_SLACK_MS && (now - time <= CLOCK_SLACK_MS || time >= now / 10)) return;
   const looks = Math.abs(time * 1000 - now) <= CLOCK_SLACK_MS ? ': seconds?' : time > 1e12 ? ': Date.now()?' : '';
   throw new RangeError(`${what} is ${time}, ${(Math.abs(time - now) / 1000).toFixed(1)} s ${time < now ? 'before' : 'after'} performance.now() (${now.toFixed(0)}); `
     + `times are milliseconds on performance.now()'s clock, as an XRFrame's and requestAnimationFrame's are${looks}`);
