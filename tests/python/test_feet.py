@@ -41,7 +41,7 @@ def test_a_planted_foot_holds_while_the_body_slides_and_lets_go_without_a_jump()
     assert np.linalg.norm(left[39, [0, 2]] - left[0, [0, 2]]) < 0.5 * 0.099  # half of the 9.9 cm the pose's own went
     step = np.linalg.norm(np.diff(left, axis=0), axis=-1)
     own = np.linalg.norm(np.diff(positions(local, root)[:, 7], axis=0), axis=-1).max()
-    assert step.max() < own + 0.15 / (0.3 * FPS) + 1e-6  # eased back over 0.3 s: no jump
+    assert step.max() < own + 0.15 / (0.2 * FPS) + 1e-6  # eased back over 0.2 s: no jump
     assert np.allclose(p[-1, 7], positions(local, root)[-1, 7], atol=1e-6)  # back on the pose's own ankle
     assert np.allclose(out[:, 8], local[:, 8]) and np.allclose(out[:, 5], local[:, 5])  # the right leg untouched
     untouched = [j for j in range(22) if j not in LEG_JOINTS]

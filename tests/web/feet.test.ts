@@ -76,7 +76,7 @@ describe('the foot stage', () => {
     expect(Math.hypot(left[39][0] - left[0][0], left[39][2] - left[0][2])).toBeLessThan(0.5 * 0.099);  // half of the 9.9 cm the pose's own went
     const steps = left.slice(1).map((p, f) => distance(p, left[f]));
     const ownStep = Math.max(...own.slice(1).map((p, f) => distance(p, own[f])));
-    expect(Math.max(...steps)).toBeLessThan(ownStep + 0.15 / (0.3 * FPS) + 1e-6);  // eased back over 0.3 s: no jump
+    expect(Math.max(...steps)).toBeLessThan(ownStep + 0.15 / (0.2 * FPS) + 1e-6);  // eased back over 0.2 s: no jump
     expect(distance(left[frames - 1], own[frames - 1])).toBeLessThan(1e-6);  // back on the pose's own ankle
     const untouched = Array.from({ length: 22 }, (_, j) => j).filter((j) => !LEFT_LEG.includes(j));  // the right leg and the rest
     out.forEach((l, f) => expect(worstDiff(untouched.map((j) => l[j]), untouched.map((j) => local[f][j]))).toBeLessThan(1e-12));

@@ -178,12 +178,12 @@ describe('live foot stage', () => {
     contact = [0, 0, 0, 0];
     const held = p[7];
     await next(0);  // the release is asked for; the foot has not moved yet (no time passed)
-    p = await next(10_000);  // a tab in the background for 10 s: one 0.1 s step of the 0.3 s ease
+    p = await next(10_000);  // a tab in the background for 10 s: one 0.1 s step of the 0.2 s ease
     const own = defaultSkeleton.forwardKinematics(modelPose.localRot, [modelPose.rootPos[0] + slid, modelPose.rootPos[1], modelPose.rootPos[2]]).globalPos[7];
     const along = (p[7][0] - held[0]) / (own[0] - held[0]);
-    // The weight falls from 1 to 2/3: the smoothstep leaves 20/27 of the way to the anchor, so about a quarter back.
-    expect(along).toBeGreaterThan(0.2);
-    expect(along).toBeLessThan(0.32);
+    // The weight falls from 1 to 1/2: the smoothstep leaves half of the way to the anchor.
+    expect(along).toBeGreaterThan(0.4);
+    expect(along).toBeLessThan(0.6);
   });
 
   it('keeps feet above the floor without contact estimates (a model description without a contact model)', async () => {

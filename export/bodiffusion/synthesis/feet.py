@@ -53,22 +53,24 @@ OVERREACH = 0.02  # metres beyond the straight leg at which an anchor is pulled 
 class FootSettings:
     """The defaults were chosen on the validation split (every clip, online, as shown, the shipped
     contact.onnx, BoDiffusion and the regression): of the settings tried, the least foot skating
-    whose MPJPE rises less than 2 % over the feet-free body's, with no source's much more — 2.2 × the
-    ground truth's skating against 8.5 × free, +1.7 % MPJPE, +0.7 % jitter (BoDiffusion; HDM05
-    +6 %). The contact estimate is under-confident on new performers, so a foot plants above 0.5
+    whose MPJPE rises less than 2 % over the feet-free body's, with no source's much more — 2.0 × the
+    ground truth's skating against 8.5 × free, +0.7 % MPJPE, +1.8 % jitter (BoDiffusion; HDM05
+    +6.5 %). The contact estimate is under-confident on new performers, so a foot plants above 0.5
     (per joint, 0.7 caught 67 % of the truly planted frames and 0.5 91 %, leaving 84 % of the others
     free rather than 94 %). The leash is what keeps a wrong estimate from holding a foot where the
     body no longer is (lying down, kneeling, a clip that starts mid-step): letting such a foot go
     after 20 cm, only to plant it again where it was drawn, cost HDM05 +20 % MPJPE; letting it go at
     30 cm rather than leashing it skated less (2.1 ×) at +2.3 % MPJPE (HDM05 +8 %), a 20 cm leash
-    with a 2 s creep 2.4 ×. A release over 0.5 s rather than 0.3 cost +4 % MPJPE."""
+    with a 2 s creep 2.4 ×. A short release (0.2 s, from below 0.15) costs least: over 0.3 s from
+    below 0.3 with a 5 s creep it was 2.2 × at +1.7 % MPJPE, over 0.5 s +4 % MPJPE; the slower creep
+    (10 s) skates less for +0.6 % MPJPE."""
 
     plant_above: float = 0.5  # contact probability that plants a free foot
-    release_below: float = 0.3  # … under which a planted one lets go
+    release_below: float = 0.15  # … under which a planted one lets go
     plant_s: float = 0.0  # seconds over which a foot comes to rest (its anchor is where it is: no jump)
-    release_s: float = 0.3  # seconds over which a foot let go returns to the pose's own
+    release_s: float = 0.2  # seconds over which a foot let go returns to the pose's own
     leash_m: float = 0.15  # a planted anchor is never further than this from the pose's own ankle (horizontally): pulled along
-    follow_s: float = 5.0  # time constant (s) over which a planted anchor creeps towards the pose's own ankle; 0: held
+    follow_s: float = 10.0  # time constant (s) over which a planted anchor creeps towards the pose's own ankle; 0: held
 
     def __post_init__(self):
         if not (0 <= self.release_below <= self.plant_above <= 1 and self.plant_s >= 0 and self.release_s >= 0
