@@ -86,25 +86,14 @@ def _ramp(weight: float, goal: float, dt: float, seconds: float) -> float:
     return min(goal, weight + step) if goal > weight else max(goal, weight - step)
 
 
-def _leashed(anchor: np.ndarray, own: np.ndarray, leash: float) -> np.ndarray:
-    """The anchor, where it is within `leash` of the pose's own ankle horizontally, else pulled towards it to that."""
-    off = (anchor - own)[[0, 2]]
+def _within(point: np.ndarray, centre: np.ndarray, radius: float, axes: list[int]) -> np.ndarray:
+    """`point`, where it is within `radius` of `centre` over `axes`, else pulled towards it to that distance."""
+    off = (point - centre)[axes]
     far = np.linalg.norm(off)
-    if far <= leash:
-        return anchor
-    out = anchor.copy()
-    out[[0, 2]] = own[[0, 2]] + off * (leash / far)
-    return out
-
-
-def _within_reach(anchor: np.ndarray, hip: np.ndarray, reach: float) -> np.ndarray:
-    """The anchor, where it is within `reach` of the hip, else pulled towards the hip to it (never under the floor)."""
-    to = anchor - hip
-    far = np.linalg.norm(to)
-    if far <= reach:
-        return anchor
-    out = hip + to * (reach / far)
-    out[1] = max(out[1], ANKLE_FLOOR)
+    if far <= radius:
+        return point
+    out = point.copy()
+    out[axes] = centre[axes] + off * (radius / far)
     return out
 
 
@@ -149,7 +138,9 @@ class FootLock:
                     creep = 1 - np.exp(-dt / s.follow_s)
                     self.anchor[leg][[0, 2]] += creep * (pos[ankle][[0, 2]] - self.anchor[leg][[0, 2]])
                     self.anchor_turn[leg] = quat_slerp(self.anchor_turn[leg], own_turn, creep)
-                self.anchor[leg] = _within_reach(_leashed(self.anchor[leg], pos[ankle], s.leash_m), pos[hip], longest)
+                # On its leash (horizontally), then within the leg's reach, never under the floor.
+                self.anchor[leg] = _within(_within(self.anchor[leg], pos[ankle], s.leash_m, [0, 2]), pos[hip], longest, [0, 1, 2])
+                self.anchor[leg][1] = max(self.anchor[leg][1], ANKLE_FLOOR)
             self.weight[leg] = _ramp(self.weight[leg], 1.0 if self.planted[leg] else 0.0, dt,
                                      s.plant_s if self.planted[leg] else s.release_s)
             w = self.weight[leg]

@@ -109,7 +109,9 @@ export class FootLock {
           for (const i of [0, 2]) this.anchor[leg][i] += creep * (pos[ankle][i] - this.anchor[leg][i]);
           this.anchorTurn[leg] = quatSlerp(this.anchorTurn[leg], ownTurn, creep);
         }
-        this.anchor[leg] = withinReach(leashed(this.anchor[leg], pos[ankle], s.leashM), pos[hip], upper + lower + OVERREACH);
+        // On its leash (horizontally), then within the leg's reach, never under the floor.
+        const anchor = within(within(this.anchor[leg], pos[ankle], s.leashM, [0, 2]), pos[hip], upper + lower + OVERREACH, [0, 1, 2]);
+        this.anchor[leg] = [anchor[0], Math.max(anchor[1], ANKLE_FLOOR), anchor[2]];
       }
       state.weight = ramp(state.weight, state.planted ? 1 : 0, dt, state.planted ? s.plantS : s.releaseS);
       const w = state.weight;
@@ -132,21 +134,12 @@ export class FootLock {
 
 const scale = (a: Vec3, k: number): Vec3 => [a[0] * k, a[1] * k, a[2] * k];
 
-/** The anchor, where it is within `leash` of the pose's own ankle horizontally, else pulled towards it to that. */
-function leashed(anchor: Vec3, own: Vec3, leash: number): Vec3 {
-  const far = Math.hypot(anchor[0] - own[0], anchor[2] - own[2]);
-  if (far <= leash) return anchor;
-  const k = leash / far;
-  return [own[0] + (anchor[0] - own[0]) * k, anchor[1], own[2] + (anchor[2] - own[2]) * k];
-}
-
-/** The anchor, where it is within `reach` of the hip, else pulled towards the hip to it (never under the floor). */
-function withinReach(anchor: Vec3, hip: Vec3, reach: number): Vec3 {
-  const to = sub(anchor, hip);
-  const far = norm(to);
-  if (far <= reach) return anchor;
-  const out = add(hip, scale(to, reach / far));
-  out[1] = Math.max(out[1], ANKLE_FLOOR);
+/** `point`, where it is within `radius` of `centre` over `axes`, else pulled towards it to that distance. */
+function within(point: Vec3, centre: Vec3, radius: number, axes: number[]): Vec3 {
+  const far = Math.hypot(...axes.map((i) => point[i] - centre[i]));
+  if (far <= radius) return point;
+  const out: Vec3 = [...point];
+  for (const i of axes) out[i] = centre[i] + (point[i] - centre[i]) * (radius / far);
   return out;
 }
 
