@@ -221,7 +221,7 @@ def cmd_contact_train(args) -> int:
     from .model.train_contact import train_contact
     if args.threads:
         torch.set_num_threads(args.threads)
-    print(f"wrote {train_contact(args.cache, args.out, args.minutes)}")
+    print(f"wrote {train_contact(args.cache, args.out, args.minutes, source_balance=args.source_balance)}")
     return 0
 
 
@@ -317,6 +317,8 @@ def build_parser() -> argparse.ArgumentParser:
     ctt.add_argument("--out", default="runs/contact")
     ctt.add_argument("--minutes", type=float, required=True, help="wall time of this run")
     ctt.add_argument("--threads", type=int)
+    ctt.add_argument("--source-balance", type=float, default=0.0,
+                     help="draw windows with weight (windows of their source)^-X: 0 as recorded, 1 sources equally")
     ctt.set_defaults(func=cmd_contact_train)
     cte = ct.add_parser("export", help="a contact checkpoint → ONNX + sidecar, named in the body models' sidecars")
     cte.add_argument("--checkpoint", required=True)

@@ -171,3 +171,21 @@ def test_proportions_change_the_condition_and_never_the_target(cache):
     assert np.all(moved > 1e-3)
     fixed = np.arange(8)
     assert np.array_equal(varied.sample(0, fixed)[0].numpy(), plain.sample(0, fixed)[0].numpy())
+
+
+def test_source_balance_evens_out_the_sources_shares(cache):
+    """Windows of a source with 3× the windows of another: drawn as recorded (¾), in proportion to
+    √n (~0.63) with source_balance ½, equally with 1; the random batches draw through it."""
+    from bodiffusion.data.dataset import WindowCache
+    from bodiffusion.core.skeleton import Skeleton
+    from bodiffusion.model.train import Batches
+    sk = Skeleton.load()
+    windows = WindowCache(Path(cache) / "train.npz", sk)
+    big, small = len(windows) * 3 // 4, len(windows) - len(windows) * 3 // 4
+    windows.window_sources = np.where(np.arange(len(windows)) < big, "big", "small")
+    for balance in (0.0, 0.5, 1.0):  # a source's share ∝ n · n^-balance
+        share = big ** (1 - balance) / (big ** (1 - balance) + small ** (1 - balance))
+        drawn = windows.draw(np.random.default_rng(1), 20000, balance)
+        assert abs(np.mean(windows.window_sources[drawn] == "big") - share) < 0.02, balance
+    balanced, plain = Batches(windows, sk, 5, source_balance=1.0), Batches(windows, sk, 5)
+    assert not np.array_equal(balanced.sample(16)[1].numpy(), plain.sample(16)[1].numpy())

@@ -123,6 +123,7 @@ class WindowCache:
             self.quat, self.root = data["quat"], data["root"]
             self.starts, self.clip_start = data["starts"], data["clip_start"]
             self.names, self.sources = list(data["names"]), list(data["sources"])
+        self.window_sources = np.array(self.sources)[np.searchsorted(self.clip_start, self.starts, side="right") - 1]
         meta = json.loads((Path(path).parent / "meta.json").read_text())
         if meta.get("format") != CACHE_FORMAT:
             raise ValueError(f"{path}: cache format {meta.get('format')!r}, expected {CACHE_FORMAT}; rebuild it")
@@ -132,6 +133,16 @@ class WindowCache:
 
     def __len__(self) -> int:
         return len(self.starts)
+
+    def draw(self, rng: np.random.Generator, size: int, source_balance: float = 0.0) -> np.ndarray:
+        """`size` random window indices. Each window is drawn with weight n^-source_balance, n the
+        windows of its source: 0 draws the windows as recorded (Bandai 68 % of the training windows,
+        HDM05 1.3 %), 1 every source equally often, ½ between (each source ∝ √n)."""
+        if not source_balance:
+            return rng.integers(0, len(self), size)
+        _, of_source, counts = np.unique(self.window_sources, return_inverse=True, return_counts=True)
+        weight = counts[of_source] ** -float(source_balance)
+        return rng.choice(len(self), size, p=weight / weight.sum())
 
     def poses(self, index: np.ndarray, speed: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
         """Local rotations (N, W + 1, 22, 3, 3) and root (N, W + 1, 3) of the windows at `index`.

@@ -54,6 +54,7 @@ class TrainConfig:
     mirror: bool = False  # train on each window or, half the time, its mirror image (left ↔ right)
     time_warp: float | None = None  # play each random window at a speed drawn log-uniformly in [1/x, x]
     proportions: bool = False  # pose each random window on a body of random proportions (data/proportions.py)
+    source_balance: float = 0.0  # draw windows with weight (windows of their source)^-x (WindowCache.draw)
     prediction: str = "epsilon"  # what the diffusion network predicts: "epsilon" (the paper) or "x0"
     init: str | None = None  # a regression checkpoint to start a fresh x̂0-model from (`start_from_regression`)
     position_weight: float = 0.0  # losses on x̂0 (x̂0-models) or the regression's motion: joint positions, m²
@@ -90,19 +91,20 @@ class Batches:
     random window is mirrored (left ↔ right) with probability ½, which doubles the motions seen;
     with `time_warp` x, each is played at a speed in [1/x, x] (people move at their own tempo); with
     `proportions`, each is posed on a body of random proportions, the condition from that body's
-    calibrated tracking and the target unchanged (people have their own arms and legs)."""
+    calibrated tracking and the target unchanged (people have their own arms and legs); with
+    `source_balance`, the sources' shares are evened out (`WindowCache.draw`)."""
 
     def __init__(self, cache: WindowCache, skeleton: Skeleton, seed: int, mirror: bool = False,
-                 time_warp: float | None = None, proportions: bool = False):
+                 time_warp: float | None = None, proportions: bool = False, source_balance: float = 0.0):
         self.cache, self.skeleton, self.mirror, self.time_warp = cache, skeleton, mirror, time_warp
-        self.proportions = proportions
+        self.proportions, self.source_balance = proportions, source_balance
         self.rng = np.random.default_rng(seed)
 
     def sample(self, size: int, index: np.ndarray | None = None) -> tuple[torch.Tensor, torch.Tensor]:
         random = index is None
         speed = None
         if random:
-            index = self.rng.integers(0, len(self.cache), size)
+            index = self.cache.draw(self.rng, size, self.source_balance)
             if self.time_warp:
                 speed = np.exp(self.rng.uniform(-1, 1, size) * np.log(self.time_warp))
         rot, root = self.cache.poses(index, speed)
@@ -282,7 +284,7 @@ def train(config: TrainConfig) -> Path:
 
     skeleton = Skeleton.load()
     batches = Batches(WindowCache(Path(config.cache) / "train.npz", skeleton), skeleton, config.seed + 1000 * rank + step,
-                      config.mirror, config.time_warp, config.proportions)
+                      config.mirror, config.time_warp, config.proportions, config.source_balance)
     val_cache = WindowCache(Path(config.cache) / "val.npz", skeleton)
     val_index = np.random.default_rng(12345).integers(0, len(val_cache), 512)
     val_batch = Batches(val_cache, skeleton, 0).sample(0, val_index)

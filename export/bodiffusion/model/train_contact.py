@@ -28,18 +28,19 @@ class ContactBatches:
     """(condition (N, W, 54), planted (N, 4) at the last frame) of windows of the cache. Random windows
     are augmented as the body models' (model/train.py): mirrored half the time, played at a speed in
     [1/TIME_WARP, TIME_WARP] and posed on a body of random proportions (the labels from that body's
-    own feet: a longer leg steps further)."""
+    own feet: a longer leg steps further), its source drawn as `source_balance` says (`WindowCache.draw`)."""
 
     TIME_WARP = 1.25
 
-    def __init__(self, cache: WindowCache, skeleton: Skeleton, seed: int, augment: bool = True):
-        self.cache, self.skeleton, self.augment = cache, skeleton, augment
+    def __init__(self, cache: WindowCache, skeleton: Skeleton, seed: int, augment: bool = True,
+                 source_balance: float = 0.0):
+        self.cache, self.skeleton, self.augment, self.source_balance = cache, skeleton, augment, source_balance
         self.rng = np.random.default_rng(seed)
 
     def sample(self, size: int, index: np.ndarray | None = None) -> tuple[torch.Tensor, torch.Tensor]:
         augment = index is None and self.augment
         if index is None:
-            index = self.rng.integers(0, len(self.cache), size)
+            index = self.cache.draw(self.rng, size, self.source_balance)
         speed = np.exp(self.rng.uniform(-1, 1, len(index)) * np.log(self.TIME_WARP)) if augment else None
         rot, root = self.cache.poses(index, speed)
         tracking = None
@@ -56,7 +57,8 @@ class ContactBatches:
 
 
 def validate(model: ContactNet, batches: ContactBatches, windows: int = 8192) -> dict:
-    """Contact scores on a fixed, evenly spread draw of the split's windows (the same every call)."""
+    """Contact scores on a fixed, evenly spread draw of the split's windows (the same every call),
+    pooled and per source (`fcacc_<source>`: the new performers are where the estimate fails)."""
     index = np.linspace(0, len(batches.cache) - 1, min(windows, len(batches.cache))).astype(int)
     logits, truth = [], []
     with torch.no_grad():
@@ -64,7 +66,11 @@ def validate(model: ContactNet, batches: ContactBatches, windows: int = 8192) ->
             cond, planted = batches.sample(0, index[i:i + 1024])
             logits.append(model(cond))
             truth.append(planted)
-    return contact_scores(contact_counts(torch.cat(logits).numpy() > 0, torch.cat(truth).numpy() > 0.5))
+    estimate, truth = torch.cat(logits).numpy() > 0, torch.cat(truth).numpy() > 0.5
+    sources = batches.cache.window_sources[index]
+    return {**contact_scores(contact_counts(estimate, truth)),
+            **{f"fcacc_{s}": contact_scores(contact_counts(estimate[sources == s], truth[sources == s]))["contact_fcacc"]
+               for s in np.unique(sources)}}
 
 
 def _statistics(batches: ContactBatches) -> tuple[torch.Tensor, torch.Tensor]:
@@ -74,11 +80,11 @@ def _statistics(batches: ContactBatches) -> tuple[torch.Tensor, torch.Tensor]:
 
 
 def train_contact(cache: str | Path, out: str | Path, minutes: float, batch_size: int = 256, lr: float = 1e-3,
-                  seed: int = 0, checkpoint_every: int = 200) -> Path:
+                  seed: int = 0, checkpoint_every: int = 200, source_balance: float = 0.0) -> Path:
     skeleton = Skeleton.load()
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    batches = ContactBatches(WindowCache(f"{cache}/train.npz", skeleton), skeleton, seed)
+    batches = ContactBatches(WindowCache(f"{cache}/train.npz", skeleton), skeleton, seed, source_balance=source_balance)
     val = ContactBatches(WindowCache(f"{cache}/val.npz", skeleton), skeleton, seed, augment=False)
     model = ContactNet()
     ckpt, log = out / "checkpoint.safetensors", out / "log.jsonl"
@@ -123,7 +129,8 @@ def train_contact(cache: str | Path, out: str | Path, minutes: float, batch_size
                       out / "optimizer.safetensors")
             (out / "meta.json").write_text(json.dumps({"kind": "contact", "step": step, "window": val.cache.window,
                                                        "hours": hours + (time.monotonic() - start) / 3600,
-                                                       "fps": val.cache.fps, **scores}, indent=1))
+                                                       "fps": val.cache.fps,
+                                                       "source_balance": source_balance, **scores}, indent=1))
     return ckpt
 
 
