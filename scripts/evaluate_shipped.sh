@@ -20,20 +20,22 @@ off() { ev --mode offline ${OFFLINE_CLIPS:+--max-clips "$OFFLINE_CLIPS"} "$@"; }
 on() { ev --mode online --max-clips "$ONLINE_CLIPS" --clip-seconds "$ONLINE_SECONDS" "$@"; }
 onall() { ev --mode online "$@"; }  # the live path on every validation frame: the live-budget comparison
 D=public/models/bodiffusion.onnx R=public/models/regression.onnx
+# The page's steps for BoDiffusion (its sidecar's default: 2) beside the 5 of the paper-style rows.
+L=$(.venv/bin/python -c "import json; print(json.load(open('${D%.onnx}.json'))['diffusion']['default_steps'])")
 # REGRESSION=0 skips the regression's and the standing body's rows (their models unchanged).
 REGRESSION=${REGRESSION:-1}
 base() { [ "$REGRESSION" = 1 ] || return 0; "$@"; }
 (  # the offline rows, then the online subset's (the page's variants)
   base off --model standing --json "$OUT/standing_offline.json"
   base off --model $R --json "$OUT/regression_offline.json"
-  for s in 5 10; do off --model $D --steps "$s" --json "$OUT/diffusion_offline_$s.json"; done
+  for s in $L 5 10; do off --model $D --steps "$s" --json "$OUT/diffusion_offline_$s.json"; done
   off --model $D --steps 5 --samples 4 --json "$OUT/diffusion_offline_5_mean4.json"
   # As the page shows it: the head and wrists put at their tracking (--reach).
   base off --model $R --reach --json "$OUT/regression_offline_reach.json"
   off --model $D --steps 5 --reach --json "$OUT/diffusion_offline_5_reach.json"
   base on --model standing --json "$OUT/standing_online.json"
   base on --model $R --json "$OUT/regression_online.json"
-  for s in 5 10; do on --model $D --steps "$s" --json "$OUT/diffusion_online_$s.json"; done
+  for s in $L 5 10; do on --model $D --steps "$s" --json "$OUT/diffusion_online_$s.json"; done
   # As the live page runs: the 1€ filter, then IK to the tracking.
   base on --model $R --smoothing one-euro --json "$OUT/regression_online_one_euro.json"
   on --model $D --steps 5 --smoothing one-euro --json "$OUT/diffusion_online_5_one_euro.json"
@@ -43,15 +45,17 @@ base() { [ "$REGRESSION" = 1 ] || return 0; "$@"; }
 (  # the live path on every validation frame
   base onall --model standing --json "$OUT/standing_online_all.json"
   base onall --model $R --json "$OUT/regression_online_all.json"
-  onall --model $D --steps 5 --json "$OUT/diffusion_online_all_5.json"
+  onall --model $D --steps "$L" --json "$OUT/diffusion_online_all_$L.json"
 ) &
 wait
 # As the page shows the body (the weights it loads on WASM, 1€, the arms' IK, the foot stage), with
 # the feet free and locked; then the bodies of other proportions (offline, 8 clips per source).
 mkdir -p "$OUT/shown" "$OUT/proportions"
 (
-  onall --model $D --steps 5 --shown --feet free --json "$OUT/shown/bodiffusion_feet_free.json"
-  onall --model $D --steps 5 --shown --json "$OUT/shown/bodiffusion_feet_locked.json"
+  onall --model $D --steps "$L" --shown --feet free --json "$OUT/shown/bodiffusion_feet_free.json"
+  onall --model $D --steps "$L" --shown --json "$OUT/shown/bodiffusion_feet_locked.json"
+  onall --model $D --steps 5 --shown --feet free --json "$OUT/shown/bodiffusion_5_steps_feet_free.json"
+  onall --model $D --steps 5 --shown --json "$OUT/shown/bodiffusion_5_steps_feet_locked.json"
   off --model $D --steps 5 --max-clips 8 --proportions --json "$OUT/proportions/bodiffusion.json"
 ) &
 (

@@ -92,7 +92,8 @@ describe('demo page on WASM', () => {
     const hud = await page.locator('#hud pre').textContent();
     expect(hud).toMatch(/denoiser\s+\d+\.\d+ ms \/ call/);
     expect(hud).toMatch(/window\s+\d+\.\d+ ms/);
-    expect(hud).toMatch(/model\s+BoDiffusion, 5 steps × 1 sample, IK\n/);
+    const steps = checkSidecar(JSON.parse(readFileSync('public/models/bodiffusion.json', 'utf8'))).diffusion!.default_steps;
+    expect(hud).toMatch(new RegExp(`model\\s+BoDiffusion, ${steps} steps × 1 sample, IK\\n`));  // the model's own default
   });
 
   it('shows the synthesis\'s jitter over consecutive frames, though this page draws fewer than 30 a second', async () => {

@@ -1,5 +1,6 @@
 """Sliding-window synthesis, metrics, evaluation, ONNX export and its verification."""
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -160,6 +161,7 @@ def test_export_matches_torch_and_describes_itself(exported):
     assert side["format"] == 1 and side["kind"] == "diffusion" and side["window"] == 41 and side["fps"] == 30.0
     assert side["tracked_joints"] == [15, 20, 21] and len(side["skeleton"]["offsets"]) == 22
     assert len(side["diffusion"]["alphas_cumprod"]) == 1000 and side["inputs"] == ["x_t", "timestep", "cond"]
+    assert side["diffusion"]["prediction"] == "epsilon" and side["diffusion"]["default_steps"] == 5
     import onnx
     model = onnx.load(str(onnx_path))
     assert model.opset_import[0].version == 18
@@ -209,3 +211,12 @@ def test_evaluate_command_writes_every_metric(tmp_path):
     data = np.load(npz)
     assert float(data["fps"]) == 30.0 and data["02_01/pred"].shape == data["02_01/gt"].shape
     assert data["02_01/pred"].shape[1:] == (22, 3)
+
+
+def test_the_shipped_sidecars_sample_as_the_export_would():
+    """The page's steps and samples per window are the export's for the model's prediction (an
+    x̂0-model 2 steps × 1 sample, the ε-model 5 × 4), so that a re-export changes neither."""
+    from bodiffusion.browser.export_onnx import DEFAULT_SAMPLES, DEFAULT_STEPS
+    for name in ("bodiffusion", "spread"):
+        d = json.loads((Path(__file__).parents[2] / f"public/models/{name}.json").read_text())["diffusion"]
+        assert (d["default_steps"], d["default_samples"]) == (DEFAULT_STEPS[d["prediction"]], DEFAULT_SAMPLES[d["prediction"]]), name

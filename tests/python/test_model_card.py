@@ -18,7 +18,7 @@ def test_card_tables_come_from_the_reports_and_sidecars(tmp_path):
     evals.mkdir(parents=True)
     report = evaluate(StandingPredictor(), mocap, Skeleton.load(), "offline")
     for name, steps, samples in (("standing", None, None), ("models/regression.onnx", None, None),
-                                 ("models/bodiffusion.onnx", 5, 1), ("models/bodiffusion.onnx", 10, 4)):
+                                 ("models/bodiffusion.onnx", 2, 1), ("models/bodiffusion.onnx", 10, 4)):
         (evals / f"{name.split('/')[-1]}{samples}.json").write_text(json.dumps(
             {**report, "model": name, "steps": steps, "samples": samples, "noise": "per-window" if steps else None}))
     ik = {**report, "overall": {**report["overall"], "mpjpe_cm": 0.01, "lower_pe_cm": 0.01}}  # better, but after IK
@@ -51,11 +51,15 @@ def test_card_tables_come_from_the_reports_and_sidecars(tmp_path):
     # source in the floor, and its contact estimate is scored.
     (evals / "shown").mkdir()
     o = report["overall"]
-    (evals / "shown/free.json").write_text(json.dumps({**report, "model": "models/bodiffusion.int8.onnx", "feet": None}))
+    (evals / "shown/free.json").write_text(json.dumps({**report, "model": "models/bodiffusion.int8.onnx", "steps": 2, "feet": None}))
     locked = {**o, "foot_skate_cm_s": o["foot_skate_gt_cm_s"], "contact_fcacc": 91.0, "contact_f1": 95.0}
     sources = {src: {**row, "floor_cm": 0.5 if src == "cmu" else 0.0} for src, row in report["per_source"].items()}
     (evals / "shown/locked.json").write_text(json.dumps({**report, "overall": locked, "per_source": sources,
-                                                         "model": "models/bodiffusion.int8.onnx", "feet": {"plant_above": 0.7}}))
+                                                         "model": "models/bodiffusion.int8.onnx", "steps": 2,
+                                                         "feet": {"plant_above": 0.7}}))
+    # The same at 5 steps: a row of its own, not the one the goals are judged on (the page runs 2).
+    (evals / "shown/free5.json").write_text(json.dumps({**report, "overall": {**o, "mpjpe_cm": 99.0},
+                                                        "model": "models/bodiffusion.int8.onnx", "steps": 5, "feet": None}))
     (evals / "proportions").mkdir()
     (evals / "proportions/regression.json").write_text(json.dumps(
         {**report, "model": "models/regression.onnx", "variants": {
@@ -64,12 +68,13 @@ def test_card_tables_come_from_the_reports_and_sidecars(tmp_path):
     update_card(card, evals)
     text = card.read_text()
     assert "\nold\n" not in text and text.endswith("tail\n")
-    assert "| BoDiffusion (ours) | locked | " in text and "| BoDiffusion (ours) | free | " in text
+    assert "| BoDiffusion (ours), 2 DDIM steps | locked | " in text and "| BoDiffusion (ours), 2 DDIM steps | free | " in text
+    assert "| BoDiffusion (ours), 5 DDIM steps | free | 99.00 |" in text and "against 99.00" not in text
     assert "- pooled: skating 1.00× the ground truth's (met, at most 2×)" in text
     assert "- cmu: skating" in text and "floor 0.50 cm (NOT met, at most 0.3 cm)" in text
     assert "- contact estimate: balanced accuracy 91.0 % (met, at least 90 %), F1 95.0 %" in text
     assert "| legs +7 % | 4.40 (1.10×) |" in text
-    # The live budget (5 steps, one sample) against the regression: equal numbers meet "at or below".
+    # The live budget (2 steps, one sample) against the regression: equal numbers meet "at or below".
     assert f"- MPJPE {mpjpe_of(report)} against {mpjpe_of(report)}: met (at or below)." in text
     assert "- cmu: MPJPE" in text and "(+0.0 %): met (at most +10 %)." in text
     o = report["overall"]
@@ -79,7 +84,7 @@ def test_card_tables_come_from_the_reports_and_sidecars(tmp_path):
     assert "| spread.int8.onnx | diffusion | 3 × 256 (4) | 4.00 M | 99 | 9.20 | ema |" in text
     assert "| spread.int8.onnx, 5 steps | bodiffusion.int8.onnx | 64 × 4 | 5.89 (9.20 / 4.00) | 0.69 | – | 0.56 | 8.66 / 4.78 |" in text
     mpjpe = f"{report['overall']['mpjpe_cm']:.2f}"
-    assert f"| BoDiffusion (ours), 5 DDIM steps | " in text and mpjpe in text
+    assert f"| BoDiffusion (ours), 2 DDIM steps | " in text and mpjpe in text
     assert f"| BoDiffusion (ours), 10 DDIM steps, mean of 4 samples | " in text  # offline's own noise: not named
     assert "| trivial: standing body |" in text and "| regression baseline |" in text
     assert "Lower PE" in text and "0% better (minimum: 30% better)" in text  # the same numbers: no gain
@@ -98,7 +103,7 @@ def test_the_live_goal_says_where_it_is_not_met(tmp_path):
     worse = {**report, "overall": {**report["overall"], "mpjpe_cm": report["overall"]["mpjpe_cm"] * 1.2},
              "per_source": {"cmu": {**report["per_source"]["cmu"], "mpjpe_cm": report["per_source"]["cmu"]["mpjpe_cm"] * 1.2}}}
     (evals / "regression.json").write_text(json.dumps({**report, "model": "models/regression.onnx"}))
-    (evals / "diffusion.json").write_text(json.dumps({**worse, "model": "models/bodiffusion.onnx", "steps": 5,
+    (evals / "diffusion.json").write_text(json.dumps({**worse, "model": "models/bodiffusion.onnx", "steps": 2,
                                                        "samples": 1, "noise": "per-frame"}))
     subset = {**report, "model": "models/regression.onnx", "max_clips_per_source": 1, "clip_seconds": 2.0}
     (evals / "regression_subset.json").write_text(json.dumps(subset))  # another scope: a table of its own

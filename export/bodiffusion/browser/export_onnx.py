@@ -23,7 +23,12 @@ OPSET = 18
 # deviations on random inputs, where an ε-model's stay near 1. So the limit scales with the largest
 # output (and is 1e-4 absolute below 1).
 MAX_DIFF = 1e-4
-DEFAULT_STEPS = 5
+# The page's DDIM steps per window. An ε-model needs its steps (5: the fewest at which its spread
+# view's samples are bodies). An x̂0-model's estimate hardly depends on x_t, so its later steps refine
+# little: on the whole validation split, online, as the page shows it (int8, 1€, IK, foot stage), 2
+# steps gave MPJPE 4.61 cm, jitter 1.39 and foot skating 1.98× the ground truth's, 5 steps 4.60 /
+# 1.39 / 1.98× — at 2/5 of the forwards, the live latency's largest part (`npm run bench:latency`).
+DEFAULT_STEPS = {"epsilon": 5, "x0": 2}
 # The page's default for an ε-model: each window the mean of 4 DDIM samples. On training clips (3 per
 # source, 30 s, offline, 10 steps) 1 / 2 / 4 samples gave MPJPE 7.38 / 6.47 / 5.84 cm and jitter
 # 4.40 / 3.14 / 2.28; online (5 steps) 10.17 / 9.64 / 8.86 cm. The page starts at one sample on WASM,
@@ -137,7 +142,7 @@ def sidecar(meta: dict, name: str) -> dict:
     }
     if meta["kind"] == "diffusion":
         schedule = GaussianDiffusion.of(meta).schedule()
-        out["diffusion"] = {**schedule, "sampler": "ddim", "default_steps": DEFAULT_STEPS,
+        out["diffusion"] = {**schedule, "sampler": "ddim", "default_steps": DEFAULT_STEPS[schedule["prediction"]],
                             "default_samples": DEFAULT_SAMPLES[schedule["prediction"]], "eta": 0.0}
     return out
 

@@ -102,7 +102,7 @@ def _checks(best: dict, regression: dict, standing: dict) -> list[str]:
 
 def _is_live(report: dict) -> bool:
     """BoDiffusion as the page runs it on WASM: the default steps, one sample, as the model gives it."""
-    return (_model_of(report) == "bodiffusion" and report.get("steps") == DEFAULT_STEPS
+    return (_model_of(report) == "bodiffusion" and report.get("steps") == DEFAULT_STEPS["x0"]
             and (report.get("samples") or 1) == 1 and not report.get("smoothing") and not report.get("reach")
             and report.get("noise") in (None, default_noise(report["mode"])))
 
@@ -120,7 +120,7 @@ def _live_goal(group: list[dict]) -> list[str]:
     cells = [(name, d[k], g[k], d[k] <= g[k] if lower else d[k] >= g[k])
              for k, name, lower in (("mpjpe_cm", "MPJPE", True), ("jitter", "jitter", True),
                                     ("lower_pe_cm", "Lower PE", True), ("fcacc", "FCAcc", False))]
-    lines = [f"Live budget ({DEFAULT_STEPS} DDIM steps, one sample, as the page runs on WASM), BoDiffusion against "
+    lines = [f"Live budget ({DEFAULT_STEPS['x0']} DDIM steps, one sample, as the page runs on WASM), BoDiffusion against "
              "the regression baseline:", ""]
     lines += [f"- {name} {a:.2f} against {b:.2f}: {verdict(ok)} ({'at or below' if name != 'FCAcc' else 'at or above'})."
               for name, a, b, ok in cells]
@@ -249,13 +249,22 @@ def training_section(models_dir: Path) -> str:
 FEET_GOALS = {"skate_ratio": 2.0, "floor_cm": 0.3, "mpjpe_rise": 0.02, "jitter_rise": 0.05, "contact_fcacc": 90.0}
 
 
-def _shown_reports(shown_dir: Path) -> dict[tuple[str, str], dict]:
-    """(model, 'free' | 'locked') → its as-shown report."""
+def _shown_reports(shown_dir: Path) -> dict[tuple[str, str, int | None], dict]:
+    """(model, 'free' | 'locked', DDIM steps or None) → its as-shown report."""
     out = {}
     for p in sorted(shown_dir.glob("*.json")):
         r = json.loads(p.read_text())
-        out[(_model_of(r).split(".")[0], "locked" if r.get("feet") else "free")] = r
+        out[(_model_of(r).split(".")[0], "locked" if r.get("feet") else "free", r.get("steps"))] = r
     return out
+
+
+def _live_steps(model: str) -> int | None:
+    """The steps the page runs a shipped model at (the regression has none)."""
+    return DEFAULT_STEPS["x0"] if model == "bodiffusion" else DEFAULT_STEPS["epsilon"] if model == "spread" else None
+
+
+def _shown_label(model: str, steps: int | None) -> str:
+    return NAMES.get(model, model) + (f", {steps} DDIM steps" if steps else "")
 
 
 def _feet_cells(row: dict) -> list[str]:
@@ -302,16 +311,19 @@ def shown_section(shown_dir: Path) -> str:
              "shown pelvis's velocity behind the true one that matches them best (the model's own and the 1€ "
              "filter's; the foot stage does not move the pelvis).", "",
              "| model | feet | " + " | ".join(head) + " |", "|---|---|" + "---|" * len(head)]
-    for (model, feet), r in sorted(reports.items(), key=lambda kv: (kv[0][0] != "bodiffusion", kv[0][1] != "free")):
-        lines.append(f"| {NAMES.get(model, model)} | {feet} | " + " | ".join(_feet_cells(r["overall"])) + " |")
+    order = lambda kv: (kv[0][0] != "bodiffusion", kv[0][2] != _live_steps(kv[0][0]), kv[0][2] or 0, kv[0][1] != "free")  # noqa: E731
+    shown = sorted(reports.items(), key=order)
+    for (model, feet, steps), r in shown:
+        lines.append(f"| {_shown_label(model, steps)} | {feet} | " + " | ".join(_feet_cells(r["overall"])) + " |")
     lines += ["", "Per source:", "", "| model | feet | source | " + " | ".join(head) + " |", "|---|---|---|" + "---|" * len(head)]
-    for (model, feet), r in sorted(reports.items(), key=lambda kv: (kv[0][0] != "bodiffusion", kv[0][1] != "free")):
+    for (model, feet, steps), r in shown:
         for source, row in r["per_source"].items():
-            lines.append(f"| {NAMES.get(model, model)} | {feet} | {source} | " + " | ".join(_feet_cells(row)) + " |")
+            lines.append(f"| {_shown_label(model, steps)} | {feet} | {source} | " + " | ".join(_feet_cells(row)) + " |")
     for model in ("bodiffusion", "regression"):
-        if (model, "free") in reports and (model, "locked") in reports:
-            lines += ["", f"The foot stage's goals, {NAMES[model]}:", ""] + _feet_goals(reports[(model, "free")], reports[(model, "locked")])
-    performers = [(m, r) for (m, feet), r in sorted(reports.items()) if feet == "locked" and "per_subject" in r]
+        live = {feet: reports.get((model, feet, _live_steps(model))) for feet in ("free", "locked")}
+        if live["free"] and live["locked"]:
+            lines += ["", f"The foot stage's goals, {_shown_label(model, _live_steps(model))}:", ""] + _feet_goals(live["free"], live["locked"])
+    performers = [(m, r) for (m, feet, steps), r in shown if feet == "locked" and steps == _live_steps(m) and "per_subject" in r]
     if performers:
         lines += ["", "Per performer (as shown, feet locked), MPJPE / Lower PE cm — Bandai names no actors: its rows are its two datasets:", "",
                   "| performer | clips | frames | " + " | ".join(NAMES.get(m, m) for m, _ in performers) + " |",
