@@ -124,6 +124,7 @@ class WindowCache:
             self.starts, self.clip_start = data["starts"], data["clip_start"]
             self.names, self.sources = list(data["names"]), list(data["sources"])
         self.window_sources = np.array(self.sources)[np.searchsorted(self.clip_start, self.starts, side="right") - 1]
+        self._draw_cdf: dict[float, np.ndarray] = {}  # per source_balance, made at its first draw
         meta = json.loads((Path(path).parent / "meta.json").read_text())
         if meta.get("format") != CACHE_FORMAT:
             raise ValueError(f"{path}: cache format {meta.get('format')!r}, expected {CACHE_FORMAT}; rebuild it")
@@ -140,9 +141,11 @@ class WindowCache:
         HDM05 1.3 %), 1 every source equally often, ½ between (each source ∝ √n)."""
         if not source_balance:
             return rng.integers(0, len(self), size)
-        _, of_source, counts = np.unique(self.window_sources, return_inverse=True, return_counts=True)
-        weight = counts[of_source] ** -float(source_balance)
-        return rng.choice(len(self), size, p=weight / weight.sum())
+        if source_balance not in self._draw_cdf:  # once, not at every batch
+            _, of_source, counts = np.unique(self.window_sources, return_inverse=True, return_counts=True)
+            cdf = np.cumsum(counts[of_source] ** -float(source_balance))
+            self._draw_cdf[source_balance] = cdf / cdf[-1]
+        return np.searchsorted(self._draw_cdf[source_balance], rng.random(size), side="right")
 
     def poses(self, index: np.ndarray, speed: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
         """Local rotations (N, W + 1, 22, 3, 3) and root (N, W + 1, 3) of the windows at `index`.

@@ -102,7 +102,7 @@ def _checks(best: dict, regression: dict, standing: dict) -> list[str]:
 
 def _is_live(report: dict) -> bool:
     """BoDiffusion as the page runs it on WASM: the default steps, one sample, as the model gives it."""
-    return (_model_of(report) == "bodiffusion" and report.get("steps") == DEFAULT_STEPS["x0"]
+    return (_model_of(report) == "bodiffusion" and report.get("steps") == _live_steps("bodiffusion")
             and (report.get("samples") or 1) == 1 and not report.get("smoothing") and not report.get("reach")
             and report.get("noise") in (None, default_noise(report["mode"])))
 
@@ -120,7 +120,7 @@ def _live_goal(group: list[dict]) -> list[str]:
     cells = [(name, d[k], g[k], d[k] <= g[k] if lower else d[k] >= g[k])
              for k, name, lower in (("mpjpe_cm", "MPJPE", True), ("jitter", "jitter", True),
                                     ("lower_pe_cm", "Lower PE", True), ("fcacc", "FCAcc", False))]
-    lines = [f"Live budget ({DEFAULT_STEPS['x0']} DDIM steps, one sample, as the page runs on WASM), BoDiffusion against "
+    lines = [f"Live budget ({_live_steps('bodiffusion')} DDIM steps, one sample, as the page runs on WASM), BoDiffusion against "
              "the regression baseline:", ""]
     lines += [f"- {name} {a:.2f} against {b:.2f}: {verdict(ok)} ({'at or below' if name != 'FCAcc' else 'at or above'})."
               for name, a, b, ok in cells]
@@ -259,7 +259,8 @@ def _shown_reports(shown_dir: Path) -> dict[tuple[str, str, int | None], dict]:
 
 
 def _live_steps(model: str) -> int | None:
-    """The steps the page runs a shipped model at (the regression has none)."""
+    """The steps the page runs a shipped model at: BoDiffusion is an x̂0-model, the spread view's an
+    ε-model (the regression has none)."""
     return DEFAULT_STEPS["x0"] if model == "bodiffusion" else DEFAULT_STEPS["epsilon"] if model == "spread" else None
 
 
