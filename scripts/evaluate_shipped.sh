@@ -48,12 +48,15 @@ base() { [ "$REGRESSION" = 1 ] || return 0; "$@"; }
   onall --model $D --steps "$L" --json "$OUT/diffusion_online_all_$L.json"
 ) &
 wait
-# As the page shows the body (the weights it loads on WASM, 1€, the arms' IK, the foot stage), with
+# As the page shows the body (the weights it loads on WASM or WebGPU, 1€, the arms' IK, the foot stage), with
 # the feet free and locked; then the bodies of other proportions (offline, 8 clips per source).
 mkdir -p "$OUT/shown" "$OUT/proportions"
 (
   onall --model $D --steps "$L" --shown --feet free --json "$OUT/shown/bodiffusion_feet_free.json"
   onall --model $D --steps "$L" --shown --json "$OUT/shown/bodiffusion_feet_locked.json"
+  # On WebGPU the page runs the float32 graph: its own body (int8's activations are quantised).
+  onall --model $D --steps "$L" --shown --backend webgpu --feet free --json "$OUT/shown/bodiffusion_webgpu_feet_free.json"
+  onall --model $D --steps "$L" --shown --backend webgpu --json "$OUT/shown/bodiffusion_webgpu_feet_locked.json"
   onall --model $D --steps 5 --shown --feet free --json "$OUT/shown/bodiffusion_5_steps_feet_free.json"
   onall --model $D --steps 5 --shown --json "$OUT/shown/bodiffusion_5_steps_feet_locked.json"
   off --model $D --steps 5 --max-clips 8 --proportions --json "$OUT/proportions/bodiffusion.json"

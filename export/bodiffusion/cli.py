@@ -126,7 +126,7 @@ def cmd_evaluate(args) -> int:
     if args.shown:  # everything the page applies to a live pose
         if args.mode != "online":
             raise SystemExit("--shown is the live page's path: online mode (--mode online)")
-        args.model, args.smoothing, args.reach = shown_model(args.model), "one-euro", True
+        args.model, args.smoothing, args.reach = shown_model(args.model, args.backend), "one-euro", True
         args.feet = args.feet or "locked"
     feet = FootSettings() if args.feet == "locked" else None
     contact = ContactEstimator.load(args.contact) if feet is not None and args.contact != "none" else None
@@ -144,7 +144,8 @@ def cmd_evaluate(args) -> int:
     else:
         report = evaluate_on()
         print_report(report)
-    report.update(model=args.model, shown=args.shown, contact_model=args.contact if contact else None)
+    report.update(model=args.model, shown=args.shown, backend=args.backend if args.shown else None,
+                  contact_model=args.contact if contact else None)
     write_json(report, args.json)
     return 0
 
@@ -296,8 +297,11 @@ def build_parser() -> argparse.ArgumentParser:
     ev.add_argument("--contact", default="public/models/contact.onnx",
                     help="the foot stage's contact estimator (.onnx or checkpoint; 'none': the floor alone)")
     ev.add_argument("--shown", action="store_true",
-                    help="the body as the live page shows it: online, the weights the page loads on WASM (the "
-                         "int8 variant its sidecar names), the 1€ filter, the arms' IK and the foot stage")
+                    help="the body as the live page shows it: online, the weights the page loads on --backend, "
+                         "the 1€ filter, the arms' IK and the foot stage")
+    ev.add_argument("--backend", choices=["wasm", "webgpu"], default="wasm",
+                    help="--shown: the page's backend, whose weights are run: on WASM the int8 variant the "
+                         "sidecar names (default), on WebGPU the float32 graph itself")
     ev.add_argument("--proportions", action="store_true",
                     help="on bodies of other proportions (arms ± 8 %%, legs ± 7 %%, …), calibrated by head height, "
                          "side by side")

@@ -172,7 +172,7 @@ def test_wasm_variant_quantises_the_blocks_and_keeps_the_ends_float(exported, tm
     import shutil
 
     import onnx
-    from bodiffusion.browser.quantize import KEPT_FLOAT, quantize_for_wasm, weight_products
+    from bodiffusion.browser.quantize import KEPT_FLOAT, _scopes, quantize_for_wasm, weight_products
     _, onnx_path, json_path, _ = exported
     for p in (onnx_path, json_path):
         shutil.copy(p, tmp_path / p.name)
@@ -181,9 +181,38 @@ def test_wasm_variant_quantises_the_blocks_and_keeps_the_ends_float(exported, tm
     assert 0 < diff < 0.1
     assert json.loads((tmp_path / json_path.name).read_text())["wasm_variant"] == out.name == "bodiffusion.int8.onnx"
     graph = onnx.load(str(out)).graph
-    assert sum(n.op_type == "MatMulInteger" for n in graph.node) == len(quantised) > len(kept) == len(KEPT_FLOAT)
-    assert {n.name for n in graph.node if n.op_type == "MatMul"} >= set(kept)  # embeddings and final layer in float
+    assert sum(n.op_type == "MatMulInteger" for n in graph.node) == len(quantised) > 0
+    # Only the per-frame products of the blocks are quantised; the embeddings, the timestep MLP, every
+    # adaLN modulation (Gemms, which the quantiser rewrites as `<name>_MatMul`) and the final layer stay float.
+    nodes = {n.name: n for n in onnx.load(str(onnx_path)).graph.node}
+    assert all(".attn" in _scopes(nodes[q]) or ".mlp" in _scopes(nodes[q]) for q in quantised)
+    assert sum("adaLN_modulation" in _scopes(nodes[k]) for k in kept) == MODEL_CONFIGS["tiny"].depth + 1
+    assert len(kept) > len(KEPT_FLOAT)
+    floats = {n.name for n in graph.node if n.op_type == "MatMul"}
+    assert all(k in floats or f"{k}_MatMul" in floats for k in kept)
     assert load_predictor(str(out), steps=2).window == 41  # read with the sidecar that names it
+    assert load_predictor(str(onnx_path), steps=2).batch > 1
+
+
+def test_the_wasm_variant_runs_each_window_alone_as_the_page(exported, tmp_path):
+    """Its activations are scaled over the whole input tensor: batched, a window's output would depend
+    on its neighbours; the predictor runs one window a call, as the live page does."""
+    import shutil
+
+    from bodiffusion.browser.quantize import quantize_for_wasm
+    _, onnx_path, json_path, _ = exported
+    for p in (onnx_path, json_path):
+        shutil.copy(p, tmp_path / p.name)
+    out, _ = quantize_for_wasm(tmp_path / onnx_path.name)
+    predictor = load_predictor(str(out), steps=2)
+    assert predictor.batch == 1
+    rng = np.random.default_rng(1)
+    cond = rng.normal(size=(2, 41, 54)).astype(np.float32)
+    cond[1] *= 4  # a neighbour of wider range
+    alone = predictor.predict(cond[:1], np.array([0]))
+    np.testing.assert_array_equal(predictor.predict(cond, np.array([0, 60]))[:1], alone)
+    predictor.batch = 2
+    assert np.abs(predictor.predict(cond, np.array([0, 60]))[:1] - alone).max() > 1e-4
     (tmp_path / "other.int8.onnx").write_bytes(out.read_bytes())
     with pytest.raises(FileNotFoundError, match="no sidecar"):
         load_predictor(str(tmp_path / "other.int8.onnx"))

@@ -60,6 +60,12 @@ def test_card_tables_come_from_the_reports_and_sidecars(tmp_path):
     # The same at 5 steps: a row of its own, not the one the goals are judged on (the page runs 2).
     (evals / "shown/free5.json").write_text(json.dumps({**report, "overall": {**o, "mpjpe_cm": 99.0},
                                                         "model": "models/bodiffusion.int8.onnx", "steps": 5, "feet": None}))
+    # On WebGPU the float32 graph: rows and goals of its own, beside WASM's.
+    (evals / "shown/gpu_free.json").write_text(json.dumps({**report, "overall": {**o, "mpjpe_cm": 77.0},
+                                                           "model": "models/bodiffusion.onnx", "steps": 2, "feet": None,
+                                                           "backend": "webgpu"}))
+    (evals / "shown/gpu_locked.json").write_text(json.dumps({**report, "model": "models/bodiffusion.onnx", "steps": 2,
+                                                             "feet": {"plant_above": 0.7}, "backend": "webgpu"}))
     (evals / "proportions").mkdir()
     (evals / "proportions/regression.json").write_text(json.dumps(
         {**report, "model": "models/regression.onnx", "variants": {
@@ -70,6 +76,9 @@ def test_card_tables_come_from_the_reports_and_sidecars(tmp_path):
     assert "\nold\n" not in text and text.endswith("tail\n")
     assert "| BoDiffusion (ours), 2 DDIM steps | locked | " in text and "| BoDiffusion (ours), 2 DDIM steps | free | " in text
     assert "| BoDiffusion (ours), 5 DDIM steps | free | 99.00 |" in text and "against 99.00" not in text
+    assert "| BoDiffusion (ours), 2 DDIM steps, WebGPU (float32) | free | 77.00 |" in text
+    assert "The foot stage's goals, BoDiffusion (ours), 2 DDIM steps, WebGPU (float32):" in text
+    assert "| performer | clips | frames | BoDiffusion (ours) | BoDiffusion (ours), WebGPU (float32) |" in text
     assert "- pooled: skating 1.00× the ground truth's (met, at most 2×)" in text
     assert "- cmu: skating" in text and "floor 0.50 cm (NOT met, at most 0.3 cm)" in text
     assert "- contact estimate: balanced accuracy 91.0 % (met, at least 90 %), F1 95.0 %" in text

@@ -1,12 +1,15 @@
-"""The WASM variant of an exported diffusion model: dynamic int8 (onnxruntime.quantization) of every
-weight's matrix product, per output channel, but the input embeddings' and the final linear layer's,
-which stay float32. On the validation subset at the live budget (5 steps, offline) this kept MPJPE
-(3.11 vs 3.12 cm) where quantising those too lost 70 % (5.30 cm); the activations' quantisation
-noise roughly doubles the jitter (0.72 → 1.42 offline), +10 % as the page runs live (1€ filter and
-IK: 0.92 → 1.01). The int8 forward on onnxruntime-web's WASM takes about half the float32 one
-(`npm run bench`). Static int8 (QDQ, activations calibrated on the 5-step sampler's own inputs,
-MinMax or percentile) kept MPJPE too but doubled the jitter again (3.0–3.1 offline): fixed
-activation scales step where dynamic ones follow the input."""
+"""The WASM variant of an exported diffusion model: dynamic int8 (onnxruntime.quantization) of the
+weights' matrix products over the frames (attention and MLP), per output channel. The input
+embeddings, the final linear layer and the per-window conditioning products (the timestep
+embedding and every adaLN modulation) stay float32: the modulation scales and gates whole blocks,
+and its activations quantised once per tensor moved the x̂0-model's 2-step poses 2.07 cm (mean per
+joint, validation windows run alone) from the float32 graph's; kept float32 0.68 cm, at no cost in
+time (one vector a window, where the other products run on 41 frames). Quantising the embeddings
+and the final layer too lost 70 % (ε-model, 5.30 cm against 3.11). The int8 forward on
+onnxruntime-web's WASM takes about half the float32 one (`npm run bench`). Static int8 (QDQ,
+activations calibrated on the 5-step sampler's own inputs, MinMax or percentile) kept MPJPE but
+doubled the jitter: fixed activation scales step where dynamic ones follow the input.
+"""
 from __future__ import annotations
 
 import json
@@ -21,7 +24,9 @@ from onnxruntime.quantization import QuantType, quantize_dynamic
 
 from .export_onnx import random_inputs, write_sidecar
 
-KEPT_FLOAT = ("'cond_embed'", "'input_proj'", "'final_layer.linear'")  # name scopes of the layers kept in float32
+# Name scopes of the layers kept in float32.
+KEPT_FLOAT = ("'cond_embed'", "'input_proj'", "'final_layer.linear'", "'t_embedder.mlp.0'", "'t_embedder.mlp.2'",
+              "adaLN_modulation.1'")
 # Quantisation error, not rounding: the largest |int8 − float32| over random inputs, relative to the
 # largest output. Measured 2.8 % on the shipped model; a broken graph is off by ~100 %.
 MAX_RELATIVE_DIFF = 0.1
@@ -35,6 +40,10 @@ def weight_products(model: onnx.ModelProto) -> tuple[list[str], list[str]]:
     """The MatMul/Gemm nodes with a weight (not activation × activation): those to quantise and those kept."""
     weights = {i.name for i in model.graph.initializer}
     nodes = [n for n in model.graph.node if n.op_type in ("MatMul", "Gemm") and n.input[1] in weights]
+    missing = [k for k in KEPT_FLOAT if not any(k in _scopes(n) for n in nodes)]
+    if missing:
+        raise RuntimeError(f"no layer of the name scopes {', '.join(missing)} to keep in float32; was the model "
+                           "exported by `bodiffusion export`?")
     kept = [n.name for n in nodes if any(k in _scopes(n) for k in KEPT_FLOAT)]
     return [n.name for n in nodes if n.name not in kept], kept
 
@@ -47,15 +56,13 @@ def quantize_for_wasm(onnx_path: str | Path) -> tuple[Path, float]:
     if meta["kind"] != "diffusion":
         raise ValueError(f"{onnx_path}: only diffusion models have a WASM variant")
     quantised, kept = weight_products(onnx.load(str(onnx_path)))
-    if len(kept) != len(KEPT_FLOAT):
-        raise RuntimeError(f"{onnx_path}: found {len(kept)} of the {len(KEPT_FLOAT)} layers kept in float32 by their "
-                           "name scopes; was it exported by `bodiffusion export`?")
     out = onnx_path.with_suffix(".int8.onnx")
     with tempfile.TemporaryDirectory() as tmp:
         tmp_path = Path(tmp) / "model.onnx"
-        # Excluded by name: the quantiser renames the Gemm nodes it rewrites, so it is told what to keep.
+        # Excluded by name, twice: in dynamic mode the quantiser first rewrites each Gemm as a MatMul
+        # named `<name>_MatMul`, and matches the exclusions against the rewritten graph.
         quantize_dynamic(str(onnx_path), str(tmp_path), weight_type=QuantType.QInt8, per_channel=True,
-                         nodes_to_exclude=kept)
+                         nodes_to_exclude=kept + [f"{name}_MatMul" for name in kept])
         made = sum(n.op_type == "MatMulInteger" for n in onnx.load(str(tmp_path)).graph.node)
         if made != len(quantised):
             raise RuntimeError(f"quantising {onnx_path} made {made} int8 products, not {len(quantised)}")

@@ -87,9 +87,12 @@ def evaluate(predictor: Predictor, mocap: str | Path, skeleton: Skeleton, mode: 
     return report
 
 
-def shown_model(model: str) -> str:
-    """The file the page runs on WASM for `model`: the variant its sidecar names (the int8 graph), or itself."""
-    if not model.endswith(".onnx"):
+def shown_model(model: str, backend: str = "wasm") -> str:
+    """The file the page runs on `backend` for `model`: on WASM the variant its sidecar names (the int8
+    graph), or itself; on WebGPU itself (the page loads the float32 graph there)."""
+    if backend not in ("wasm", "webgpu"):
+        raise ValueError(f"backend must be wasm or webgpu, not {backend!r}")
+    if backend == "webgpu" or not model.endswith(".onnx"):
         return model
     sidecar = Path(model).with_suffix(".json")
     variant = json.loads(sidecar.read_text()).get("wasm_variant") if sidecar.exists() else None

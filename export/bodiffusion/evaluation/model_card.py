@@ -249,12 +249,12 @@ def training_section(models_dir: Path) -> str:
 FEET_GOALS = {"skate_ratio": 2.0, "floor_cm": 0.3, "mpjpe_rise": 0.02, "jitter_rise": 0.05, "contact_fcacc": 90.0}
 
 
-def _shown_reports(shown_dir: Path) -> dict[tuple[str, str, int | None], dict]:
-    """(model, 'free' | 'locked', DDIM steps or None) → its as-shown report."""
+def _shown_reports(shown_dir: Path) -> dict[tuple[str, str, str, int | None], dict]:
+    """(model, backend, 'free' | 'locked', DDIM steps or None) → its as-shown report."""
     out = {}
     for p in sorted(shown_dir.glob("*.json")):
         r = json.loads(p.read_text())
-        out[(_model_of(r).split(".")[0], "locked" if r.get("feet") else "free", r.get("steps"))] = r
+        out[(_model_of(r).split(".")[0], r.get("backend") or "wasm", "locked" if r.get("feet") else "free", r.get("steps"))] = r
     return out
 
 
@@ -264,8 +264,8 @@ def _live_steps(model: str) -> int | None:
     return DEFAULT_STEPS["x0"] if model == "bodiffusion" else DEFAULT_STEPS["epsilon"] if model == "spread" else None
 
 
-def _shown_label(model: str, steps: int | None) -> str:
-    return NAMES.get(model, model) + (f", {steps} DDIM steps" if steps else "")
+def _shown_label(model: str, steps: int | None, backend: str = "wasm") -> str:
+    return NAMES.get(model, model) + (f", {steps} DDIM steps" if steps else "") + (", WebGPU (float32)" if backend == "webgpu" else "")
 
 
 def _feet_cells(row: dict) -> list[str]:
@@ -307,27 +307,30 @@ def shown_section(shown_dir: Path) -> str:
     head = ["MPJPE", "Lower PE", "Jitter (GT)", "Skate cm/s (GT, ratio)", "Floor cm (GT)", "Slide mm/frame (GT)",
             "FCAcc % (pose)", "contact FCAcc / F1 %", "lag frames"]
     lines = [SHOWN[0], "", f"Online, as the live page shows the body ({r0['clips']} validation clips, {r0['frames']} frames: "
-             "the whole split; the weights the page loads on WASM, the 1€ filter, the arms' IK, then the feet free or "
+             "the whole split; the weights the page loads on WASM — BoDiffusion's int8 graph, each window run alone as "
+             "the page runs it —, or on WebGPU where the row says so, the 1€ filter, the arms' IK, then the feet free or "
              "locked by the foot stage). In brackets the ground truth's own. *Lag*: the delay (30 Hz frames) of the "
              "shown pelvis's velocity behind the true one that matches them best (the model's own and the 1€ "
              "filter's; the foot stage does not move the pelvis).", "",
              "| model | feet | " + " | ".join(head) + " |", "|---|---|" + "---|" * len(head)]
-    order = lambda kv: (kv[0][0] != "bodiffusion", kv[0][2] != _live_steps(kv[0][0]), kv[0][2] or 0, kv[0][1] != "free")  # noqa: E731
+    order = lambda kv: (kv[0][0] != "bodiffusion", kv[0][3] != _live_steps(kv[0][0]), kv[0][3] or 0, kv[0][1] != "wasm",  # noqa: E731
+                        kv[0][2] != "free")
     shown = sorted(reports.items(), key=order)
-    for (model, feet, steps), r in shown:
-        lines.append(f"| {_shown_label(model, steps)} | {feet} | " + " | ".join(_feet_cells(r["overall"])) + " |")
+    for (model, backend, feet, steps), r in shown:
+        lines.append(f"| {_shown_label(model, steps, backend)} | {feet} | " + " | ".join(_feet_cells(r["overall"])) + " |")
     lines += ["", "Per source:", "", "| model | feet | source | " + " | ".join(head) + " |", "|---|---|---|" + "---|" * len(head)]
-    for (model, feet, steps), r in shown:
+    for (model, backend, feet, steps), r in shown:
         for source, row in r["per_source"].items():
-            lines.append(f"| {_shown_label(model, steps)} | {feet} | {source} | " + " | ".join(_feet_cells(row)) + " |")
-    for model in ("bodiffusion", "regression"):
-        live = {feet: reports.get((model, feet, _live_steps(model))) for feet in ("free", "locked")}
+            lines.append(f"| {_shown_label(model, steps, backend)} | {feet} | {source} | " + " | ".join(_feet_cells(row)) + " |")
+    for model, backend in (("bodiffusion", "wasm"), ("bodiffusion", "webgpu"), ("regression", "wasm")):
+        live = {feet: reports.get((model, backend, feet, _live_steps(model))) for feet in ("free", "locked")}
         if live["free"] and live["locked"]:
-            lines += ["", f"The foot stage's goals, {_shown_label(model, _live_steps(model))}:", ""] + _feet_goals(live["free"], live["locked"])
-    performers = [(m, r) for (m, feet, steps), r in shown if feet == "locked" and steps == _live_steps(m) and "per_subject" in r]
+            lines += ["", f"The foot stage's goals, {_shown_label(model, _live_steps(model), backend)}:", ""] + _feet_goals(live["free"], live["locked"])
+    performers = [(_shown_label(m, None, b), r) for (m, b, feet, steps), r in shown
+                  if feet == "locked" and steps == _live_steps(m) and "per_subject" in r]
     if performers:
         lines += ["", "Per performer (as shown, feet locked), MPJPE / Lower PE cm — Bandai names no actors: its rows are its two datasets:", "",
-                  "| performer | clips | frames | " + " | ".join(NAMES.get(m, m) for m, _ in performers) + " |",
+                  "| performer | clips | frames | " + " | ".join(label for label, _ in performers) + " |",
                   "|---|---|---|" + "---|" * len(performers)]
         for name, row in performers[0][1]["per_subject"].items():
             cells = [f"{r['per_subject'][name]['mpjpe_cm']:.2f} / {r['per_subject'][name]['lower_pe_cm']:.2f}" for _, r in performers]

@@ -53,9 +53,12 @@ OVERREACH = 0.02  # metres beyond the straight leg at which an anchor is pulled 
 class FootSettings:
     """The defaults were chosen on the validation split (every clip, online, as shown, the shipped
     contact.onnx, BoDiffusion and the regression): of the settings tried, the least foot skating
-    whose MPJPE rises less than 2 % over the feet-free body's, with no source's much more — 2.0 × the
-    ground truth's skating against 8.5 × free, +0.7 % MPJPE, +1.8 % jitter (BoDiffusion; HDM05
-    +6.5 %). The contact estimate is under-confident on new performers, so a foot plants above 0.5
+    whose MPJPE rises less than 2 % over the feet-free body's, with no source's much more. With
+    BoDiffusion's int8 graph made faithful to its float32 one (2026-12-18) the 15 cm leash chosen
+    before skated 2.22 × the ground truth (free 9.5 ×); 20 cm skates 1.84 × at +0.4 % MPJPE and
+    −1.1 % jitter over the feet-free body (HDM05 +12 %, against +6.7 % at 15 cm; 25 cm: 1.65 ×,
+    +0.9 %, HDM05 +17 %). Lower planting thresholds, a slower creep or a held anchor moved the
+    skating by under 0.1 ×. The contact estimate is under-confident on new performers, so a foot plants above 0.5
     (per joint, 0.7 caught 67 % of the truly planted frames and 0.5 91 %, leaving 84 % of the others
     free rather than 94 %). The leash is what keeps a wrong estimate from holding a foot where the
     body no longer is (lying down, kneeling, a clip that starts mid-step): letting such a foot go
@@ -69,7 +72,7 @@ class FootSettings:
     release_below: float = 0.15  # … under which a planted one lets go
     plant_s: float = 0.0  # seconds over which a foot comes to rest (its anchor is where it is: no jump)
     release_s: float = 0.2  # seconds over which a foot let go returns to the pose's own
-    leash_m: float = 0.15  # a planted anchor is never further than this from the pose's own ankle (horizontally): pulled along
+    leash_m: float = 0.2  # a planted anchor is never further than this from the pose's own ankle (horizontally): pulled along
     follow_s: float = 10.0  # time constant (s) over which a planted anchor creeps towards the pose's own ankle; 0: held
 
     def __post_init__(self):

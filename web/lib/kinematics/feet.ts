@@ -37,7 +37,7 @@ export interface FootSettings {
 }
 
 /** Python's FootSettings() defaults; feet.test.ts holds them equal to tests/fixtures/feet.json's. */
-export const DEFAULT_FOOT_SETTINGS: FootSettings = { plantAbove: 0.5, releaseBelow: 0.15, plantS: 0, releaseS: 0.2, leashM: 0.15, followS: 10 };
+export const DEFAULT_FOOT_SETTINGS: FootSettings = { plantAbove: 0.5, releaseBelow: 0.15, plantS: 0, releaseS: 0.2, leashM: 0.2, followS: 10 };
 
 /** A leg's state: whether its foot is planted, and how far (0 … 1) its ankle is carried to the anchor. */
 export interface LegState { planted: boolean; weight: number }
