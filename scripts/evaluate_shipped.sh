@@ -57,7 +57,6 @@ mkdir -p "$OUT/shown" "$OUT/proportions"
   # On WebGPU the page runs the float32 graph: its own body (int8's activations are quantised).
   onall --model $D --steps "$L" --shown --backend webgpu --feet free --json "$OUT/shown/bodiffusion_webgpu_feet_free.json"
   onall --model $D --steps "$L" --shown --backend webgpu --json "$OUT/shown/bodiffusion_webgpu_feet_locked.json"
-  onall --model $D --steps 5 --shown --feet free --json "$OUT/shown/bodiffusion_5_steps_feet_free.json"
   onall --model $D --steps 5 --shown --json "$OUT/shown/bodiffusion_5_steps_feet_locked.json"
   off --model $D --steps 5 --max-clips 8 --proportions --json "$OUT/proportions/bodiffusion.json"
 ) &

@@ -172,7 +172,7 @@ def test_wasm_variant_quantises_the_blocks_and_keeps_the_ends_float(exported, tm
     import shutil
 
     import onnx
-    from bodiffusion.browser.quantize import KEPT_FLOAT, _scopes, quantize_for_wasm, weight_products
+    from bodiffusion.browser.quantize import KEPT_FLOAT, name_scopes, quantize_for_wasm, weight_products
     _, onnx_path, json_path, _ = exported
     for p in (onnx_path, json_path):
         shutil.copy(p, tmp_path / p.name)
@@ -185,8 +185,8 @@ def test_wasm_variant_quantises_the_blocks_and_keeps_the_ends_float(exported, tm
     # Only the per-frame products of the blocks are quantised; the embeddings, the timestep MLP, every
     # adaLN modulation (Gemms, which the quantiser rewrites as `<name>_MatMul`) and the final layer stay float.
     nodes = {n.name: n for n in onnx.load(str(onnx_path)).graph.node}
-    assert all(".attn" in _scopes(nodes[q]) or ".mlp" in _scopes(nodes[q]) for q in quantised)
-    assert sum("adaLN_modulation" in _scopes(nodes[k]) for k in kept) == MODEL_CONFIGS["tiny"].depth + 1
+    assert all(".attn" in name_scopes(nodes[q]) or ".mlp" in name_scopes(nodes[q]) for q in quantised)
+    assert sum("adaLN_modulation" in name_scopes(nodes[k]) for k in kept) == MODEL_CONFIGS["tiny"].depth + 1
     assert len(kept) > len(KEPT_FLOAT)
     floats = {n.name for n in graph.node if n.op_type == "MatMul"}
     assert all(k in floats or f"{k}_MatMul" in floats for k in kept)

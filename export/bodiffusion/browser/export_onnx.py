@@ -26,8 +26,8 @@ MAX_DIFF = 1e-4
 # The page's DDIM steps per window. An ε-model needs its steps (5: the fewest at which its spread
 # view's samples are bodies). An x̂0-model's estimate hardly depends on x_t, so its later steps refine
 # little: on the whole validation split, online, as the page shows it (int8, 1€, IK, foot stage), 2
-# steps gave MPJPE 4.61 cm, jitter 1.39 and foot skating 1.98× the ground truth's, 5 steps 4.60 /
-# 1.39 / 1.98× — at 2/5 of the forwards, the live latency's largest part (`npm run bench:latency`).
+# steps gave MPJPE 4.907 cm, jitter 1.43 and foot skating 1.84× the ground truth's, 5 steps 4.910 /
+# 1.43 / 1.84× — at 2/5 of the forwards, the live latency's largest part (`npm run bench:latency`).
 DEFAULT_STEPS = {"epsilon": 5, "x0": 2}
 # The page's default for an ε-model: each window the mean of 4 DDIM samples. On training clips (3 per
 # source, 30 s, offline, 10 steps) 1 / 2 / 4 samples gave MPJPE 7.38 / 6.47 / 5.84 cm and jitter

@@ -28,11 +28,12 @@ from .export_onnx import random_inputs, write_sidecar
 KEPT_FLOAT = ("'cond_embed'", "'input_proj'", "'final_layer.linear'", "'t_embedder.mlp.0'", "'t_embedder.mlp.2'",
               "adaLN_modulation.1'")
 # Quantisation error, not rounding: the largest |int8 − float32| over random inputs, relative to the
-# largest output. Measured 2.8 % on the shipped model; a broken graph is off by ~100 %.
+# largest output. Measured 3.4 % on the shipped x̂0-model and 5.7 % on the ε-model (40 % and 15 % while
+# their adaLN modulation was quantised too); a broken graph is off by ~100 %.
 MAX_RELATIVE_DIFF = 0.1
 
 
-def _scopes(node: onnx.NodeProto) -> str:
+def name_scopes(node: onnx.NodeProto) -> str:
     return next((p.value for p in node.metadata_props if p.key == "pkg.torch.onnx.name_scopes"), "")
 
 
@@ -40,11 +41,11 @@ def weight_products(model: onnx.ModelProto) -> tuple[list[str], list[str]]:
     """The MatMul/Gemm nodes with a weight (not activation × activation): those to quantise and those kept."""
     weights = {i.name for i in model.graph.initializer}
     nodes = [n for n in model.graph.node if n.op_type in ("MatMul", "Gemm") and n.input[1] in weights]
-    missing = [k for k in KEPT_FLOAT if not any(k in _scopes(n) for n in nodes)]
+    missing = [k for k in KEPT_FLOAT if not any(k in name_scopes(n) for n in nodes)]
     if missing:
         raise RuntimeError(f"no layer of the name scopes {', '.join(missing)} to keep in float32; was the model "
                            "exported by `bodiffusion export`?")
-    kept = [n.name for n in nodes if any(k in _scopes(n) for k in KEPT_FLOAT)]
+    kept = [n.name for n in nodes if any(k in name_scopes(n) for k in KEPT_FLOAT)]
     return [n.name for n in nodes if n.name not in kept], kept
 
 

@@ -191,10 +191,11 @@ def load_predictor(path: str, steps: int = 50, eta: float = 0.0, seed: int = 0, 
         session = ort.InferenceSession(path, opts, providers=["CPUExecutionProvider"])
         if meta["kind"] == "regression":
             return RegressionPredictor(session, meta["window"], meta["fps"])
-        # A dynamically quantised graph scales its activations over the whole input tensor, so that a
-        # window's output depends on the windows batched with it: run each alone, as the page does
+        # The sidecar's WASM variant is dynamically quantised (browser/quantize.py): it scales its activations
+        # over the whole input tensor, so that a window's output depends on the windows batched with it: run
+        # each alone, as the page does
         # (3 clips a source, 2 steps, online: Bandai 4.59 cm alone against 4.68 in batches of 256).
-        batch = 1 if _dynamically_quantised(path) else DiffusionPredictor.batch
+        batch = 1 if meta.get("wasm_variant") == Path(path).name else DiffusionPredictor.batch
         return DiffusionPredictor(_OnnxDenoiser(session), GaussianDiffusion.of(meta["diffusion"]), meta["window"],
                                   meta["fps"], steps, eta, samples, seed, batch)
     from ..model.train import load_weights
@@ -203,11 +204,6 @@ def load_predictor(path: str, steps: int = 50, eta: float = 0.0, seed: int = 0, 
         return RegressionPredictor(model, meta["window"], meta["fps"])
     return DiffusionPredictor(_TorchDenoiser(model), GaussianDiffusion.of(meta), meta["window"], meta["fps"],
                               steps, eta, samples, seed)
-
-
-def _dynamically_quantised(onnx_path: str) -> bool:
-    import onnx
-    return any(n.op_type == "DynamicQuantizeLinear" for n in onnx.load(onnx_path, load_external_data=False).graph.node)
 
 
 def _sidecar_of(onnx_path: Path) -> Path:
