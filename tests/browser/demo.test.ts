@@ -6,7 +6,7 @@ import * as ort from 'onnxruntime-web';
 import type { Browser, Page } from 'playwright-core';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { defaultSkeleton } from '../../web/lib/kinematics/skeleton';
-import { checkSidecar, DiffusionModel } from '../../web/lib/model/models';
+import { checkSidecar, DiffusionModel, windowsPerCall } from '../../web/lib/model/models';
 import { wasmThreads } from '../../web/lib/model/pageSampling';
 import { type PoseFrame, synthesizeOffline } from '../../web/lib/model/synthesis';
 import { parseRecording, type Recording } from '../../web/src/recording/recording';
@@ -41,7 +41,8 @@ beforeAll(async () => {
   const int8 = new DiffusionModel(await ort.InferenceSession.create(readFileSync(`public/models/${sidecar.wasm_variant}`),
     { executionProviders: ['wasm'] }), ort.Tensor, sidecar);
   int8.samples = 1;
-  referenceInt8 = await synthesizeOffline(int8, defaultSkeleton, walk.tracking, { reach: true });
+  referenceInt8 = await synthesizeOffline(int8, defaultSkeleton, walk.tracking,
+    { reach: true, batch: windowsPerCall(sidecar, sidecar.wasm_variant!) });  // one window a call, as the worker runs it
 });
 
 afterAll(async () => {

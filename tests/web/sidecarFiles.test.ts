@@ -3,7 +3,7 @@
 // description's own wasm_variant and contact_model, and against the shipped files.
 import { readFileSync, statSync } from 'node:fs';
 import { describe, expect, it } from 'vitest';
-import { checkSidecar, filesOn } from '../../web/lib/model/models';
+import { checkSidecar, filesOn, windowsPerCall } from '../../web/lib/model/models';
 
 const read = (name: string) => JSON.parse(readFileSync(`public/models/${name}.json`, 'utf8'));
 
@@ -13,6 +13,14 @@ describe('the files a model description lists', () => {
     expect(filesOn(body, 'webgpu')).toEqual(['bodiffusion.onnx', 'contact.json', 'contact.onnx']);
     expect(filesOn(body, 'wasm')).toEqual(['bodiffusion.int8.onnx', 'contact.json', 'contact.onnx']);
     expect(filesOn(checkSidecar(read('regression')), 'wasm')).toEqual(['regression.onnx', 'contact.json', 'contact.onnx']);
+  });
+
+  it('run the int8 variant one window a call offline (its activations are scaled over the whole batch), float32 graphs 16', () => {
+    const body = checkSidecar(read('bodiffusion'));
+    expect(windowsPerCall(body, 'https://example.org/models/bodiffusion.int8.onnx')).toBe(1);
+    expect(windowsPerCall(body, 'bodiffusion.int8.onnx')).toBe(1);
+    expect(windowsPerCall(body, 'https://example.org/models/bodiffusion.onnx')).toBe(16);
+    expect(windowsPerCall(checkSidecar(read('regression')), 'regression.onnx')).toBe(16);
   });
 
   it('give each shipped file its size', () => {

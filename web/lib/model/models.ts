@@ -45,6 +45,14 @@ export function filesOn(s: Sidecar, backend: Backend): string[] {
   return s.contact_model ? [graph, s.contact_model.replace(/\.onnx$/, '.json'), s.contact_model] : [graph];
 }
 
+/** Windows a graph of this model runs per call offline: 16, but one for its dynamically quantised
+ * `wasm_variant`, which scales its activations over the whole input, so that a window batched with
+ * others would come out differently from the same window live (one a call; inference.py's load_predictor
+ * runs it so too). `graph`: the file's name or URL. */
+export function windowsPerCall(s: Sidecar, graph: string): number {
+  return s.wasm_variant !== undefined && graph.split(/[/?#]/).includes(s.wasm_variant) ? 1 : 16;
+}
+
 /** The foot-contact estimator's description (export/bodiffusion/browser/export_onnx.py, export_contact). */
 export interface ContactSidecar {
   format: number;

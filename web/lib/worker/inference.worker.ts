@@ -7,7 +7,7 @@
  */
 import * as ort from 'onnxruntime-web/webgpu';
 import { defaultSkeleton } from '../kinematics/skeleton';
-import { checkContactSidecar, checkSidecar, ContactModel, DiffusionModel, RegressionModel, type Sidecar } from '../model/models';
+import { checkContactSidecar, checkSidecar, ContactModel, DiffusionModel, RegressionModel, type Sidecar, windowsPerCall } from '../model/models';
 import { OneEuroPoseFilter } from '../model/oneEuroFilter';
 import { wasmThreads } from '../model/pageSampling';
 import { type Contact, contactsPerFrame, latestContact, type PoseFrame, sampleLatest, synthesizeLatest, synthesizeOffline,
@@ -69,7 +69,7 @@ let backend: Backend = 'wasm';
 /** Every model the page offers: its files and checked sidecar, and its session once it is loaded. */
 const offered = new Map<ModelName, { files: ModelFiles; sidecar: Sidecar; loading?: Promise<LoadedModel> }>();
 /** `contact`: the foot-contact estimator its description names, or null where it names none. */
-type LoadedModel = { model: MotionModel; sidecar: Sidecar; contact: ContactModel | null };
+type LoadedModel = { model: MotionModel; sidecar: Sidecar; contact: ContactModel | null; windowsPerCall: number };
 /** The contact models by backend and URL: the body models share the one they name. */
 const contactModels = new Map<string, Promise<ContactModel>>();
 
@@ -101,7 +101,7 @@ async function loadSession(name: ModelName): Promise<LoadedModel> {
   const session = await createSession(await fetchWithProgress(file, load), backend, file);
   const model = sidecar.kind === 'diffusion' ? new DiffusionModel(session, ort.Tensor, sidecar) : new RegressionModel(session, ort.Tensor, sidecar);
   const contact = sidecar.contact_model ? await contactModel(new URL(sidecar.contact_model, files.json).href, sidecar, load) : null;
-  return { model, sidecar, contact };
+  return { model, sidecar, contact, windowsPerCall: windowsPerCall(sidecar, file) };
 }
 
 /** The contact model at `file` (its description the .json of the same name), for a body model described by `body`;
@@ -246,7 +246,7 @@ async function handle(req: Request): Promise<void> {
     // Offline the contacts always come, so that the page can turn its foot stage on without a new synthesis.
     const contact = req.type === 'offline' || req.contacts ? entry.contact : null;
     const poses = req.type === 'offline'
-      ? await synthesizeOffline(wrapped, defaultSkeleton, tracking, { reach: req.reach })
+      ? await synthesizeOffline(wrapped, defaultSkeleton, tracking, { reach: req.reach, batch: entry.windowsPerCall })
       : [await synthesizeLatest(wrapped, defaultSkeleton, tracking, req.newest,
         { smoother: smoother(req.model, req.smooth, entry.model.fps), reach: req.reach })];
     const start = performance.now();
