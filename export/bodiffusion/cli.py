@@ -118,6 +118,7 @@ def cmd_evaluate(args) -> int:
     import torch
 
     from .evaluation.evaluate import evaluate, print_report, shown_model, write_json
+    from .model.contact import TRUE_CONTACT
     from .synthesis.feet import FootSettings
     from .synthesis.inference import ContactEstimator, load_predictor
     from .synthesis.smoothing import OneEuro
@@ -129,7 +130,8 @@ def cmd_evaluate(args) -> int:
         args.model, args.smoothing, args.reach = shown_model(args.model, args.backend), "one-euro", True
         args.feet = args.feet or "locked"
     feet = FootSettings() if args.feet == "locked" else None
-    contact = ContactEstimator.load(args.contact) if feet is not None and args.contact != "none" else None
+    contact = None if feet is None or args.contact == "none" else \
+        TRUE_CONTACT if args.contact == TRUE_CONTACT else ContactEstimator.load(args.contact)
     predictor = load_predictor(args.model, args.steps, args.eta, args.seed, args.samples)
     skeleton = Skeleton.load(args.skeleton)
 
@@ -295,7 +297,8 @@ def build_parser() -> argparse.ArgumentParser:
                     help="the page's foot stage after everything else: planted feet held, none under the floor "
                          "(default free, the paper's protocol; locked with --shown, as the page)")
     ev.add_argument("--contact", default="public/models/contact.onnx",
-                    help="the foot stage's contact estimator (.onnx or checkpoint; 'none': the floor alone)")
+                    help="the foot stage's contact estimator (.onnx or checkpoint; 'none': the floor alone; "
+                         "'truth': the ground truth's own labels, what a perfect estimate would give)")
     ev.add_argument("--shown", action="store_true",
                     help="the body as the live page shows it: online, the weights the page loads on --backend, "
                          "the 1€ filter, the arms' IK and the foot stage")

@@ -242,6 +242,22 @@ def test_evaluate_command_writes_every_metric(tmp_path):
     assert data["02_01/pred"].shape[1:] == (22, 3)
 
 
+def test_evaluate_with_the_true_contact_plants_on_the_ground_truths_own_labels(tmp_path):
+    """`--contact truth`: the foot stage given the labels the metrics score against (a bound on what
+    an estimator can give it): its contact scores are perfect, and it skates no more than with none."""
+    mocap = folder(tmp_path)
+    reports = {}
+    for contact in ("truth", "none"):
+        out = tmp_path / f"{contact}.json"
+        assert main(["evaluate", "--model", "standing", "--mocap", str(mocap), "--mode", "online", "--feet", "locked",
+                     "--contact", contact, "--json", str(out)]) == 0
+        reports[contact] = json.loads(out.read_text())
+    truth = reports["truth"]
+    assert truth["contact_model"] == "truth" and reports["none"]["contact_model"] is None
+    assert truth["overall"]["contact_fcacc"] == pytest.approx(100.0) and truth["overall"]["contact_f1"] == pytest.approx(100.0)
+    assert truth["overall"]["foot_skate_cm_s"] <= reports["none"]["overall"]["foot_skate_cm_s"] + 1e-9
+
+
 def test_the_shipped_sidecars_sample_as_the_export_would():
     """The page's steps and samples per window are the export's for the model's prediction (an
     x̂0-model 2 steps × 1 sample, the ε-model 5 × 4), so that a re-export changes neither."""

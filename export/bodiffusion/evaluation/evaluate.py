@@ -14,6 +14,7 @@ from ..data.catalog import list_clips
 from ..data.dataset import prepare_clip
 from ..data.proportions import calibrated_tracking
 from ..data.source import MocapFormatError
+from ..model.contact import TRUE_CONTACT, true_contact
 from ..synthesis.feet import FootSettings
 from ..synthesis.inference import (ContactEstimator, DiffusionPredictor, Predictor, contact_estimates, default_noise,
                                    synthesize)
@@ -25,10 +26,12 @@ def evaluate(predictor: Predictor, mocap: str | Path, skeleton: Skeleton, mode: 
              split: str = "all", clip_seconds: float | None = None,
              save_positions: str | Path | None = None, max_clips: int | None = None,
              noise: str | None = None, smoothing: OneEuro | None = None, reach: bool = False,
-             feet: FootSettings | None = None, contact: ContactEstimator | None = None,
+             feet: FootSettings | None = None, contact: ContactEstimator | str | None = None,
              body: Skeleton | None = None) -> dict:
     """`body`: each clip posed on this body instead, its tracking calibrated to `skeleton`, against the
-    same motion on `skeleton` walking the calibrated path (data/proportions.py)."""
+    same motion on `skeleton` walking the calibrated path (data/proportions.py). `contact`: the foot
+    stage's estimator, or TRUE_CONTACT for the ground truth's own labels (what a perfect estimate would
+    give the stage)."""
     entries = [e for e in list_clips(mocap) if split == "all" or e.split == split]
     if not entries:
         raise ValueError(f"{mocap}: no clips in split {split!r}")
@@ -51,7 +54,10 @@ def evaluate(predictor: Predictor, mocap: str | Path, skeleton: Skeleton, mode: 
             track_rot, track_pos = tracked_from_pose(skeleton, gt_rot, gt_root)
         else:
             track_rot, track_pos, gt_root = calibrated_tracking(skeleton, body, gt_rot, gt_root)
-        probs = contact_estimates(contact, track_rot, track_pos) if contact is not None else None
+        if contact == TRUE_CONTACT:  # the labels the metrics score against (on `skeleton`, the calibrated path)
+            probs = true_contact(skeleton, gt_rot, gt_root, predictor.fps)
+        else:
+            probs = contact_estimates(contact, track_rot, track_pos) if contact is not None else None
         pred_rot, pred_root = synthesize(predictor, skeleton, track_rot, track_pos, mode, noise, smoothing, reach,
                                          feet, probs)
         if not (np.all(np.isfinite(pred_rot)) and np.all(np.isfinite(pred_root))):

@@ -31,6 +31,17 @@ def contact_labels(skeleton: Skeleton, local_rot: np.ndarray, root_pos: np.ndarr
     return (speed < CONTACT_SPEED_M_S) & (feet[..., 1:, :, 1] < CONTACT_HEIGHT_M)
 
 
+TRUE_CONTACT = "truth"  # in place of an estimator: the ground truth's own labels (a bound on what an estimate can give)
+
+
+def true_contact(skeleton: Skeleton, local_rot: np.ndarray, root_pos: np.ndarray, fps: float) -> np.ndarray:
+    """Poses (F, 22, 3, 3) and roots (F, 3) → their own planted labels (F, 4) as probabilities (0 or
+    1), each frame's from itself and the frame before (causal, as an estimate must be); the first
+    frame takes the second's."""
+    planted = contact_labels(skeleton, local_rot, root_pos, fps).astype(np.float32)
+    return np.concatenate([planted[:1], planted]) if len(planted) else np.zeros((len(local_rot), 4), np.float32)
+
+
 class _Block(nn.Module):
     def __init__(self, width: int, dilation: int):
         super().__init__()
