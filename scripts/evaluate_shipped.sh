@@ -54,6 +54,8 @@ mkdir -p "$OUT/shown" "$OUT/proportions"
 (
   onall --model $D --steps "$L" --shown --feet free --json "$OUT/shown/bodiffusion_feet_free.json"
   onall --model $D --steps "$L" --shown --json "$OUT/shown/bodiffusion_feet_locked.json"
+  # The stage on the ground truth's own labels: what a perfect contact estimate would give it.
+  onall --model $D --steps "$L" --shown --contact truth --json "$OUT/shown/bodiffusion_feet_true_contact.json"
   # On WebGPU the page runs the float32 graph: its own body (int8's activations are quantised).
   onall --model $D --steps "$L" --shown --backend webgpu --feet free --json "$OUT/shown/bodiffusion_webgpu_feet_free.json"
   onall --model $D --steps "$L" --shown --backend webgpu --json "$OUT/shown/bodiffusion_webgpu_feet_locked.json"

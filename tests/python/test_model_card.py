@@ -57,6 +57,10 @@ def test_card_tables_come_from_the_reports_and_sidecars(tmp_path):
     (evals / "shown/locked.json").write_text(json.dumps({**report, "overall": locked, "per_source": sources,
                                                          "model": "models/bodiffusion.int8.onnx", "steps": 2,
                                                          "feet": {"plant_above": 0.7}}))
+    # The stage on the ground truth's own labels (evaluate --contact truth): a row of its own, not the goals'.
+    (evals / "shown/truth.json").write_text(json.dumps({**report, "overall": {**locked, "mpjpe_cm": 55.0},
+                                                        "model": "models/bodiffusion.int8.onnx", "steps": 2,
+                                                        "feet": {"plant_above": 0.7}, "contact_model": "truth"}))
     # The same at 5 steps: a row of its own, not the one the goals are judged on (the page runs 2).
     (evals / "shown/free5.json").write_text(json.dumps({**report, "overall": {**o, "mpjpe_cm": 99.0},
                                                         "model": "models/bodiffusion.int8.onnx", "steps": 5, "feet": None}))
@@ -76,6 +80,8 @@ def test_card_tables_come_from_the_reports_and_sidecars(tmp_path):
     assert "\nold\n" not in text and text.endswith("tail\n")
     assert "| BoDiffusion (ours), 2 DDIM steps | locked | " in text and "| BoDiffusion (ours), 2 DDIM steps | free | " in text
     assert "| BoDiffusion (ours), 5 DDIM steps | free | 99.00 |" in text and "against 99.00" not in text
+    assert "| BoDiffusion (ours), 2 DDIM steps | locked, true contact | 55.00 |" in text and "55.00 against" not in text
+    assert text.index("| BoDiffusion (ours), 2 DDIM steps | locked | ") < text.index("| locked, true contact | 55.00")
     assert "| BoDiffusion (ours), 2 DDIM steps, WebGPU (float32) | free | 77.00 |" in text
     assert "The foot stage's goals, BoDiffusion (ours), 2 DDIM steps, WebGPU (float32):" in text
     assert "| performer | clips | frames | BoDiffusion (ours) | BoDiffusion (ours), WebGPU (float32) |" in text

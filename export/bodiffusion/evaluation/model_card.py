@@ -19,6 +19,7 @@ import json
 from pathlib import Path
 
 from ..browser.export_onnx import DEFAULT_STEPS
+from ..model.contact import TRUE_CONTACT
 from ..synthesis.inference import default_noise
 
 START, END = "<!-- results:start -->", "<!-- results:end -->"
@@ -249,12 +250,18 @@ def training_section(models_dir: Path) -> str:
 FEET_GOALS = {"skate_ratio": 2.0, "floor_cm": 0.3, "mpjpe_rise": 0.02, "jitter_rise": 0.05, "contact_fcacc": 90.0}
 
 
+# How the feet of an as-shown row were placed: free, locked on the contact estimate, or locked on the
+# ground truth's own labels (`evaluate --contact truth`: what a perfect estimate would give the stage).
+FEET_ROWS = ("free", "locked", "locked, true contact")
+
+
 def _shown_reports(shown_dir: Path) -> dict[tuple[str, str, str, int | None], dict]:
-    """(model, backend, 'free' | 'locked', DDIM steps or None) → its as-shown report."""
+    """(model, backend, one of FEET_ROWS, DDIM steps or None) → its as-shown report."""
     out = {}
     for p in sorted(shown_dir.glob("*.json")):
         r = json.loads(p.read_text())
-        out[(_model_of(r).split(".")[0], r.get("backend") or "wasm", "locked" if r.get("feet") else "free", r.get("steps"))] = r
+        feet = FEET_ROWS[0 if not r.get("feet") else 2 if r.get("contact_model") == TRUE_CONTACT else 1]
+        out[(_model_of(r).split(".")[0], r.get("backend") or "wasm", feet, r.get("steps"))] = r
     return out
 
 
@@ -309,12 +316,13 @@ def shown_section(shown_dir: Path) -> str:
     lines = [SHOWN[0], "", f"Online, as the live page shows the body ({r0['clips']} validation clips, {r0['frames']} frames: "
              "the whole split; the weights the page loads on WASM — BoDiffusion's int8 graph, each window run alone as "
              "the page runs it —, or on WebGPU where the row says so, the 1€ filter, the arms' IK, then the feet free or "
-             "locked by the foot stage). In brackets the ground truth's own. *Lag*: the delay (30 Hz frames) of the "
+             "locked by the foot stage; *locked, true contact*: the stage planting on the ground truth's own labels "
+             "instead of the estimate, what a perfect contact estimate would give it). In brackets the ground truth's own. *Lag*: the delay (30 Hz frames) of the "
              "shown pelvis's velocity behind the true one that matches them best (the model's own and the 1€ "
              "filter's; the foot stage does not move the pelvis).", "",
              "| model | feet | " + " | ".join(head) + " |", "|---|---|" + "---|" * len(head)]
     order = lambda kv: (kv[0][0] != "bodiffusion", kv[0][3] != _live_steps(kv[0][0]), kv[0][3] or 0, kv[0][1] != "wasm",  # noqa: E731
-                        kv[0][2] != "free")
+                        FEET_ROWS.index(kv[0][2]))
     shown = sorted(reports.items(), key=order)
     for (model, backend, feet, steps), r in shown:
         lines.append(f"| {_shown_label(model, steps, backend)} | {feet} | " + " | ".join(_feet_cells(r["overall"])) + " |")
