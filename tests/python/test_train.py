@@ -13,6 +13,7 @@ import pytest
 import torch
 
 from bodiffusion.cli import main
+from bodiffusion.core.rotations import geodesic_angle, sixd_to_matrix
 from safetensors.torch import load_file
 
 from bodiffusion.model.diffusion import GaussianDiffusion, split_output
@@ -171,6 +172,28 @@ def test_proportions_change_the_condition_and_never_the_target(cache):
     assert np.all(moved > 1e-3)
     fixed = np.arange(8)
     assert np.array_equal(varied.sample(0, fixed)[0].numpy(), plain.sample(0, fixed)[0].numpy())
+
+
+def test_tracking_noise_changes_half_the_conditions_and_never_the_target(cache):
+    """Read as a headset's, about half of a random batch's conditions move (its hands' grips, every
+    frame's jitter), never its motion: the joints' rotations are the same, the root's the same one in
+    the canonical frame the jittered head gives (a fraction of a degree off); evaluation windows (given
+    indices) keep the exact tracking."""
+    from bodiffusion.data.dataset import WindowCache
+    from bodiffusion.core.skeleton import Skeleton
+    from bodiffusion.model.train import Batches
+    sk = Skeleton.load()
+    windows = WindowCache(Path(cache) / "train.npz", sk)
+    plain, noisy = Batches(windows, sk, 5), Batches(windows, sk, 5, tracking_noise=True)
+    (cond, target), (n_cond, n_target) = plain.sample(64), noisy.sample(64)
+    target, n_target = target.numpy().reshape(64, -1, 22, 6), n_target.numpy().reshape(64, -1, 22, 6)
+    np.testing.assert_array_equal(n_target[:, :, 1:], target[:, :, 1:])
+    turn = geodesic_angle(sixd_to_matrix(n_target[:, :, 0]), sixd_to_matrix(target[:, :, 0]))
+    assert 0 < np.degrees(turn).max() < 2
+    moved = np.abs(n_cond.numpy() - cond.numpy()).max(axis=(1, 2)) > 1e-4
+    assert 16 < moved.sum() < 48
+    fixed = np.arange(8)
+    assert np.array_equal(noisy.sample(0, fixed)[0].numpy(), plain.sample(0, fixed)[0].numpy())
 
 
 def test_source_balance_evens_out_the_sources_shares(cache):

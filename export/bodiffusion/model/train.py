@@ -19,10 +19,11 @@ import torch.distributed as dist
 from safetensors.torch import load_file, save_file
 from tqdm import tqdm
 
-from ..core.features import window_sample
+from ..core.features import tracked_from_pose, window_sample
 from ..core.skeleton import Skeleton
 from ..data.dataset import WindowCache
 from ..data.proportions import calibrated_tracking, proportioned, random_scales
+from ..data.tracking_noise import noisy_tracking
 from .diffusion import GaussianDiffusion
 from .dit import MODEL_CONFIGS, OUT_CHANNELS, POSE_DIM, BoDiffusionDiT, ModelConfig, parameter_count
 from .pose_losses import PoseLosses
@@ -54,6 +55,7 @@ class TrainConfig:
     mirror: bool = False  # train on each window or, half the time, its mirror image (left ↔ right)
     time_warp: float | None = None  # play each random window at a speed drawn log-uniformly in [1/x, x]
     proportions: bool = False  # pose each random window on a body of random proportions (data/proportions.py)
+    tracking_noise: bool = False  # read half the random windows as a headset's (grip and jitter: data/tracking_noise.py)
     source_balance: float = 0.0  # draw windows with weight (windows of their source)^-x (WindowCache.draw)
     prediction: str = "epsilon"  # what the diffusion network predicts: "epsilon" (the paper) or "x0"
     init: str | None = None  # a regression checkpoint to start a fresh x̂0-model from (`start_from_regression`)
@@ -92,12 +94,15 @@ class Batches:
     with `time_warp` x, each is played at a speed in [1/x, x] (people move at their own tempo); with
     `proportions`, each is posed on a body of random proportions, the condition from that body's
     calibrated tracking and the target unchanged (people have their own arms and legs); with
-    `source_balance`, the sources' shares are evened out (`WindowCache.draw`)."""
+    `tracking_noise`, half of them are read as a headset and controllers would (each hand's grip, every
+    frame's jitter), the target unchanged; with `source_balance`, the sources' shares are evened out
+    (`WindowCache.draw`)."""
 
     def __init__(self, cache: WindowCache, skeleton: Skeleton, seed: int, mirror: bool = False,
-                 time_warp: float | None = None, proportions: bool = False, source_balance: float = 0.0):
+                 time_warp: float | None = None, proportions: bool = False, source_balance: float = 0.0,
+                 tracking_noise: bool = False):
         self.cache, self.skeleton, self.mirror, self.time_warp = cache, skeleton, mirror, time_warp
-        self.proportions, self.source_balance = proportions, source_balance
+        self.proportions, self.source_balance, self.tracking_noise = proportions, source_balance, tracking_noise
         self.rng = np.random.default_rng(seed)
 
     def sample(self, size: int, index: np.ndarray | None = None) -> tuple[torch.Tensor, torch.Tensor]:
@@ -115,6 +120,8 @@ class Batches:
         if random and self.proportions:
             body = proportioned(self.skeleton, random_scales(self.rng, len(index)))
             tracking = calibrated_tracking(self.skeleton, body, rot, root)[:2]
+        if random and self.tracking_noise:
+            tracking = noisy_tracking(self.rng, *(tracking or tracked_from_pose(self.skeleton, rot, root)))
         cond, target = window_sample(self.skeleton, rot, root, self.cache.fps, tracking)
         return (torch.from_numpy(cond.astype(np.float32)),
                 torch.from_numpy(target.reshape(*target.shape[:-2], -1).astype(np.float32)))
@@ -284,7 +291,8 @@ def train(config: TrainConfig) -> Path:
 
     skeleton = Skeleton.load()
     batches = Batches(WindowCache(Path(config.cache) / "train.npz", skeleton), skeleton, config.seed + 1000 * rank + step,
-                      config.mirror, config.time_warp, config.proportions, config.source_balance)
+                      config.mirror, config.time_warp, config.proportions, config.source_balance,
+                      config.tracking_noise)
     val_cache = WindowCache(Path(config.cache) / "val.npz", skeleton)
     val_index = np.random.default_rng(12345).integers(0, len(val_cache), 512)
     val_batch = Batches(val_cache, skeleton, 0).sample(0, val_index)
