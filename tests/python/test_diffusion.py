@@ -154,8 +154,44 @@ def test_an_x0_model_that_knows_the_motion_samples_it(steps, eta):
     assert not torch.allclose(as_eps.ddim_sample(x0_oracle(x0, diffusion), torch.zeros(2, 41, 54), steps, eta,
                                                  generator=torch.Generator().manual_seed(2)), x0, atol=1e-2)
     assert diffusion.schedule()["prediction"] == "x0" and GaussianDiffusion.of(diffusion.schedule()).prediction == "x0"
-    with pytest.raises(ValueError, match="prediction must be one of epsilon, x0"):
+    with pytest.raises(ValueError, match="prediction must be one of epsilon, x0, edm"):
         GaussianDiffusion(prediction="v")
+
+
+def edm_oracle(x0: torch.Tensor, diffusion: GaussianDiffusion):
+    """An edm-model that knows the answer: F = (x0 − √ᾱ·x_t) / √(1−ᾱ), so that its x̂0 is the clean motion."""
+    ac = torch.tensor(diffusion.alphas_cumprod, dtype=torch.float64)
+    target = diffusion.normalize(x0).double()
+
+    def model(x, t, cond):
+        a = ac[t.long()].reshape(-1, 1, 1)
+        out = torch.zeros(*x.shape[:2], 22, OUT_CHANNELS, dtype=torch.float64)
+        out[..., :6] = ((target - a.sqrt() * x.double()) / (1 - a).sqrt()).reshape(*x.shape[:2], 22, 6)
+        return out.reshape(*x.shape[:2], -1).float()
+    return model
+
+
+@pytest.mark.parametrize("steps, eta", [(1, 0.0), (5, 0.0), (20, 1.0)])
+def test_an_edm_model_reads_x_t_through_its_skip_and_samples_the_motion_it_knows(steps, eta):
+    """x̂0 = √ᾱ·x_t + √(1−ᾱ)·F: the oracle's F gives the motion back through DDIM and in training, and a
+    network that gives F = 0 returns x_t itself near t = 0 (it reads its input) and nothing at the top."""
+    channels = torch.arange(132.0)
+    diffusion = GaussianDiffusion(data_mean=0.2 * torch.sin(channels), data_std=0.2 + 0.05 * torch.cos(channels),
+                                  prediction="edm")
+    x0, cond = torch.rand(2, 41, 132) * 1.2 - 0.6, torch.zeros(2, 41, 54)
+    out = diffusion.ddim_sample(edm_oracle(x0, diffusion), cond, steps, eta, generator=torch.Generator().manual_seed(2))
+    assert torch.allclose(out, x0, atol=1e-4)
+    assert diffusion.training_losses(edm_oracle(x0, diffusion), x0, cond)["mse"].max() < 1e-9
+    zero = torch.zeros(2, 41, 132)
+    x_t = torch.randn(2, 41, 132)
+    t_low, t_top = torch.zeros(2, dtype=torch.long), torch.full((2,), 999)
+    assert torch.allclose(diffusion.predicted_x0(x_t, t_low, zero), x_t, rtol=1e-4, atol=1e-5)  # √ᾱ_0 = 0.99995
+    assert diffusion.predicted_x0(x_t, t_top, zero).abs().max() < 0.03
+    assert GaussianDiffusion.of(diffusion.schedule()).prediction == "edm" and diffusion.schedule()["clip_x0_deviations"] is None
+    # Read as an x̂0-model, the same network gives something else: the prediction is honoured.
+    as_x0 = GaussianDiffusion(data_mean=diffusion.data_mean, data_std=diffusion.data_std, prediction="x0")
+    assert not torch.allclose(as_x0.ddim_sample(edm_oracle(x0, diffusion), cond, steps, eta,
+                                                generator=torch.Generator().manual_seed(2)), x0, atol=1e-2)
 
 
 def test_the_x0_loss_is_in_raw_units_and_zero_for_the_truth():

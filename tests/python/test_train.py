@@ -115,10 +115,23 @@ def test_an_x0_model_starts_as_the_regression_and_trains_with_pose_losses(cache,
     assert all(r["pos"] > 0 and r["vel"] > 0 for r in rows if "loss" in r)
     with pytest.raises(ValueError, match="predicting x0, not this config's model"):
         train(config(cache, out, max_steps=6))  # an ε config does not resume an x̂0-model
-    with pytest.raises(ValueError, match="only an x̂0-model starts as a regression"):
+    with pytest.raises(ValueError, match=r"only an x̂0-model \(x0 or edm\) starts as a regression"):
         train(config(cache, tmp_path / "eps", init=str(reg / "checkpoint.safetensors"), max_steps=1))
     with pytest.raises(ValueError, match="are for x̂0-models"):
         train(config(cache, tmp_path / "eps2", position_weight=1.0, max_steps=1))
+    # An edm-model starts as the regression where x_t says nothing (the top step: x̂0 is F) and trains alike.
+    edm_out = tmp_path / "edm"
+    train(replace(x0_config, out=str(edm_out), prediction="edm"))
+    model, meta = load_weights(edm_out / "checkpoint.safetensors")
+    diffusion = GaussianDiffusion.of(meta)
+    assert meta["prediction"] == "edm"
+    with torch.no_grad():
+        top = torch.full((3,), 999)
+        x0_of = lambda x_t: diffusion.predicted_x0(x_t, top, split_output(model(x_t, top.float(), cond))[0])  # noqa: E731
+        assert torch.allclose(diffusion.denormalize(x0_of(torch.zeros(3, 41, 132))), regression(cond), atol=1e-4)
+        x_t = torch.randn(3, 41, 132)  # read through the skip alone, at √ᾱ_999 = 0.0064
+        assert torch.allclose(x0_of(x_t) - x0_of(torch.zeros_like(x_t)), float(np.sqrt(diffusion.alphas_cumprod[999])) * x_t, atol=1e-5)
+    train(replace(x0_config, out=str(edm_out), prediction="edm", max_steps=2))
 
 
 def test_torchrun_two_processes_on_gloo(cache, tmp_path):

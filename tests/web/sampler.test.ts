@@ -28,7 +28,7 @@ describe('DDIM sampler', () => {
     expect(() => ddimTimesteps(0, 1000)).toThrow(/DDIM steps/);
   });
 
-  it('matches the Python sampler through the same ONNX model, for the same noise, as an ε- and an x̂0-model', async () => {
+  it('matches the Python sampler through the same ONNX model, for the same noise, as an ε-, an x̂0- and an edm-model', async () => {
     const bytes = readFileSync(join(__dirname, '../fixtures', sampler.model));
     const session = await ort.InferenceSession.create(bytes, { executionProviders: ['wasm'] });
     const denoise = onnxDenoiser(session, ort.Tensor, sidecar.window);
@@ -56,7 +56,7 @@ describe('DDIM sampler', () => {
     // An x̂0-model is sampled unclipped (its sidecar says null).
     expect(checkSidecar({ ...sidecar, diffusion: { ...sidecar.diffusion, clip_x0_deviations: null } }).diffusion?.clip_x0_deviations).toBeNull();
     const badPrediction = { ...sidecar, diffusion: { ...sidecar.diffusion, prediction: 'v' } };
-    expect(() => checkSidecar(badPrediction)).toThrow(/prediction must be epsilon or x0, got "v"/);
+    expect(() => checkSidecar(badPrediction)).toThrow(/prediction must be epsilon or x0 or edm, got "v"/);
     const badSamples = { ...sidecar, diffusion: { ...sidecar.diffusion, default_samples: 0.5 } };
     expect(() => checkSidecar(badSamples)).toThrow(/default_samples must be a whole number ≥ 1, got 0.5/);
     expect(checkSidecar(sidecar).diffusion?.data_mean).toHaveLength(132);

@@ -154,7 +154,8 @@ def sampler_vectors(out: Path, condition_window: np.ndarray) -> dict:
     schedule = json.loads(onnx_path.with_suffix(".json").read_text())["diffusion"]
     cases = []
     # The same network read as an x̂0-model too (the sampler differs only in how x̂0 is had).
-    for steps, eta, prediction in ((5, 0.0, "epsilon"), (4, 0.5, "epsilon"), (5, 0.0, "x0"), (4, 0.5, "x0")):
+    for steps, eta, prediction in ((5, 0.0, "epsilon"), (4, 0.5, "epsilon"), (5, 0.0, "x0"), (4, 0.5, "x0"),
+                                   (5, 0.0, "edm"), (4, 0.5, "edm")):
         diffusion = GaussianDiffusion.of({**schedule, "prediction": prediction})
         x = diffusion.ddim_sample(denoiser, cond, steps, eta, noise=noise.clone(), step_noise=step_noise)
         cases.append({"steps": steps, "eta": eta, "prediction": prediction, "output": _round(x[0].numpy())})

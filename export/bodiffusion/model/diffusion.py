@@ -10,7 +10,11 @@ The network predicts either ε (the paper's recipe; L_simple is the MSE of ε) o
 (`prediction="x0"`, as AGRoL and SAGE do for few-step sampling: an ε-model's x̂0 multiplies its
 error by √(1−ᾱ)/√ᾱ, 157× at the top step; L_simple is then the MSE of x̂0 in raw 6D units, as the
 regression's loss, since standardised units would weigh a channel that hardly moves a million
-times over). The loss is L_simple + λ · L_vlb, the vlb term seeing the mean through a
+times over), or F of EDM's preconditioning (`prediction="edm"`, Karras et al. 2022, in this VP
+schedule with the data's standardised σ_data = 1: x̂0 = √ᾱ_t · x_t + √(1−ᾱ_t) · F, the same as
+−v of v-prediction): where x_t is mostly noise x̂0 is F, so that it can start as the regression,
+and as t falls x̂0 leans on x_t by construction, F only correcting it; its L_simple is an
+x̂0-model's. The loss is L_simple + λ · L_vlb, the vlb term seeing the mean through a
 stop-gradient. Sampling is DDIM over any respaced subset of the timesteps with any η (0:
 deterministic from the starting noise). The TypeScript sampler (web/lib) runs the same DDIM loop
 from the schedule this module exports.
@@ -51,11 +55,11 @@ def _normal_kl(mean1, logvar1, mean2, logvar2):
     return 0.5 * (-1.0 + logvar2 - logvar1 + torch.exp(logvar1 - logvar2) + (mean1 - mean2) ** 2 * torch.exp(-logvar2))
 
 
-PREDICTIONS = ("epsilon", "x0")
+PREDICTIONS = ("epsilon", "x0", "edm")
 # The sampler's x̂0 clip (standardised deviations) per prediction: an ε-model's x̂0 needs it, an x̂0-model's
 # does not (the clip cut off bodies lying on the floor: HDM05's lieDownFloor 20–21 cm off against 7–11 cm
 # unclipped; whole validation split offline, 5 steps, HDM05 9.83 → 7.79 cm, pooled 5.01 → 4.94).
-CLIP_DEVIATIONS = {"epsilon": 8.0, "x0": None}
+CLIP_DEVIATIONS = {"epsilon": 8.0, "x0": None, "edm": None}
 
 
 class GaussianDiffusion:
@@ -131,9 +135,18 @@ class GaussianDiffusion:
         clip = CLIP_DEVIATIONS[self.prediction]
         return x0 if clip is None else x0.clamp(-clip, clip)
 
+    @property
+    def predicts_x0(self) -> bool:
+        """Whether the network gives x̂0 itself or through EDM's skip (else ε): its loss is x̂0's."""
+        return self.prediction != "epsilon"
+
     def predicted_x0(self, x_t: torch.Tensor, t: torch.Tensor, prediction: torch.Tensor) -> torch.Tensor:
         """x̂0 (standardised) from the network's prediction at x_t, t (B,)."""
-        return prediction if self.prediction == "x0" else self._x0_from_eps(x_t, t, prediction)
+        if self.prediction == "x0":
+            return prediction
+        if self.prediction == "edm":
+            return self._at(self._sqrt_ac, t, x_t) * x_t + self._at(self._sqrt_1m_ac, t, x_t) * prediction
+        return self._x0_from_eps(x_t, t, prediction)
 
     def unrolled_x_t(self, model: Denoiser, x0: torch.Tensor, cond: torch.Tensor, steps: int,
                      noise: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
@@ -163,7 +176,7 @@ class GaussianDiffusion:
         raw_x0, x0 = x0, self.normalize(x0)
         noise = torch.randn_like(x0)
         if unroll_steps is not None:
-            if self.prediction != "x0" or t is not None:
+            if not self.predicts_x0 or t is not None:
                 raise ValueError("unrolled training inputs are for x̂0-models, at the schedule's own timesteps")
             x_t, t = self.unrolled_x_t(model, x0, cond, unroll_steps, noise)
         else:
@@ -174,7 +187,7 @@ class GaussianDiffusion:
         dims = tuple(range(1, x0.dim()))
         x0_hat = self.predicted_x0(x_t, t, out)
         raw_x0_hat = self.denormalize(x0_hat)
-        if self.prediction == "x0":
+        if self.predicts_x0:
             mse = ((raw_x0_hat - raw_x0) ** 2).mean(dim=dims)
         else:
             mse = ((out - noise) ** 2).mean(dim=dims)
@@ -203,8 +216,9 @@ class GaussianDiffusion:
             t_prev = ts[k + 1] if k + 1 < len(ts) else -1
             a_t, a_prev = ac[t], (ac[t_prev] if t_prev >= 0 else 1.0)
             prediction, _ = split_output(model(x, torch.full((shape[0],), float(t)), cond))
-            x0 = (prediction if self.prediction == "x0" else (x - math.sqrt(1 - a_t) * prediction) / math.sqrt(a_t))
-            x0 = self.clip_x0(x0)
+            x0 = self.clip_x0(prediction if self.prediction == "x0" else
+                              math.sqrt(a_t) * x + math.sqrt(1 - a_t) * prediction if self.prediction == "edm" else
+                              (x - math.sqrt(1 - a_t) * prediction) / math.sqrt(a_t))
             eps = (x - math.sqrt(a_t) * x0) / math.sqrt(1 - a_t)  # consistent with the clipped x0
             sigma = eta * math.sqrt((1 - a_prev) / (1 - a_t)) * math.sqrt(1 - a_t / a_prev)
             x = math.sqrt(a_prev) * x0 + math.sqrt(max(1 - a_prev - sigma ** 2, 0.0)) * eps

@@ -206,12 +206,13 @@ def load_weights(path: str | Path, use_ema: bool = True) -> tuple[torch.nn.Modul
 def start_from_regression(model: BoDiffusionDiT, path: str | Path, diffusion: GaussianDiffusion) -> None:
     """Load a regression checkpoint's EMA weights (the same backbone) into a fresh x̂0-model so that
     it starts as that regression: the x_t input columns, never trained there (its input was zero),
-    are zeroed, and the output's x̂0 rows take the standardisation the diffusion runs in."""
+    are zeroed, and the output's x̂0 rows take the standardisation the diffusion runs in (an
+    edm-model's F rows alike: its x̂0 is F where x_t is noise, and x_t itself near t = 0)."""
     regression, meta = load_weights(path)
     if meta["kind"] != "regression" or ModelConfig(**meta["model"]) != model.config:
         raise ValueError(f"{path} is a {meta['kind']} {meta['model']}, not a regression of this model")
-    if diffusion.prediction != "x0":
-        raise ValueError("only an x̂0-model starts as a regression (an ε-model predicts the noise)")
+    if not diffusion.predicts_x0:
+        raise ValueError("only an x̂0-model (x0 or edm) starts as a regression (an ε-model predicts the noise)")
     model.load_state_dict(regression.state_dict())
     with torch.no_grad():
         model.input_proj.weight[:, :POSE_DIM] = 0
@@ -311,11 +312,11 @@ def train(config: TrainConfig) -> Path:
         if rank == 0:
             print(f"started from the regression {config.init}")
     pose_losses = PoseLosses(skeleton, batches.cache.fps)
-    x0_model = config.kind == "diffusion" and config.prediction == "x0"
+    x0_model = config.kind == "diffusion" and diffusion.predicts_x0
     if config.unroll_steps and not x0_model:
-        raise ValueError("unrolled training is for x̂0-models (prediction: x0)")
+        raise ValueError("unrolled training is for x̂0-models (prediction: x0 or edm)")
     if (config.position_weight or config.velocity_weight) and config.kind == "diffusion" and not x0_model:
-        raise ValueError("position and velocity losses are for x̂0-models (prediction: x0) and the regression")
+        raise ValueError("position and velocity losses are for x̂0-models (prediction: x0 or edm) and the regression")
 
     def with_pose_losses(losses, motion, target):
         """`losses` plus the weighted geometric losses of the predicted motion (when configured)."""

@@ -1,7 +1,7 @@
 /**
  * DDIM sampling over the exported denoiser, the TypeScript twin of
  * GaussianDiffusion.ddim_sample (export/bodiffusion/model/diffusion.py): respaced timesteps, η, the
- * ᾱ schedule, what the network predicts (ε or x̂0), the motion's standardisation and the x̂0 clip
+ * ᾱ schedule, what the network predicts (ε, x̂0 or EDM's F), the motion's standardisation and the x̂0 clip
  * from the model's JSON sidecar. The loop runs on standardised motion and returns raw 6D.
  * tests/fixtures/sampler.json holds the Python sampler's output for the same noise.
  */
@@ -16,11 +16,12 @@ export interface Schedule {
   data_std: number[];
   /** Each x̂0 is clipped to ± this many deviations (an ε-model's); null: not clipped (an x̂0-model's). */
   clip_x0_deviations: number | null;
-  /** What the network's first 6 channels per joint are: the noise ε (the paper's) or x̂0 itself. Absent: ε. */
+  /** What the network's first 6 channels per joint are: the noise ε (the paper's), x̂0 itself, or EDM's F
+   * (x̂0 = √ᾱ·x_t + √(1−ᾱ)·F). Absent: ε. */
   prediction?: Prediction;
 }
 
-export const PREDICTIONS = ['epsilon', 'x0'] as const;
+export const PREDICTIONS = ['epsilon', 'x0', 'edm'] as const;
 export type Prediction = (typeof PREDICTIONS)[number];
 
 /** The denoiser: x_t (B·W·132), timestep (B), cond (B·W·54) → output (B·W·22·12). */
@@ -53,7 +54,10 @@ export async function ddimSample(denoise: Denoiser, schedule: Schedule, cond: Fl
   const ts = ddimTimesteps(opts.steps, schedule.num_timesteps).reverse();
   const { data_mean: mean, data_std: std } = schedule;
   const clip = schedule.clip_x0_deviations ?? Infinity;
-  const predictsX0 = (schedule.prediction ?? 'epsilon') === 'x0';
+  const prediction = schedule.prediction ?? 'epsilon';
+  // x̂0 of a channel at x from the network's output there (diffusion.py's predicted_x0): ε, x̂0 itself, or EDM's F.
+  const x0Of = (pred: number, x: number, aT: number) => (prediction === 'x0' ? pred
+    : prediction === 'edm' ? Math.sqrt(aT) * x + Math.sqrt(1 - aT) * pred : (x - Math.sqrt(1 - aT) * pred) / Math.sqrt(aT));
   let x = Float32Array.from(opts.noise);
   const frames = x.length / POSE_DIM;
   for (let k = 0; k < ts.length; k++) {
@@ -71,7 +75,7 @@ export async function ddimSample(denoise: Denoiser, schedule: Schedule, cond: Fl
         const i = f * POSE_DIM + c;
         // ε (or x̂0) of joint j, channel c: the first 6 of that joint's 12 output channels.
         const pred = out[f * 22 * CHANNELS_PER_JOINT + Math.floor(c / 6) * CHANNELS_PER_JOINT + (c % 6)];
-        const x0 = Math.min(clip, Math.max(-clip, predictsX0 ? pred : (x[i] - Math.sqrt(1 - aT) * pred) / Math.sqrt(aT)));
+        const x0 = Math.min(clip, Math.max(-clip, x0Of(pred, x[i], aT)));
         const epsClipped = (x[i] - Math.sqrt(aT) * x0) / Math.sqrt(1 - aT);
         next[i] = Math.sqrt(aPrev) * x0 + dirScale * epsClipped + (z ? sigma * z[i] : 0);
       }
