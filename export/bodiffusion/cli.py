@@ -109,7 +109,7 @@ def cmd_spread(args) -> int:
 
 def cmd_slim(args) -> int:
     from .model.train import slim_checkpoint
-    out = slim_checkpoint(args.checkpoint, args.out or args.checkpoint)
+    out = slim_checkpoint(args.checkpoint, args.out or args.checkpoint, args.float16)
     print(f"wrote {out}: the EMA weights alone")
     return 0
 
@@ -349,6 +349,8 @@ def build_parser() -> argparse.ArgumentParser:
     sl = sub.add_parser("slim", help="a checkpoint with its EMA weights alone (for committing; resumes from them)")
     sl.add_argument("--checkpoint", required=True)
     sl.add_argument("--out", help="where to write it (default: in place)")
+    sl.add_argument("--float16", action="store_true",
+                    help="the weights in float16 (to and from a GPU machine: 16 MiB a file); they load as float32")
     sl.set_defaults(func=cmd_slim)
 
     ex = sub.add_parser("export", help="checkpoint → ONNX + JSON sidecar for the browser (verified against torch); a diffusion model also gets its int8 variant for WASM")

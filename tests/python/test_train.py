@@ -67,6 +67,37 @@ def test_trains_logs_checkpoints_and_resumes(cache, tmp_path, kind):
     shutil.copy(slim, resumed / "checkpoint.safetensors")
     train(config(cache, resumed, kind=kind, max_steps=14))
     assert read_checkpoint(resumed / "checkpoint.safetensors")[1]["step"] == 14
+    # In float16 (to and from a GPU machine): a quarter of the full size, loaded as float32, and it resumes.
+    half = slim_checkpoint(out / "checkpoint.safetensors", out / "half.safetensors", float16=True)
+    assert all(v.dtype == torch.float16 for v in read_checkpoint(half)[0].values())
+    for a, b in zip(ema.state_dict().values(), load_weights(half)[0].state_dict().values()):
+        assert b.dtype == torch.float32 and torch.allclose(a, b, rtol=1e-3, atol=1e-4)
+    shutil.copy(half, resumed / "checkpoint.safetensors")
+    train(config(cache, resumed, kind=kind, max_steps=16))
+    assert read_checkpoint(resumed / "checkpoint.safetensors")[1]["step"] == 16
+
+
+def test_a_packed_cache_unpacks_to_what_training_reads(cache, tmp_path):
+    """scripts/gpu_data.py: the cache small enough to travel to a GPU machine comes back with its
+    clips, windows and names as they were, its quaternions within the quantisation (to a sign) and
+    its roots within 0.1 mm, and the training's window cache reads it."""
+    import importlib.util
+    from bodiffusion.core.skeleton import Skeleton
+    from bodiffusion.data.dataset import WindowCache
+    spec = importlib.util.spec_from_file_location("gpu_data", Path(__file__).parents[2] / "scripts/gpu_data.py")
+    gpu_data = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(gpu_data)
+    gpu_data.pack(Path(cache), tmp_path / "packed")
+    gpu_data.unpack(tmp_path / "packed", tmp_path / "cache")
+    for split in ("train", "val"):
+        with np.load(Path(cache) / f"{split}.npz") as was, np.load(tmp_path / "cache" / f"{split}.npz") as now:
+            for key in ("clip_start", "names", "sources", "subjects", "starts"):
+                np.testing.assert_array_equal(now[key], was[key])
+            sign = np.where(was["quat"][..., 3:4] < 0, -1.0, 1.0)
+            assert now["quat"].dtype == np.float32 and np.abs(now["quat"] - sign * was["quat"]).max() < 1e-3
+            assert np.abs(now["root"] - was["root"]).max() < 1e-4
+    windows = WindowCache(tmp_path / "cache" / "train.npz", Skeleton.load())
+    assert len(windows) == len(WindowCache(Path(cache) / "train.npz", Skeleton.load()))
 
 
 def test_resuming_on_changed_data_restandardises(cache, tmp_path, capsys):

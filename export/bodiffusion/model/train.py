@@ -179,11 +179,13 @@ def save_untrained(path: Path, kind: str, config: ModelConfig, fps: float = 30.0
     return model
 
 
-def slim_checkpoint(path: str | Path, out: str | Path) -> Path:
+def slim_checkpoint(path: str | Path, out: str | Path, float16: bool = False) -> Path:
     """The checkpoint with its EMA weights alone (half the size, for committing): what export and
-    evaluate read, and what a resume starts both the weights and their average from."""
+    evaluate read, and what a resume starts both the weights and their average from. `float16`: those
+    weights halved again (to travel to and from a GPU machine, 16 MiB a file); they load as float32."""
     tensors, meta = read_checkpoint(path)
-    _write(Path(out), {k: v for k, v in tensors.items() if k.startswith("ema.")}, {**meta, "slim": True})
+    ema = {k: v.half() if float16 and v.is_floating_point() else v for k, v in tensors.items() if k.startswith("ema.")}
+    _write(Path(out), ema, {**meta, "slim": True})
     return Path(out)
 
 
