@@ -77,10 +77,10 @@ def test_trains_logs_checkpoints_and_resumes(cache, tmp_path, kind):
     assert read_checkpoint(resumed / "checkpoint.safetensors")[1]["step"] == 16
 
 
-def test_a_packed_cache_unpacks_to_what_training_reads(cache, tmp_path):
+def test_a_packed_cache_unpacks_to_what_training_reads(cache, tmp_path, capsys):
     """scripts/gpu_data.py: the cache small enough to travel to a GPU machine comes back with its
     clips, windows and names as they were, its quaternions within the quantisation (to a sign) and
-    its roots within 0.1 mm, and the training's window cache reads it."""
+    its roots within 0.1 mm, and a run started on the original resumes on it as on the same data."""
     import importlib.util
     from bodiffusion.core.skeleton import Skeleton
     from bodiffusion.data.dataset import WindowCache
@@ -98,6 +98,10 @@ def test_a_packed_cache_unpacks_to_what_training_reads(cache, tmp_path):
             assert np.abs(now["root"] - was["root"]).max() < 1e-4
     windows = WindowCache(tmp_path / "cache" / "train.npz", Skeleton.load())
     assert len(windows) == len(WindowCache(Path(cache) / "train.npz", Skeleton.load()))
+    train(config(cache, tmp_path / "run", max_steps=2))
+    capsys.readouterr()
+    train(config(tmp_path / "cache", tmp_path / "run", max_steps=4))
+    assert "EMA restarted" not in capsys.readouterr().out
 
 
 def test_resuming_on_changed_data_restandardises(cache, tmp_path, capsys):

@@ -138,7 +138,9 @@ def motion_statistics(cache: WindowCache, skeleton: Skeleton, windows: int = 163
 
 
 def _same_statistics(stats: dict, meta: dict) -> bool:
-    return all(k in meta and np.allclose(stats[k], meta[k], rtol=1e-5, atol=1e-7) for k in stats)
+    """Whether the data is the one a checkpoint was standardised with: to within what packing the cache
+    for a GPU machine moves them (scripts/gpu_data.py: means 3e-5, deviations 0.07 %)."""
+    return all(k in meta and np.allclose(stats[k], meta[k], rtol=2e-3, atol=1e-4) for k in stats)
 
 
 def _state_tensors(prefix: str, state: dict) -> dict[str, torch.Tensor]:
