@@ -258,6 +258,21 @@ def test_evaluate_with_the_true_contact_plants_on_the_ground_truths_own_labels(t
     assert truth["overall"]["foot_skate_cm_s"] <= reports["none"]["overall"]["foot_skate_cm_s"] + 1e-9
 
 
+def test_proportions_say_what_the_true_motion_itself_scores_under_their_protocol(tmp_path):
+    """On a body of other proportions the comparison is with our skeleton walking the calibrated path,
+    while every prediction's pelvis hangs under the calibrated head: where the torso or legs differ
+    those do not meet, so that even the true motion scores above zero (the report's floor); where
+    only the arms or shoulders differ, or on our own body, it scores zero."""
+    out = tmp_path / "p.json"
+    assert main(["evaluate", "--model", "standing", "--mocap", str(folder(tmp_path)), "--mode", "offline",
+                 "--proportions", "--json", str(out)]) == 0
+    variants = json.loads(out.read_text())["variants"]
+    for name in ("ours", "arms +8 %", "shoulders +15 %"):
+        assert variants[name]["floor_mpjpe_cm"] == pytest.approx(0.0, abs=1e-4), name
+    for name in ("legs +7 %", "legs −7 %", "torso +8 %"):
+        assert 0.3 < variants[name]["floor_mpjpe_cm"] < variants[name]["overall"]["mpjpe_cm"], name
+
+
 def test_the_shipped_sidecars_sample_as_the_export_would():
     """The page's steps and samples per window are the export's for the model's prediction (an
     x̂0-model 2 steps × 1 sample, the ε-model 5 × 4), so that a re-export changes neither."""

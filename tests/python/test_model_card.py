@@ -73,8 +73,8 @@ def test_card_tables_come_from_the_reports_and_sidecars(tmp_path):
     (evals / "proportions").mkdir()
     (evals / "proportions/regression.json").write_text(json.dumps(
         {**report, "model": "models/regression.onnx", "variants": {
-            "ours": {"overall": {"mpjpe_cm": 4.0}, "mpjpe_vs_ours": 1.0},
-            "legs +7 %": {"overall": {"mpjpe_cm": 4.4}, "mpjpe_vs_ours": 1.1}}}))
+            "ours": {"overall": {"mpjpe_cm": 4.0}, "mpjpe_vs_ours": 1.0, "floor_mpjpe_cm": 0.0},
+            "legs +7 %": {"overall": {"mpjpe_cm": 4.4}, "mpjpe_vs_ours": 1.1, "floor_mpjpe_cm": 1.5}}}))
     update_card(card, evals)
     text = card.read_text()
     assert "\nold\n" not in text and text.endswith("tail\n")
@@ -88,7 +88,7 @@ def test_card_tables_come_from_the_reports_and_sidecars(tmp_path):
     assert "- pooled: skating 1.00× the ground truth's (met, at most 2×)" in text
     assert "- cmu: skating" in text and "floor 0.50 cm (NOT met, at most 0.3 cm)" in text
     assert "- contact estimate: balanced accuracy 91.0 % (met, at least 90 %), F1 95.0 %" in text
-    assert "| legs +7 % | 4.40 (1.10×) |" in text
+    assert "| legs +7 % | 4.40 (1.10×) | 1.50 |" in text and "| body | regression baseline | floor |" in text
     # The live budget (2 steps, one sample) against the regression: equal numbers meet "at or below".
     assert f"- MPJPE {mpjpe_of(report)} against {mpjpe_of(report)}: met (at or below)." in text
     assert "- cmu: MPJPE" in text and "(+0.0 %): met (at most +10 %)." in text

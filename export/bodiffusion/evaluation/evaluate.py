@@ -29,7 +29,9 @@ def evaluate(predictor: Predictor, mocap: str | Path, skeleton: Skeleton, mode: 
              feet: FootSettings | None = None, contact: ContactEstimator | str | None = None,
              body: Skeleton | None = None) -> dict:
     """`body`: each clip posed on this body instead, its tracking calibrated to `skeleton`, against the
-    same motion on `skeleton` walking the calibrated path (data/proportions.py). `contact`: the foot
+    same motion on `skeleton` walking the calibrated path (data/proportions.py); the report's
+    `floor_mpjpe_cm` is then what the true motion itself scores so (its pelvis hung under the
+    calibrated head as every prediction's is): the part of the error no model can remove. `contact`: the foot
     stage's estimator, or TRUE_CONTACT for the ground truth's own labels (what a perfect estimate would
     give the stage)."""
     entries = [e for e in list_clips(mocap) if split == "all" or e.split == split]
@@ -40,6 +42,7 @@ def evaluate(predictor: Predictor, mocap: str | Path, skeleton: Skeleton, mode: 
     sums: dict[str, list[dict]] = {}
     per_subject: dict[str, list[dict]] = {}  # by performer (Bandai: by style, which names no actor)
     failed, positions = [], {}
+    floor = [0.0, 0]  # the true motion's error under `body`'s protocol (sum, joint-frames)
     for entry in tqdm(entries, desc=f"evaluate {mode}", unit="clip"):
         try:
             clip = prepare_clip(entry, skeleton, predictor.fps)
@@ -54,6 +57,10 @@ def evaluate(predictor: Predictor, mocap: str | Path, skeleton: Skeleton, mode: 
             track_rot, track_pos = tracked_from_pose(skeleton, gt_rot, gt_root)
         else:
             track_rot, track_pos, gt_root = calibrated_tracking(skeleton, body, gt_rot, gt_root)
+            glob, true_pos = skeleton.forward_kinematics(gt_rot, gt_root)
+            _, hung = skeleton.forward_kinematics(gt_rot, track_pos[:, 0] + skeleton.head_to_pelvis(glob))
+            floor[0] += float(np.linalg.norm(hung - true_pos, axis=-1).sum())
+            floor[1] += true_pos.shape[0] * true_pos.shape[1]
         if contact == TRUE_CONTACT:  # the labels the metrics score against (on `skeleton`, the calibrated path)
             probs = true_contact(skeleton, gt_rot, gt_root, predictor.fps)
         else:
@@ -87,6 +94,7 @@ def evaluate(predictor: Predictor, mocap: str | Path, skeleton: Skeleton, mode: 
         "feet": None if feet is None else asdict(feet),
         "fcacc_threshold_m_s": CONTACT_SPEED_M_S,
         "failed": failed,
+        **({} if body is None else {"floor_mpjpe_cm": 100 * floor[0] / max(floor[1], 1)}),
     }
     if save_positions is not None:
         np.savez_compressed(save_positions, fps=np.float32(predictor.fps), **positions)

@@ -352,12 +352,16 @@ def proportions_section(dir_: Path) -> str:
         return "\n".join([PROPORTIONS[0], "", "(no proportions reports)", "", PROPORTIONS[1]])
     r0 = reports[0]
     mode = f"{r0['mode']}, {r0['steps']} DDIM steps" if r0.get("steps") else r0["mode"]
+    floors = "floor_mpjpe_cm" in r0["variants"]["ours"]
     lines = [PROPORTIONS[0], "", f"MPJPE cm (× the model's own skeleton) on bodies of other proportions, calibrated by head height "
-             f"as the page does ({r0['clips']} validation clips, {mode}{', as shown' if r0.get('shown') else ''}):", "",
-             "| body | " + " | ".join(NAMES.get(_model_of(r).split('.')[0], _model_of(r)) for r in reports) + " |",
-             "|---|" + "---|" * len(reports)]
+             f"as the page does ({r0['clips']} validation clips, {mode}{', as shown' if r0.get('shown') else ''})"
+             + ("; *floor*: what the true motion itself scores so, its pelvis hung under the calibrated head as every "
+                "prediction's is — the part no model can remove" if floors else "") + ":", "",
+             "| body | " + " | ".join(NAMES.get(_model_of(r).split('.')[0], _model_of(r)) for r in reports)
+             + (" | floor |" if floors else " |"), "|---|" + "---|" * (len(reports) + floors)]
     for name in r0["variants"]:
         cells = [f"{r['variants'][name]['overall']['mpjpe_cm']:.2f} ({r['variants'][name]['mpjpe_vs_ours']:.2f}×)" for r in reports]
+        cells += [f"{r0['variants'][name]['floor_mpjpe_cm']:.2f}"] if floors else []
         lines.append(f"| {name} | " + " | ".join(cells) + " |")
     return "\n".join(lines + ["", PROPORTIONS[1]])
 

@@ -29,15 +29,18 @@ def proportions_report(evaluate_on: Callable[[Skeleton], dict], skeleton: Skelet
     rows = {}
     for name, scales in VARIANTS.items():
         report = evaluate_on(proportioned(skeleton, scales))
-        rows[name] = {"scales": scales, "overall": report["overall"], "per_source": report["per_source"]}
+        rows[name] = {"scales": scales, "overall": report["overall"], "per_source": report["per_source"],
+                      "floor_mpjpe_cm": report["floor_mpjpe_cm"]}
     own = rows["ours"]["overall"]["mpjpe_cm"]
     for row in rows.values():
         row["mpjpe_vs_ours"] = row["overall"]["mpjpe_cm"] / own
-    return {"variants": rows, **{k: v for k, v in report.items() if k not in ("overall", "per_source", "per_subject")}}
+    return {"variants": rows, **{k: v for k, v in report.items() if k not in ("overall", "per_source", "per_subject",
+                                                                           "floor_mpjpe_cm")}}
 
 
 def print_proportions(report: dict) -> None:
-    print(f"{'body':32s}{'MPJPE':>9s}{'Lower PE':>10s}{'Hand PE':>9s}{'vs ours':>9s}")
+    print(f"{'body':32s}{'MPJPE':>9s}{'Lower PE':>10s}{'Hand PE':>9s}{'vs ours':>9s}{'floor':>9s}")
     for name, row in report["variants"].items():
         o = row["overall"]
-        print(f"{name:32s}{o['mpjpe_cm']:9.3f}{o['lower_pe_cm']:10.3f}{o['hand_pe_cm']:9.3f}{row['mpjpe_vs_ours']:9.3f}")
+        print(f"{name:32s}{o['mpjpe_cm']:9.3f}{o['lower_pe_cm']:10.3f}{o['hand_pe_cm']:9.3f}{row['mpjpe_vs_ours']:9.3f}"
+              f"{row['floor_mpjpe_cm']:9.3f}")
