@@ -260,3 +260,17 @@ def test_source_balance_evens_out_the_sources_shares(cache):
         assert abs(np.mean(windows.window_sources[drawn] == "big") - share) < 0.02, balance
     balanced, plain = Batches(windows, sk, 5, source_balance=1.0), Batches(windows, sk, 5)
     assert not np.array_equal(balanced.sample(16)[1].numpy(), plain.sample(16)[1].numpy())
+
+
+def test_every_shipped_config_loads_and_starts_from_what_is_there():
+    """configs/*.json: known options only, a known model and prediction, and an `init` that exists
+    (the GPU schedule runs them unattended)."""
+    from bodiffusion.model.diffusion import PREDICTIONS
+    root = Path(__file__).parents[2]
+    configs = sorted((root / "configs").glob("*.json"))
+    assert len(configs) >= 10
+    for path in configs:
+        c = TrainConfig.load(path)
+        c.model_config()
+        assert c.kind in ("diffusion", "regression") and c.prediction in PREDICTIONS, path.name
+        assert c.init is None or (root / c.init).exists(), path.name
