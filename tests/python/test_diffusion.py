@@ -183,10 +183,11 @@ def test_an_edm_model_reads_x_t_through_its_skip_and_samples_the_motion_it_knows
     assert torch.allclose(out, x0, atol=1e-4)
     assert diffusion.training_losses(edm_oracle(x0, diffusion), x0, cond)["mse"].max() < 1e-9
     zero = torch.zeros(2, 41, 132)
-    x_t = torch.randn(2, 41, 132)
+    x_t = torch.randn(2, 41, 132, generator=torch.Generator().manual_seed(3))
     t_low, t_top = torch.zeros(2, dtype=torch.long), torch.full((2,), 999)
     assert torch.allclose(diffusion.predicted_x0(x_t, t_low, zero), x_t, rtol=1e-4, atol=1e-5)  # √ᾱ_0 = 0.99995
-    assert diffusion.predicted_x0(x_t, t_top, zero).abs().max() < 0.03
+    top = float(np.sqrt(diffusion.alphas_cumprod[999]))  # x_t's share at the top step: under 1 %
+    assert top < 0.01 and torch.allclose(diffusion.predicted_x0(x_t, t_top, zero), top * x_t, atol=1e-6)
     assert GaussianDiffusion.of(diffusion.schedule()).prediction == "edm" and diffusion.schedule()["clip_x0_deviations"] is None
     # Read as an x̂0-model, the same network gives something else: the prediction is honoured.
     as_x0 = GaussianDiffusion(data_mean=diffusion.data_mean, data_std=diffusion.data_std, prediction="x0")
