@@ -57,10 +57,11 @@ def evaluate(predictor: Predictor, mocap: str | Path, skeleton: Skeleton, mode: 
             track_rot, track_pos = tracked_from_pose(skeleton, gt_rot, gt_root)
         else:
             track_rot, track_pos, gt_root = calibrated_tracking(skeleton, body, gt_rot, gt_root)
-            glob, true_pos = skeleton.forward_kinematics(gt_rot, gt_root)
-            _, hung = skeleton.forward_kinematics(gt_rot, track_pos[:, 0] + skeleton.head_to_pelvis(glob))
-            floor[0] += float(np.linalg.norm(hung - true_pos, axis=-1).sum())
-            floor[1] += true_pos.shape[0] * true_pos.shape[1]
+            # Hung under the calibrated head, the true pose moves as a whole: every joint by its root's offset.
+            glob, _ = skeleton.forward_kinematics(gt_rot, gt_root)
+            offset = np.linalg.norm(track_pos[:, 0] + skeleton.head_to_pelvis(glob) - gt_root, axis=-1)
+            floor[0] += float(offset.sum()) * gt_rot.shape[1]
+            floor[1] += gt_rot.shape[0] * gt_rot.shape[1]
         if contact == TRUE_CONTACT:  # the labels the metrics score against (on `skeleton`, the calibrated path)
             probs = true_contact(skeleton, gt_rot, gt_root, predictor.fps)
         else:

@@ -124,9 +124,6 @@ class GaussianDiffusion:
     def q_sample(self, x0: torch.Tensor, t: torch.Tensor, noise: torch.Tensor) -> torch.Tensor:
         return self._at(self._sqrt_ac, t, x0) * x0 + self._at(self._sqrt_1m_ac, t, x0) * noise
 
-    def _x0_from_eps(self, x_t, t, eps):
-        return (x_t - self._at(self._sqrt_1m_ac, t, x_t) * eps) / self._at(self._sqrt_ac, t, x_t)
-
     def _posterior_mean(self, x0, x_t, t):
         return self._at(self._post_c0, t, x_t) * x0 + self._at(self._post_ct, t, x_t) * x_t
 
@@ -142,11 +139,15 @@ class GaussianDiffusion:
 
     def predicted_x0(self, x_t: torch.Tensor, t: torch.Tensor, prediction: torch.Tensor) -> torch.Tensor:
         """x̂0 (standardised) from the network's prediction at x_t, t (B,)."""
+        return self._x0_of(prediction, x_t, self._at(self._sqrt_ac, t, x_t), self._at(self._sqrt_1m_ac, t, x_t))
+
+    def _x0_of(self, prediction, x_t, sqrt_ac, sqrt_1m_ac):
+        """x̂0 from the network's output at x_t, given √ᾱ_t and √(1−ᾱ_t) (tensors or numbers)."""
         if self.prediction == "x0":
             return prediction
         if self.prediction == "edm":
-            return self._at(self._sqrt_ac, t, x_t) * x_t + self._at(self._sqrt_1m_ac, t, x_t) * prediction
-        return self._x0_from_eps(x_t, t, prediction)
+            return sqrt_ac * x_t + sqrt_1m_ac * prediction
+        return (x_t - sqrt_1m_ac * prediction) / sqrt_ac
 
     def unrolled_x_t(self, model: Denoiser, x0: torch.Tensor, cond: torch.Tensor, steps: int,
                      noise: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
@@ -216,9 +217,7 @@ class GaussianDiffusion:
             t_prev = ts[k + 1] if k + 1 < len(ts) else -1
             a_t, a_prev = ac[t], (ac[t_prev] if t_prev >= 0 else 1.0)
             prediction, _ = split_output(model(x, torch.full((shape[0],), float(t)), cond))
-            x0 = self.clip_x0(prediction if self.prediction == "x0" else
-                              math.sqrt(a_t) * x + math.sqrt(1 - a_t) * prediction if self.prediction == "edm" else
-                              (x - math.sqrt(1 - a_t) * prediction) / math.sqrt(a_t))
+            x0 = self.clip_x0(self._x0_of(prediction, x, math.sqrt(a_t), math.sqrt(1 - a_t)))
             eps = (x - math.sqrt(a_t) * x0) / math.sqrt(1 - a_t)  # consistent with the clipped x0
             sigma = eta * math.sqrt((1 - a_prev) / (1 - a_t)) * math.sqrt(1 - a_t / a_prev)
             x = math.sqrt(a_prev) * x0 + math.sqrt(max(1 - a_prev - sigma ** 2, 0.0)) * eps

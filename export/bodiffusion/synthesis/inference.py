@@ -193,8 +193,8 @@ def load_predictor(path: str, steps: int = 50, eta: float = 0.0, seed: int = 0, 
             return RegressionPredictor(session, meta["window"], meta["fps"])
         # The sidecar's WASM variant is dynamically quantised (browser/quantize.py): it scales its activations
         # over the whole input tensor, so that a window's output depends on the windows batched with it: run
-        # each alone, as the page does
-        # (3 clips a source, 2 steps, online: Bandai 4.59 cm alone against 4.68 in batches of 256).
+        # each alone, as the page does (3 clips a source, 2 steps, online: Bandai 4.59 cm alone against 4.68
+        # in batches of 256).
         batch = 1 if meta.get("wasm_variant") == Path(path).name else DiffusionPredictor.batch
         return DiffusionPredictor(_OnnxDenoiser(session), GaussianDiffusion.of(meta["diffusion"]), meta["window"],
                                   meta["fps"], steps, eta, samples, seed, batch)
