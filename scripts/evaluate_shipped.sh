@@ -25,6 +25,10 @@ L=$(.venv/bin/python -c "import json; print(json.load(open('${D%.onnx}.json'))['
 # REGRESSION=0 skips the regression's and the standing body's rows (their models unchanged).
 REGRESSION=${REGRESSION:-1}
 base() { [ "$REGRESSION" = 1 ] || return 0; "$@"; }
+# Does a diffusion graph read x_t (denoising/), and do its samples' spread rank the shown body's error (spread/)?
+dn() { .venv/bin/bodiffusion denoising --threads 1 --model "$1" --json "$OUT/denoising/$(basename "${1%.onnx}").json" > /dev/null 2>&1; }
+sp() { .venv/bin/bodiffusion spread --threads 1 --model "$1" --spread-model "$2" --steps "$3" --json "$OUT/spread/$4.json" > /dev/null 2>&1; }
+mkdir -p "$OUT/denoising" "$OUT/spread"
 (  # the offline rows, then the online subset's (the page's variants)
   base off --model standing --json "$OUT/standing_offline.json"
   base off --model $R --json "$OUT/regression_offline.json"
@@ -61,6 +65,10 @@ mkdir -p "$OUT/shown" "$OUT/proportions"
   onall --model $D --steps "$L" --shown --backend webgpu --json "$OUT/shown/bodiffusion_webgpu_feet_locked.json"
   onall --model $D --steps 5 --shown --json "$OUT/shown/bodiffusion_5_steps_feet_locked.json"
   off --model $D --steps 5 --max-clips 8 --proportions --json "$OUT/proportions/bodiffusion.json"
+  dn $D; dn ${D%.onnx}.int8.onnx
+  sp ${D%.onnx}.int8.onnx $D 5 bodiffusion-float32
+  sp ${D%.onnx}.int8.onnx ${D%.onnx}.int8.onnx 5 bodiffusion-int8
+  sp ${D%.onnx}.int8.onnx ${D%.onnx}.int8.onnx "$L" bodiffusion-int8-$L-steps
 ) &
 (
   base onall --model $R --shown --feet free --json "$OUT/shown/regression_feet_free.json"
@@ -68,6 +76,9 @@ mkdir -p "$OUT/shown" "$OUT/proportions"
   base off --model $R --max-clips 8 --proportions --json "$OUT/proportions/regression.json"
   # The spread view's ε-model (the paper's recipe) as if it were the shown model: issue 25's third row.
   onall --model public/models/spread.int8.onnx --steps 5 --shown --json "$OUT/shown/spread_feet_locked.json"
+  dn public/models/spread.int8.onnx
+  sp ${D%.onnx}.int8.onnx public/models/spread.int8.onnx 5 epsilon-paper  # the spread view: its samples around the shown body
+  sp public/models/spread.int8.onnx public/models/spread.int8.onnx 5 epsilon-own
 ) &
 wait
 .venv/bin/bodiffusion card --evals "$OUT" --card public/models/MODEL_CARD.md

@@ -107,6 +107,27 @@ def cmd_spread(args) -> int:
     return 0
 
 
+def cmd_denoising(args) -> int:
+    import torch
+
+    from .data.dataset import WindowCache
+    from .evaluation.denoising import denoising_curve, print_denoising_curve
+    from .evaluation.evaluate import write_json
+    from .synthesis.inference import DiffusionPredictor, load_predictor
+    if args.threads:
+        torch.set_num_threads(args.threads)
+    skeleton = Skeleton.load(args.skeleton)
+    predictor = load_predictor(args.model)
+    if not isinstance(predictor, DiffusionPredictor):
+        raise SystemExit(f"{args.model} is not a diffusion model: it has no noisy input to read")
+    report = denoising_curve(predictor, WindowCache(f"{args.cache}/{args.split}.npz", skeleton), skeleton, args.windows)
+    report.update(model=args.model, split=args.split)
+    print_denoising_curve(report)
+    if args.json:
+        write_json(report, args.json)
+    return 0
+
+
 def cmd_slim(args) -> int:
     from .model.train import slim_checkpoint
     out = slim_checkpoint(args.checkpoint, args.out or args.checkpoint, args.float16)
@@ -345,6 +366,17 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--skeleton", default=str(SKELETON_JSON))
     sp.add_argument("--threads", type=int)
     sp.set_defaults(func=cmd_spread)
+
+    dn = sub.add_parser("denoising", help="does a diffusion model read its noisy input? x̂0's error given the true "
+                                          "motion noised to t, by t, on a cache split's windows")
+    dn.add_argument("--model", required=True, help="checkpoint or exported .onnx (its int8 variant too)")
+    dn.add_argument("--cache", default="cache/data")
+    dn.add_argument("--split", choices=["train", "val"], default="val")
+    dn.add_argument("--windows", type=int, default=256, help="random windows of the split (fixed draw)")
+    dn.add_argument("--json")
+    dn.add_argument("--skeleton", default=str(SKELETON_JSON))
+    dn.add_argument("--threads", type=int)
+    dn.set_defaults(func=cmd_denoising)
 
     sl = sub.add_parser("slim", help="a checkpoint with its EMA weights alone (for committing; resumes from them)")
     sl.add_argument("--checkpoint", required=True)

@@ -271,6 +271,11 @@ def test_proportions_say_what_the_true_motion_itself_scores_under_their_protocol
         assert variants[name]["floor_mpjpe_cm"] == pytest.approx(0.0, abs=1e-4), name
     for name in ("legs +7 %", "legs −7 %", "torso +8 %"):
         assert 0.3 < variants[name]["floor_mpjpe_cm"] < variants[name]["overall"]["mpjpe_cm"], name
+    # Against the hung truth the floor is gone: on our own body it is the comparison itself, and on a body
+    # of other proportions the standing body is scored on its pose alone, not also on where its head hangs.
+    assert variants["ours"]["hung_mpjpe_cm"] == pytest.approx(variants["ours"]["overall"]["mpjpe_cm"], abs=1e-6)
+    for name, row in variants.items():
+        assert row["hung_vs_ours"] == pytest.approx(row["hung_mpjpe_cm"] / variants["ours"]["hung_mpjpe_cm"]), name
 
 
 def test_the_shipped_sidecars_sample_as_the_export_would():

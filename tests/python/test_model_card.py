@@ -2,7 +2,7 @@ import json
 
 from bodiffusion.core.skeleton import Skeleton
 from bodiffusion.evaluation.evaluate import evaluate
-from bodiffusion.evaluation.model_card import update_card
+from bodiffusion.evaluation.model_card import diffusion_section, update_card
 from bodiffusion.synthesis.inference import StandingPredictor
 
 from test_dataset_cli import folder
@@ -31,7 +31,8 @@ def test_card_tables_come_from_the_reports_and_sidecars(tmp_path):
     card.write_text("# card\n<!-- training:start -->\nold\n<!-- training:end -->\n"
                     "<!-- results:start -->\nold\n<!-- results:end -->\n<!-- recipes:start -->\nold\n<!-- recipes:end -->\n"
                     "<!-- spread:start -->\nold\n<!-- spread:end -->\n<!-- shown:start -->\nold\n<!-- shown:end -->\n"
-                    "<!-- proportions:start -->\nold\n<!-- proportions:end -->\ntail\n")
+                    "<!-- proportions:start -->\nold\n<!-- proportions:end -->\n"
+                    "<!-- diffusion:start -->\nold\n<!-- diffusion:end -->\ntail\n")
     (tmp_path / "models/spread.json").write_text(json.dumps(  # shipped as its int8 variant alone
         {"kind": "diffusion", "model": {"depth": 3, "hidden": 256, "heads": 4}, "parameters": 4.0e6,
          "trained_steps": 99, "trained_hours": 9.2, "wasm_variant": "spread.int8.onnx"}))
@@ -73,8 +74,10 @@ def test_card_tables_come_from_the_reports_and_sidecars(tmp_path):
     (evals / "proportions").mkdir()
     (evals / "proportions/regression.json").write_text(json.dumps(
         {**report, "model": "models/regression.onnx", "variants": {
-            "ours": {"overall": {"mpjpe_cm": 4.0}, "mpjpe_vs_ours": 1.0, "floor_mpjpe_cm": 0.0},
-            "legs +7 %": {"overall": {"mpjpe_cm": 4.4}, "mpjpe_vs_ours": 1.1, "floor_mpjpe_cm": 1.5}}}))
+            "ours": {"overall": {"mpjpe_cm": 4.0}, "mpjpe_vs_ours": 1.0, "floor_mpjpe_cm": 0.0,
+                     "hung_mpjpe_cm": 4.0, "hung_vs_ours": 1.0},
+            "legs +7 %": {"overall": {"mpjpe_cm": 4.4}, "mpjpe_vs_ours": 1.1, "floor_mpjpe_cm": 1.5,
+                          "hung_mpjpe_cm": 4.2, "hung_vs_ours": 1.05}}}))
     update_card(card, evals)
     text = card.read_text()
     assert "\nold\n" not in text and text.endswith("tail\n")
@@ -88,7 +91,8 @@ def test_card_tables_come_from_the_reports_and_sidecars(tmp_path):
     assert "- pooled: skating 1.00× the ground truth's (met, at most 2×)" in text
     assert "- cmu: skating" in text and "floor 0.50 cm (NOT met, at most 0.3 cm)" in text
     assert "- contact estimate: balanced accuracy 91.0 % (met, at least 90 %), F1 95.0 %" in text
-    assert "| legs +7 % | 4.40 (1.10×) | 1.50 |" in text and "| body | regression baseline | floor |" in text
+    assert "| legs +7 % | 4.40 (1.10×) | 1.50 | 4.20 (1.05×) |" in text
+    assert "| body | regression baseline | floor | regression baseline, pose only |" in text
     # The live budget (2 steps, one sample) against the regression: equal numbers meet "at or below".
     assert f"- MPJPE {mpjpe_of(report)} against {mpjpe_of(report)}: met (at or below)." in text
     assert "- cmu: MPJPE" in text and "(+0.0 %): met (at most +10 %)." in text
@@ -125,7 +129,8 @@ def test_the_live_goal_says_where_it_is_not_met(tmp_path):
     card = tmp_path / "MODEL_CARD.md"
     card.write_text("<!-- training:start --><!-- training:end --><!-- results:start --><!-- results:end -->"
                     "<!-- recipes:start --><!-- recipes:end --><!-- spread:start --><!-- spread:end -->"
-                    "<!-- shown:start --><!-- shown:end --><!-- proportions:start --><!-- proportions:end -->")
+                    "<!-- shown:start --><!-- shown:end --><!-- proportions:start --><!-- proportions:end -->"
+                    "<!-- diffusion:start --><!-- diffusion:end -->")
     update_card(card, evals)
     text = card.read_text()
     assert f"- MPJPE {mpjpe_of(worse)} against {mpjpe_of(report)}: NOT met (at or below)." in text
@@ -133,3 +138,38 @@ def test_the_live_goal_says_where_it_is_not_met(tmp_path):
     assert "(no spread reports)" in text
     assert text.count("**Online**") == 2 and ": the whole split)." in text and "the first 2 s of each" in text
     assert text.index(": the whole split") < text.index("the first 2 s of each")  # the whole split first
+
+
+def test_the_diffusion_section_holds_each_model_to_its_goals(tmp_path):
+    """Issue 25's table: each shipped model at the live budget with its denoising curve (on the graph
+    the page runs), its own samples' spread and its body as shown; a curve that stays above 1 cm at
+    t ≤ 100, a ρ under 0.5 or a body worse than the regression's is NOT met; the MPJPE winner is named,
+    and whether it is also at equal or better skating and jitter."""
+    (tmp_path / "shown").mkdir()
+    (tmp_path / "denoising").mkdir()
+    (tmp_path / "spread").mkdir()
+    body = {"mpjpe_cm": 4.9, "lower_pe_cm": 8.7, "jitter": 1.43, "jitter_gt": 1.07, "foot_skate_cm_s": 5.7,
+            "foot_skate_gt_cm_s": 3.1, "fcacc": 87.0}
+    shown = {"bodiffusion": ("models/bodiffusion.int8.onnx", 2, body),
+             "regression": ("models/regression.onnx", None, {**body, "mpjpe_cm": 4.94, "jitter": 1.38, "foot_skate_cm_s": 5.6}),
+             "spread": ("models/spread.int8.onnx", 5, {**body, "mpjpe_cm": 7.1, "jitter": 2.4, "foot_skate_cm_s": 10.2})}
+    for name, (model, steps, overall) in shown.items():
+        (tmp_path / f"shown/{name}.json").write_text(json.dumps(
+            {"model": model, "steps": steps, "samples": 1 if steps else None, "feet": {"plant_above": 0.5},
+             "overall": overall, "per_source": {}}))
+    curves = {"bodiffusion.int8": {"0": 4.9, "50": 4.9, "100": 4.9, "999": 5.0},
+              "spread.int8": {"0": 0.17, "50": 0.89, "100": 0.95, "999": 42.0}}
+    for name, curve in curves.items():
+        (tmp_path / f"denoising/{name}.json").write_text(json.dumps({"model": f"models/{name}.onnx", "mpjpe_cm_at_t": curve}))
+    for name, steps, rho in (("bodiffusion.int8", 2, 0.74), ("spread.int8", 5, 0.45), ("bodiffusion.int8", 5, 0.1)):
+        (tmp_path / f"spread/{name}{steps}.json").write_text(json.dumps(
+            {"model": f"models/{name}.onnx", "spread_model": f"models/{name}.onnx", "steps": steps,
+             "spread_cm": {"all": 0.1 if "bodiffusion" in name else 4.0, "lower_body": 0.2}, "rank_correlation": {"windows": rho}}))
+    text = diffusion_section(tmp_path)
+    assert "| BoDiffusion (ours), 2 DDIM steps (bodiffusion.int8.onnx) | 2 | 4.90 / 4.90 / 4.90 / 5.00 | 0.20 (0.74) | 4.90 |" in text
+    assert "| regression baseline (regression.onnx) | 1 | – (no noisy input) | – | 4.94 |" in text
+    assert "| ε-model (the spread view's), 5 DDIM steps (spread.int8.onnx) | 5 | 0.17 / 0.89 / 0.95 / 42.00 | 0.20 (0.45) |" in text
+    assert "- BoDiffusion (ours), 2 DDIM steps: x̂0 within 4.90 cm at t ≤ 100 (NOT met, at most 1); its samples' ρ 0.74 (met" in text
+    assert "against the regression's: MPJPE 4.90 and 4.94 (met, at or below), skating 5.70 and 5.60 cm/s (NOT met, at or below)" in text
+    assert "- ε-model (the spread view's), 5 DDIM steps: x̂0 within 0.95 cm at t ≤ 100 (met, at most 1); its samples' ρ 0.45 (NOT met" in text
+    assert "- the winner on MPJPE: BoDiffusion (ours), 2 DDIM steps (4.90 cm), NOT at equal or better skating and jitter" in text

@@ -31,7 +31,9 @@ def evaluate(predictor: Predictor, mocap: str | Path, skeleton: Skeleton, mode: 
     """`body`: each clip posed on this body instead, its tracking calibrated to `skeleton`, against the
     same motion on `skeleton` walking the calibrated path (data/proportions.py); the report's
     `floor_mpjpe_cm` is then what the true motion itself scores so (its pelvis hung under the
-    calibrated head as every prediction's is): the part of the error no model can remove. `contact`: the foot
+    calibrated head as every prediction's is): the part of the error no model can remove; `hung_mpjpe_cm` the
+    predictions' error against that hung truth instead (the same motion on `skeleton`, its head at the calibrated
+    head: what the page draws for a perfect model), where the floor is 0. `contact`: the foot
     stage's estimator, or TRUE_CONTACT for the ground truth's own labels (what a perfect estimate would
     give the stage)."""
     entries = [e for e in list_clips(mocap) if split == "all" or e.split == split]
@@ -42,7 +44,7 @@ def evaluate(predictor: Predictor, mocap: str | Path, skeleton: Skeleton, mode: 
     sums: dict[str, list[dict]] = {}
     per_subject: dict[str, list[dict]] = {}  # by performer (Bandai: by style, which names no actor)
     failed, positions = [], {}
-    floor = [0.0, 0]  # the true motion's error under `body`'s protocol (sum, joint-frames)
+    floor = [0.0, 0.0, 0]  # under `body`'s protocol: the true motion's error, the predictions' against it hung (sums), joint-frames
     for entry in tqdm(entries, desc=f"evaluate {mode}", unit="clip"):
         try:
             clip = prepare_clip(entry, skeleton, predictor.fps)
@@ -59,9 +61,9 @@ def evaluate(predictor: Predictor, mocap: str | Path, skeleton: Skeleton, mode: 
             track_rot, track_pos, gt_root = calibrated_tracking(skeleton, body, gt_rot, gt_root)
             # Hung under the calibrated head, the true pose moves as a whole: every joint by its root's offset.
             glob, _ = skeleton.forward_kinematics(gt_rot, gt_root)
-            offset = np.linalg.norm(track_pos[:, 0] + skeleton.head_to_pelvis(glob) - gt_root, axis=-1)
-            floor[0] += float(offset.sum()) * gt_rot.shape[1]
-            floor[1] += gt_rot.shape[0] * gt_rot.shape[1]
+            hung_root = track_pos[:, 0] + skeleton.head_to_pelvis(glob)
+            floor[0] += float(np.linalg.norm(hung_root - gt_root, axis=-1).sum()) * gt_rot.shape[1]
+            floor[2] += gt_rot.shape[0] * gt_rot.shape[1]
         if contact == TRUE_CONTACT:  # the labels the metrics score against (on `skeleton`, the calibrated path)
             probs = true_contact(skeleton, gt_rot, gt_root, predictor.fps)
         else:
@@ -70,6 +72,9 @@ def evaluate(predictor: Predictor, mocap: str | Path, skeleton: Skeleton, mode: 
                                          feet, probs)
         if not (np.all(np.isfinite(pred_rot)) and np.all(np.isfinite(pred_root))):
             raise RuntimeError(f"{entry.path}: the model produced a non-finite pose")
+        if body is not None:
+            floor[1] += float(np.linalg.norm(skeleton.forward_kinematics(pred_rot, pred_root)[1]
+                                             - skeleton.forward_kinematics(gt_rot, hung_root)[1], axis=-1).sum())
         planted = None if probs is None else probs > feet.plant_above
         sums.setdefault(entry.source, []).append(clip_sums(skeleton, pred_rot, pred_root, gt_rot, gt_root, predictor.fps, planted))
         per_subject.setdefault(f"{entry.source}/{entry.subject}", []).append(sums[entry.source][-1])
@@ -95,7 +100,8 @@ def evaluate(predictor: Predictor, mocap: str | Path, skeleton: Skeleton, mode: 
         "feet": None if feet is None else asdict(feet),
         "fcacc_threshold_m_s": CONTACT_SPEED_M_S,
         "failed": failed,
-        **({} if body is None else {"floor_mpjpe_cm": 100 * floor[0] / max(floor[1], 1)}),
+        **({} if body is None else {"floor_mpjpe_cm": 100 * floor[0] / max(floor[2], 1),
+                                    "hung_mpjpe_cm": 100 * floor[1] / max(floor[2], 1)}),
     }
     if save_positions is not None:
         np.savez_compressed(save_positions, fps=np.float32(predictor.fps), **positions)

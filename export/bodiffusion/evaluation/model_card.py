@@ -11,6 +11,9 @@ spread`). Between `<!-- shown:start -->` and `<!-- shown:end -->`: the body as t
 it, feet free and locked (`shown/*.json`, written by `bodiffusion evaluate --shown`), with the foot
 stage's goals and the per-performer rows. Between `<!-- proportions:start -->` and
 `<!-- proportions:end -->`: bodies of other proportions (`proportions/*.json`, `evaluate --proportions`).
+Between `<!-- diffusion:start -->` and `<!-- diffusion:end -->`: does diffusion earn its steps — each
+shipped model's denoising curve (`denoising/*.json`, `bodiffusion denoising`), its own samples' spread
+and the body it shows, side by side, with the goals they are held to.
 No number in them is copied by hand.
 """
 from __future__ import annotations
@@ -20,6 +23,7 @@ from pathlib import Path
 
 from ..browser.export_onnx import DEFAULT_STEPS
 from ..model.contact import TRUE_CONTACT
+from .denoising import CURVE_GOAL_CM, CURVE_GOAL_T
 from ..synthesis.inference import default_noise
 
 START, END = "<!-- results:start -->", "<!-- results:end -->"
@@ -28,6 +32,8 @@ TRAINING = ("<!-- training:start -->", "<!-- training:end -->")
 SPREAD = ("<!-- spread:start -->", "<!-- spread:end -->")
 SHOWN = ("<!-- shown:start -->", "<!-- shown:end -->")
 PROPORTIONS = ("<!-- proportions:start -->", "<!-- proportions:end -->")
+DIFFUSION = ("<!-- diffusion:start -->", "<!-- diffusion:end -->")
+SPREAD_GOAL_RHO = 0.5  # issue 25: a model's own samples spread where its body errs (Spearman ρ per window)
 SOURCE_MARGIN = 0.10  # no source's MPJPE more than 10 % over the regression's
 COLUMNS = [("mpjre_deg", "MPJRE°"), ("mpjre_geodesic_deg", "geodesic°"), ("mpjpe_cm", "MPJPE"),
            ("mpjve_cm_s", "MPJVE"), ("jitter", "Jitter"), ("jitter_gt", "Jitter GT"), ("hand_pe_cm", "Hand PE"),
@@ -43,6 +49,10 @@ PAPER_RECIPE = "BoDiffusion, the paper's recipe (ε)"  # reports in eval/epsilon
 def _model_of(report: dict) -> str:
     """Which model a report is of: its file's stem (bodiffusion, regression) or standing."""
     return Path(report.get("model", "?")).stem
+
+
+def _reports(dir_: Path) -> list[dict]:
+    return [json.loads(p.read_text()) for p in sorted(dir_.glob("*.json"))]
 
 
 def _label(report: dict, names: dict = NAMES) -> str:
@@ -171,10 +181,10 @@ def _scope(report: dict) -> tuple:
 
 
 def results_section(eval_dir: str | Path) -> str:
-    reports = [json.loads(p.read_text()) for p in sorted(Path(eval_dir).glob("*.json"))]
+    reports = _reports(Path(eval_dir))
     if not reports:
         raise ValueError(f"{eval_dir}: no evaluation reports")
-    paper = [json.loads(p.read_text()) for p in sorted((Path(eval_dir) / "epsilon").glob("*.json"))]
+    paper = _reports(Path(eval_dir) / "epsilon")
     lines = [START, ""]
     for key in sorted({_scope(r) for r in reports}, key=lambda k: (k[0] != "offline", k[1] is not None, k[2] or 0)):
         group = [r for r in reports if _scope(r) == key]
@@ -207,7 +217,7 @@ def results_section(eval_dir: str | Path) -> str:
 
 def spread_section(spread_dir: Path) -> str:
     """Each `bodiffusion spread` report a row: which samples, their spread, how well it ranks the error."""
-    reports = [json.loads(p.read_text()) for p in sorted(spread_dir.glob("*.json"))]
+    reports = _reports(spread_dir)
     if not reports:
         return "\n".join([SPREAD[0], "", "(no spread reports)", "", SPREAD[1]])
     rho = lambda v: "–" if v is None else f"{v:.2f}"  # noqa: E731
@@ -347,23 +357,94 @@ def shown_section(shown_dir: Path) -> str:
 
 
 def proportions_section(dir_: Path) -> str:
-    reports = [json.loads(p.read_text()) for p in sorted(dir_.glob("*.json"))]
+    reports = _reports(dir_)
     if not reports:
         return "\n".join([PROPORTIONS[0], "", "(no proportions reports)", "", PROPORTIONS[1]])
     r0 = reports[0]
     mode = f"{r0['mode']}, {r0['steps']} DDIM steps" if r0.get("steps") else r0["mode"]
     floors = "floor_mpjpe_cm" in r0["variants"]["ours"]
+    hung = [r for r in reports if "hung_mpjpe_cm" in r["variants"]["ours"]]
+    names = [NAMES.get(_model_of(r).split('.')[0], _model_of(r)) for r in reports]
     lines = [PROPORTIONS[0], "", f"MPJPE cm (× the model's own skeleton) on bodies of other proportions, calibrated by head height "
              f"as the page does ({r0['clips']} validation clips, {mode}{', as shown' if r0.get('shown') else ''})"
              + ("; *floor*: what the true motion itself scores so, its pelvis hung under the calibrated head as every "
-                "prediction's is — the part no model can remove" if floors else "") + ":", "",
-             "| body | " + " | ".join(NAMES.get(_model_of(r).split('.')[0], _model_of(r)) for r in reports)
-             + (" | floor |" if floors else " |"), "|---|" + "---|" * (len(reports) + floors)]
+                "prediction's is — the part no model can remove" if floors else "")
+             + ("; *pose only*: against that hung truth instead (the same motion on our skeleton, its head at the "
+                "calibrated head: what the page draws for a perfect model), where the floor is 0" if hung else "") + ":", "",
+             "| body | " + " | ".join(names) + (" | floor |" if floors else " |")
+             + "".join(f" {NAMES.get(_model_of(r).split('.')[0], _model_of(r))}, pose only |" for r in hung),
+             "|---|" + "---|" * (len(reports) + floors + len(hung))]
     for name in r0["variants"]:
         cells = [f"{r['variants'][name]['overall']['mpjpe_cm']:.2f} ({r['variants'][name]['mpjpe_vs_ours']:.2f}×)" for r in reports]
         cells += [f"{r0['variants'][name]['floor_mpjpe_cm']:.2f}"] if floors else []
+        cells += [f"{r['variants'][name]['hung_mpjpe_cm']:.2f} ({r['variants'][name]['hung_vs_ours']:.2f}×)" for r in hung]
         lines.append(f"| {name} | " + " | ".join(cells) + " |")
     return "\n".join(lines + ["", PROPORTIONS[1]])
+
+
+def diffusion_section(eval_dir: Path) -> str:
+    """Issue 25's comparison: per shipped model at the live budget, as shown with the feet locked, whether
+    it reads x_t (its x̂0 given the truth noised to t, on the graph the page runs), whether its own
+    samples spread where its body errs, and its body; then the goals and which model wins."""
+    shown = {m: r for (m, backend, feet, steps), r in _shown_reports(eval_dir / "shown").items()
+             if backend == "wasm" and feet == "locked" and steps == _live_steps(m)}
+    if not shown:
+        return "\n".join([DIFFUSION[0], "", "(no as-shown reports)", "", DIFFUSION[1]])
+    curves = {Path(r["model"]).name: r["mpjpe_cm_at_t"] for r in _reports(eval_dir / "denoising")}
+    spreads = {(Path(r["model"]).name, r["steps"]): r for r in _reports(eval_dir / "spread") if r["model"] == r["spread_model"]}
+    times = next(iter(curves.values())).keys() if curves else []
+    lines = [DIFFUSION[0], "", "Each shipped model at the page's live budget: the graph the page runs on WASM; x̂0's MPJPE (cm, "
+             "head-relative, 256 validation windows) given the true motion noised to t; its own samples (4 per window, "
+             "1 024 validation windows, the last frame) — their spread (cm, lower body) and Spearman's ρ per window "
+             "between that spread and its body's error; its body online as the page shows it (the whole validation "
+             "split, feet locked).", "",
+             "| model | forwards a window | x̂0 error at t = " + " / ".join(times) + " | own samples' spread, lower body (ρ windows) | "
+             "MPJPE | Lower PE | Jitter (GT) | Skate cm/s (× GT) | FCAcc % (pose) |", "|---|" + "---|" * 8]
+    order = sorted(shown, key=lambda m: (m != "bodiffusion", m))
+    for m in order:
+        r, o = shown[m], shown[m]["overall"]
+        graph = Path(r["model"]).name
+        curve = curves.get(graph)
+        spread = spreads.get((graph, r.get("steps")))
+        rho = "–" if spread is None or spread["rank_correlation"]["windows"] is None else f"{spread['rank_correlation']['windows']:.2f}"
+        lines.append(f"| {_shown_label(m, r.get('steps'))} ({graph}) | {(r.get('steps') or 1) * (r.get('samples') or 1)} | "
+                     + (" / ".join(f"{v:.2f}" for v in curve.values()) if curve else "– (no noisy input)") + " | "
+                     + (f"{spread['spread_cm']['lower_body']:.2f} ({rho})" if spread else "–") + " | "
+                     f"{o['mpjpe_cm']:.2f} | {o['lower_pe_cm']:.2f} | {o['jitter']:.2f} ({o['jitter_gt']:.2f}) | "
+                     f"{o['foot_skate_cm_s']:.1f} ({o['foot_skate_cm_s'] / o['foot_skate_gt_cm_s']:.2f}×) | {o['fcacc']:.1f} |")
+    verdict = lambda ok: "met" if ok else "NOT met"  # noqa: E731
+    lines += ["", "Its goals (issue 25):", ""]
+    regression = shown.get("regression", {}).get("overall")
+    for m in order:
+        r, o = shown[m], shown[m]["overall"]
+        if r.get("steps") is None:
+            continue
+        graph = Path(r["model"]).name
+        curve, spread = curves.get(graph), spreads.get((graph, r.get("steps")))
+        parts = []
+        if curve:
+            worst = max(v for t, v in curve.items() if int(t) <= CURVE_GOAL_T)
+            parts.append(f"x̂0 within {worst:.2f} cm at t ≤ {CURVE_GOAL_T} ({verdict(worst <= CURVE_GOAL_CM)}, at most {CURVE_GOAL_CM:g})")
+        if spread:
+            rho = spread["rank_correlation"]["windows"]
+            parts.append(f"its samples' ρ {'–' if rho is None else f'{rho:.2f}'} ({verdict(rho is not None and rho >= SPREAD_GOAL_RHO)}, "
+                         f"at least {SPREAD_GOAL_RHO:g}; spread {spread['spread_cm']['all']:.2f} cm)")
+        if regression:
+            better = lambda key, lower=True: (o[key] <= regression[key]) if lower else (o[key] >= regression[key])  # noqa: E731
+            parts.append(f"against the regression's: MPJPE {o['mpjpe_cm']:.2f} and {regression['mpjpe_cm']:.2f} ({verdict(better('mpjpe_cm'))}, at or below), "
+                         f"skating {o['foot_skate_cm_s']:.2f} and {regression['foot_skate_cm_s']:.2f} cm/s ({verdict(better('foot_skate_cm_s'))}, at or below), "
+                         f"jitter {o['jitter']:.3f} and {regression['jitter']:.3f} ({verdict(better('jitter'))}, at or below), "
+                         f"FCAcc {o['fcacc']:.1f} and {regression['fcacc']:.1f} % ({verdict(better('fcacc', False))}, at or above)")
+        lines.append(f"- {_shown_label(m, r.get('steps'))}: " + "; ".join(parts))
+    best = min(shown, key=lambda m: shown[m]["overall"]["mpjpe_cm"])
+    b = shown[best]["overall"]
+    rivals = [m for m in shown if m != best]
+    calm = all(b["foot_skate_cm_s"] <= shown[m]["overall"]["foot_skate_cm_s"] and b["jitter"] <= shown[m]["overall"]["jitter"] for m in rivals)
+    lines.append(f"- the winner on MPJPE: {_shown_label(best, shown[best].get('steps'))} ({b['mpjpe_cm']:.2f} cm), "
+                 f"{'at' if calm else 'NOT at'} equal or better skating and jitter than "
+                 + ", ".join(f"{NAMES.get(m, m)} ({shown[m]['overall']['foot_skate_cm_s']:.2f} cm/s, {shown[m]['overall']['jitter']:.3f})" for m in rivals)
+                 + f" against its {b['foot_skate_cm_s']:.2f} cm/s, {b['jitter']:.3f}")
+    return "\n".join(lines + ["", DIFFUSION[1]])
 
 
 def _replace(text: str, markers: tuple[str, str], section: str, card: Path) -> str:
@@ -380,4 +461,5 @@ def update_card(card: str | Path, eval_dir: str | Path) -> None:
     text = _replace(text, SPREAD, spread_section(Path(eval_dir) / "spread"), card)
     text = _replace(text, SHOWN, shown_section(Path(eval_dir) / "shown"), card)
     text = _replace(text, PROPORTIONS, proportions_section(Path(eval_dir) / "proportions"), card)
+    text = _replace(text, DIFFUSION, diffusion_section(Path(eval_dir)), card)
     card.write_text(_replace(text, TRAINING, training_section(card.parent), card))

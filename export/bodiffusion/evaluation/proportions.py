@@ -3,7 +3,10 @@
 Each variant poses every clip on our skeleton with some parts longer or shorter, takes that body's
 three points, calibrates them by head height as the page does, and compares the result with the
 same motion on our skeleton walking the calibrated path (data/proportions.py). A model that has
-learnt people rather than one skeleton stays near its own row in every variant.
+learnt people rather than one skeleton stays near its own row in every variant. Where legs or torso
+differ, that comparison has a floor no model can go under (the true motion hung under the calibrated
+head, as every prediction is, is off it); so each variant is also scored against that hung truth —
+the pose alone, what a model can change.
 """
 from __future__ import annotations
 
@@ -30,17 +33,18 @@ def proportions_report(evaluate_on: Callable[[Skeleton], dict], skeleton: Skelet
     for name, scales in VARIANTS.items():
         report = evaluate_on(proportioned(skeleton, scales))
         rows[name] = {"scales": scales, "overall": report["overall"], "per_source": report["per_source"],
-                      "floor_mpjpe_cm": report["floor_mpjpe_cm"]}
-    own = rows["ours"]["overall"]["mpjpe_cm"]
+                      "floor_mpjpe_cm": report["floor_mpjpe_cm"], "hung_mpjpe_cm": report["hung_mpjpe_cm"]}
+    own, own_hung = rows["ours"]["overall"]["mpjpe_cm"], rows["ours"]["hung_mpjpe_cm"]
     for row in rows.values():
         row["mpjpe_vs_ours"] = row["overall"]["mpjpe_cm"] / own
+        row["hung_vs_ours"] = row["hung_mpjpe_cm"] / own_hung
     return {"variants": rows, **{k: v for k, v in report.items() if k not in ("overall", "per_source", "per_subject",
-                                                                           "floor_mpjpe_cm")}}
+                                                                           "floor_mpjpe_cm", "hung_mpjpe_cm")}}
 
 
 def print_proportions(report: dict) -> None:
-    print(f"{'body':32s}{'MPJPE':>9s}{'Lower PE':>10s}{'Hand PE':>9s}{'vs ours':>9s}{'floor':>9s}")
+    print(f"{'body':32s}{'MPJPE':>9s}{'Lower PE':>10s}{'Hand PE':>9s}{'vs ours':>9s}{'floor':>9s}{'hung':>9s}{'vs ours':>9s}")
     for name, row in report["variants"].items():
         o = row["overall"]
         print(f"{name:32s}{o['mpjpe_cm']:9.3f}{o['lower_pe_cm']:10.3f}{o['hand_pe_cm']:9.3f}{row['mpjpe_vs_ours']:9.3f}"
-              f"{row['floor_mpjpe_cm']:9.3f}")
+              f"{row['floor_mpjpe_cm']:9.3f}{row['hung_mpjpe_cm']:9.3f}{row['hung_vs_ours']:9.3f}")

@@ -66,7 +66,12 @@ class FootSettings:
     30 cm rather than leashing it skated less (2.1 ×) at +2.3 % MPJPE (HDM05 +8 %), a 20 cm leash
     with a 2 s creep 2.4 ×. A short release (0.2 s, from below 0.15) costs least: over 0.3 s from
     below 0.3 with a 5 s creep it was 2.2 × at +1.7 % MPJPE, over 0.5 s +4 % MPJPE; the slower creep
-    (10 s) skates less for +0.6 % MPJPE."""
+    (10 s) skates less for +0.6 % MPJPE. Where CMU's and HDM05's skating is (2026-12-21, the same split):
+    of the held feet's, on the frames the true foot is still — 88 % and 95 % of them are held —, most is
+    the leash pulling the anchor along (no leash: CMU 2.30 → 1.72 ×, HDM05 2.81 → 1.81 ×, at +16 % and
+    +30 % MPJPE); planting also where the pose's own ankle is under 12 cm and slower than 0.4 m/s
+    horizontally took CMU to 2.08 × at +0.5 % MPJPE and HDM05 hardly at all (2.74 ×); planting only while
+    the head is over 1 m lowered HDM05's MPJPE by 6 % and raised its skating to 4.2 ×."""
 
     plant_above: float = 0.5  # contact probability that plants a free foot
     release_below: float = 0.15  # … under which a planted one lets go
