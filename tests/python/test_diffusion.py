@@ -81,6 +81,7 @@ def test_respaced_timesteps():
     ts = ddim_timesteps(5)
     assert ts.tolist() == [0, 250, 500, 749, 999]
     assert len(ddim_timesteps(50)) == 50 and len(ddim_timesteps(1000)) == 1000
+    assert ddim_timesteps(1).tolist() == [999]  # from pure noise: the top step, not t = 0
     with pytest.raises(ValueError):
         ddim_timesteps(0)
 
@@ -189,10 +190,11 @@ def test_an_edm_model_reads_x_t_through_its_skip_and_samples_the_motion_it_knows
     top = float(np.sqrt(diffusion.alphas_cumprod[999]))  # x_t's share at the top step: under 1 %
     assert top < 0.01 and torch.allclose(diffusion.predicted_x0(x_t, t_top, zero), top * x_t, atol=1e-6)
     assert GaussianDiffusion.of(diffusion.schedule()).prediction == "edm" and diffusion.schedule()["clip_x0_deviations"] is None
-    # Read as an x̂0-model, the same network gives something else: the prediction is honoured.
+    # Read as an x̂0-model, the same network gives something else where x_t has a say (below the top step):
+    # the prediction is honoured. One step is the top one alone, where x̂0 is F but for x_t's share (< 1 %).
     as_x0 = GaussianDiffusion(data_mean=diffusion.data_mean, data_std=diffusion.data_std, prediction="x0")
-    assert not torch.allclose(as_x0.ddim_sample(edm_oracle(x0, diffusion), cond, steps, eta,
-                                                generator=torch.Generator().manual_seed(2)), x0, atol=1e-2)
+    read_as_x0 = as_x0.ddim_sample(edm_oracle(x0, diffusion), cond, steps, eta, generator=torch.Generator().manual_seed(2))
+    assert torch.allclose(read_as_x0, x0, atol=0.05) if steps == 1 else not torch.allclose(read_as_x0, x0, atol=1e-2)
 
 
 def test_the_x0_loss_is_in_raw_units_and_zero_for_the_truth():

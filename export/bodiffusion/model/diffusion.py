@@ -39,9 +39,13 @@ def linear_betas(steps: int = 1000, start: float = 1e-4, end: float = 0.02) -> n
 
 
 def ddim_timesteps(steps: int, total: int = 1000) -> np.ndarray:
-    """`steps` timesteps spread evenly over [0, total), ascending (halves round up, as in JavaScript)."""
+    """`steps` timesteps spread evenly over [0, total), ascending (halves round up, as in JavaScript). One
+    step is the top one: sampling starts from pure noise, which only t = total − 1 describes (at t = 0 an
+    ε- or EDM-model would take the noise for the motion)."""
     if not 1 <= steps <= total:
         raise ValueError(f"DDIM steps must be between 1 and {total}, got {steps}")
+    if steps == 1:
+        return np.array([total - 1])
     return np.unique(np.floor(np.linspace(0, total - 1, steps) + 0.5).astype(np.int64))
 
 

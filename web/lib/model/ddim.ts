@@ -32,7 +32,8 @@ export function ddimTimesteps(steps: number, total: number): number[] {
   if (!Number.isInteger(steps) || steps < 1 || steps > total) throw new Error(`DDIM steps must be 1 … ${total}, got ${steps}`);
   const out: number[] = [];
   for (let i = 0; i < steps; i++) {
-    const t = Math.floor((steps === 1 ? 0 : (i * (total - 1)) / (steps - 1)) + 0.5);
+    // One step is the top one: sampling starts from pure noise, which only t = total − 1 describes.
+    const t = Math.floor((steps === 1 ? total - 1 : (i * (total - 1)) / (steps - 1)) + 0.5);
     if (out[out.length - 1] !== t) out.push(t);
   }
   return out;
