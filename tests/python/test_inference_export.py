@@ -71,6 +71,7 @@ class _RecordingPredictor(StandingPredictor):
     ("online", "per-frame", np.arange(100) - 40),  # the window ending at frame f starts at f − W + 1
     ("offline", "per-frame", np.array([0, 20, 40, 59])),
     ("online", "per-window", np.arange(100) * 41),  # disjoint: every window its own noise
+    ("online", "fixed", np.zeros(100)),  # every window the same draw
     ("offline", None, np.arange(4) * 41),  # the modes' own: per window offline
     ("online", None, np.arange(100) - 40),  # and per frame online
 ])
@@ -79,7 +80,7 @@ def test_synthesis_numbers_the_frames_of_its_windows(mode, noise, expected):
     predictor = _RecordingPredictor()
     synthesize(predictor, SKELETON, *tracked_from_pose(SKELETON, local, root), mode, noise)
     np.testing.assert_array_equal(predictor.starts, expected)
-    with pytest.raises(ValueError, match="noise must be one of per-frame, per-window"):
+    with pytest.raises(ValueError, match="noise must be one of per-frame, per-window, fixed"):
         synthesize(predictor, SKELETON, *tracked_from_pose(SKELETON, local, root), mode, "shared")
 
 

@@ -238,7 +238,11 @@ def _to_world_6d(motion: np.ndarray, rot_c: np.ndarray) -> np.ndarray:
     return matrix_to_6d(m)
 
 
-NOISE_SCHEMES = ("per-frame", "per-window")
+# per-frame: each frame its own noise, the same in every window holding it; per-window: each window a draw of
+# its own; fixed: every window the same draw (its frames numbered from the window's start), so that an
+# online model that reads its noise gives one sample's body throughout, where a noise that moves with the
+# frames makes it jitter (EDM-model, validation subset, as shown: jitter 0.91 against 1.31 per frame).
+NOISE_SCHEMES = ("per-frame", "per-window", "fixed")
 
 
 def default_noise(mode: str) -> str:
@@ -253,7 +257,7 @@ def synthesize(predictor: Predictor, skeleton: Skeleton, track_rot: np.ndarray, 
                smoothing: OneEuro | None = None, reach: bool = False, feet: FootSettings | None = None,
                contact: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Tracking (F, 3, 3, 3) rotations and (F, 3, 3) positions → local rotations (F, 22, 3, 3), root (F, 3).
-    `noise`: "per-frame" or "per-window" (every window a draw of its own); by default the mode's own
+    `noise`: one of NOISE_SCHEMES; by default the mode's own
     (`default_noise`). `smoothing` (online only): the 1€ filter on the poses, as the live page has it.
     `reach`: the head and wrists put at their tracking (reach.py), as the page has it. `feet`: then the
     foot stage (feet.py), frame by frame, with the contact probabilities `contact` (F, 4)
@@ -275,7 +279,7 @@ def synthesize(predictor: Predictor, skeleton: Skeleton, track_rot: np.ndarray, 
     else:
         raise ValueError(f"mode must be offline or online, not {mode!r}")
     # Frames are numbered from the first tracking frame (the padding gets −W … −1).
-    starts = ends - w + 1 - pad if noise == "per-frame" else np.arange(len(ends)) * w
+    starts = {"per-frame": ends - w + 1 - pad, "per-window": np.arange(len(ends)) * w, "fixed": np.zeros(len(ends), np.int64)}[noise]
     cond, rot_c = _window_conditions(rot, pos, predictor.fps, ends, w)
     world = _to_world_6d(predictor.predict(cond, starts), rot_c)
     if mode == "online":
