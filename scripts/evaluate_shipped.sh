@@ -20,11 +20,14 @@ off() { ev --mode offline ${OFFLINE_CLIPS:+--max-clips "$OFFLINE_CLIPS"} "$@"; }
 on() { ev --mode online --max-clips "$ONLINE_CLIPS" --clip-seconds "$ONLINE_SECONDS" "$@"; }
 onall() { ev --mode online "$@"; }  # the live path on every validation frame: the live-budget comparison
 D=public/models/bodiffusion.onnx R=public/models/regression.onnx
-# The page's steps for BoDiffusion (its sidecar's default: 2) beside the 5 of the paper-style rows.
-L=$(.venv/bin/python -c "import json; print(json.load(open('${D%.onnx}.json'))['diffusion']['default_steps'])")
-# REGRESSION=0 skips the regression's and the standing body's rows (their models unchanged).
-REGRESSION=${REGRESSION:-1}
-base() { [ "$REGRESSION" = 1 ] || return 0; "$@"; }
+# The page's live budget for BoDiffusion (its sidecar's default steps L and samples K a window, which LIVE
+# passes) beside the 5 and 10 steps, one sample, of the paper-style rows.
+read -r L K < <(.venv/bin/python -c "import json; d = json.load(open('${D%.onnx}.json'))['diffusion']; print(d['default_steps'], d.get('default_samples', 1))")
+LIVE="--steps $L --samples $K"
+# OTHERS=0 skips the rows that BoDiffusion is not in (the regression's, the standing body's, the spread view's
+# ε-model's own), where only BoDiffusion changed.
+OTHERS=${OTHERS:-1}
+base() { [ "$OTHERS" = 1 ] || return 0; "$@"; }
 # Does a diffusion graph read x_t (denoising/), and do its samples' spread rank the shown body's error (spread/)?
 dn() { .venv/bin/bodiffusion denoising --threads 1 --model "$1" --json "$OUT/denoising/$(basename "${1%.onnx}").json" > /dev/null 2>&1; }
 sp() { .venv/bin/bodiffusion spread --threads 1 --model "$1" --spread-model "$2" --steps "$3" --json "$OUT/spread/$4.json" > /dev/null 2>&1; }
@@ -32,14 +35,16 @@ mkdir -p "$OUT/denoising" "$OUT/spread"
 (  # the offline rows, then the online subset's (the page's variants)
   base off --model standing --json "$OUT/standing_offline.json"
   base off --model $R --json "$OUT/regression_offline.json"
-  for s in $L 5 10; do off --model $D --steps "$s" --json "$OUT/diffusion_offline_$s.json"; done
+  off --model $D $LIVE --json "$OUT/diffusion_offline_$L.json"
+  for s in 5 10; do off --model $D --steps "$s" --samples 1 --json "$OUT/diffusion_offline_$s.json"; done
   off --model $D --steps 5 --samples 4 --json "$OUT/diffusion_offline_5_mean4.json"
   # As the page shows it: the head and wrists put at their tracking (--reach).
   base off --model $R --reach --json "$OUT/regression_offline_reach.json"
   off --model $D --steps 5 --reach --json "$OUT/diffusion_offline_5_reach.json"
   base on --model standing --json "$OUT/standing_online.json"
   base on --model $R --json "$OUT/regression_online.json"
-  for s in $L 5 10; do on --model $D --steps "$s" --json "$OUT/diffusion_online_$s.json"; done
+  on --model $D $LIVE --json "$OUT/diffusion_online_$L.json"
+  for s in 5 10; do on --model $D --steps "$s" --samples 1 --json "$OUT/diffusion_online_$s.json"; done
   # As the live page runs: the 1€ filter, then IK to the tracking.
   base on --model $R --smoothing one-euro --json "$OUT/regression_online_one_euro.json"
   on --model $D --steps 5 --smoothing one-euro --json "$OUT/diffusion_online_5_one_euro.json"
@@ -49,36 +54,36 @@ mkdir -p "$OUT/denoising" "$OUT/spread"
 (  # the live path on every validation frame
   base onall --model standing --json "$OUT/standing_online_all.json"
   base onall --model $R --json "$OUT/regression_online_all.json"
-  onall --model $D --steps "$L" --json "$OUT/diffusion_online_all_$L.json"
+  onall --model $D $LIVE --json "$OUT/diffusion_online_all_$L.json"
 ) &
 wait
 # As the page shows the body (the weights it loads on WASM or WebGPU, 1€, the arms' IK, the foot stage), with
 # the feet free and locked; then the bodies of other proportions (offline, 8 clips per source).
 mkdir -p "$OUT/shown" "$OUT/proportions"
 (
-  onall --model $D --steps "$L" --shown --feet free --json "$OUT/shown/bodiffusion_feet_free.json"
-  onall --model $D --steps "$L" --shown --json "$OUT/shown/bodiffusion_feet_locked.json"
+  onall --model $D $LIVE --shown --feet free --json "$OUT/shown/bodiffusion_feet_free.json"
+  onall --model $D $LIVE --shown --json "$OUT/shown/bodiffusion_feet_locked.json"
   # The stage on the ground truth's own labels: what a perfect contact estimate would give it.
-  onall --model $D --steps "$L" --shown --contact truth --json "$OUT/shown/bodiffusion_feet_true_contact.json"
-  # On WebGPU the page runs the float32 graph: its own body (int8's activations are quantised).
-  onall --model $D --steps "$L" --shown --backend webgpu --feet free --json "$OUT/shown/bodiffusion_webgpu_feet_free.json"
-  onall --model $D --steps "$L" --shown --backend webgpu --json "$OUT/shown/bodiffusion_webgpu_feet_locked.json"
-  onall --model $D --steps 5 --shown --json "$OUT/shown/bodiffusion_5_steps_feet_locked.json"
-  off --model $D --steps 5 --max-clips 8 --proportions --json "$OUT/proportions/bodiffusion.json"
+  onall --model $D $LIVE --shown --contact truth --json "$OUT/shown/bodiffusion_feet_true_contact.json"
+  off --model $D $LIVE --max-clips 8 --proportions --json "$OUT/proportions/bodiffusion.json"
   dn $D; dn ${D%.onnx}.int8.onnx
+  base dn public/models/spread.int8.onnx
+) &
+(
+  # On WebGPU the page runs the float32 graph: its own body (int8's activations are quantised).
+  onall --model $D $LIVE --shown --backend webgpu --feet free --json "$OUT/shown/bodiffusion_webgpu_feet_free.json"
+  onall --model $D $LIVE --shown --backend webgpu --json "$OUT/shown/bodiffusion_webgpu_feet_locked.json"
   sp ${D%.onnx}.int8.onnx $D 5 bodiffusion-float32
   sp ${D%.onnx}.int8.onnx ${D%.onnx}.int8.onnx 5 bodiffusion-int8
   sp ${D%.onnx}.int8.onnx ${D%.onnx}.int8.onnx "$L" bodiffusion-int8-$L-steps
-) &
-(
+  sp ${D%.onnx}.int8.onnx public/models/spread.int8.onnx 5 epsilon-paper  # the spread view: its samples around the shown body
   base onall --model $R --shown --feet free --json "$OUT/shown/regression_feet_free.json"
   base onall --model $R --shown --json "$OUT/shown/regression_feet_locked.json"
   base off --model $R --max-clips 8 --proportions --json "$OUT/proportions/regression.json"
   # The spread view's ε-model (the paper's recipe) as if it were the shown model: issue 25's third row.
-  onall --model public/models/spread.int8.onnx --steps 5 --shown --json "$OUT/shown/spread_feet_locked.json"
-  dn public/models/spread.int8.onnx
-  sp ${D%.onnx}.int8.onnx public/models/spread.int8.onnx 5 epsilon-paper  # the spread view: its samples around the shown body
-  sp public/models/spread.int8.onnx public/models/spread.int8.onnx 5 epsilon-own
+  base onall --model public/models/spread.int8.onnx --steps 5 --shown --json "$OUT/shown/spread_feet_locked.json"
+  base sp public/models/spread.int8.onnx public/models/spread.int8.onnx 5 epsilon-own
+  onall --model $D --steps 5 --samples "$K" --shown --json "$OUT/shown/bodiffusion_5_steps_feet_locked.json"
 ) &
 wait
 .venv/bin/bodiffusion card --evals "$OUT" --card public/models/MODEL_CARD.md

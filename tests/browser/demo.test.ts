@@ -7,7 +7,7 @@ import type { Browser, Page } from 'playwright-core';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { defaultSkeleton } from '../../web/lib/kinematics/skeleton';
 import { checkSidecar, DiffusionModel, windowsPerCall } from '../../web/lib/model/models';
-import { wasmThreads } from '../../web/lib/model/pageSampling';
+import { initialSampling, wasmThreads } from '../../web/lib/model/pageSampling';
 import { type PoseFrame, synthesizeOffline } from '../../web/lib/model/synthesis';
 import { parseRecording, type Recording } from '../../web/src/recording/recording';
 import { launch, openPage, startPreview, waitFor } from './harness';
@@ -20,9 +20,10 @@ declare const api: () => any;
 let browser: Browser;
 let preview: { url: string; stop: () => void };
 let reference: PoseFrame[];  // the model's default sampling
-let referenceOneSample: PoseFrame[];  // what the page runs on WASM unless asked for more
+let referenceOnWasm: PoseFrame[];  // what the page runs on WASM unless asked for more
+let onWasm: { steps: number; samples: number; note: string };  // its sampling there
 let referenceFourSamples: PoseFrame[];  // what `?samples=4` asks for
-let referenceInt8: PoseFrame[];  // the default on WASM: int8 weights, one sample
+let referenceInt8: PoseFrame[];  // the default on WASM: int8 weights, its sampling there
 let walk: Recording;
 
 beforeAll(async () => {
@@ -33,14 +34,16 @@ beforeAll(async () => {
   const model = new DiffusionModel(session, ort.Tensor, sidecar);
   walk = parseRecording(readFileSync('public/recordings/walk.json', 'utf8'));
   reference = await synthesizeOffline(model, defaultSkeleton, walk.tracking, { reach: true });  // the page's default
-  model.samples = 1;
-  referenceOneSample = await synthesizeOffline(model, defaultSkeleton, walk.tracking, { reach: true });
+  const d = sidecar.diffusion!;
+  onWasm = initialSampling({ steps: d.default_steps, samples: d.default_samples ?? 1 }, 'wasm', { steps: null, samples: null });
+  model.samples = onWasm.samples;
+  referenceOnWasm = await synthesizeOffline(model, defaultSkeleton, walk.tracking, { reach: true });
   model.samples = 4;
   referenceFourSamples = await synthesizeOffline(model, defaultSkeleton, walk.tracking, { reach: true });
   // What the page loads on WASM unless ?weights=float32: the sidecar's int8 variant.
   const int8 = new DiffusionModel(await ort.InferenceSession.create(readFileSync(`public/models/${sidecar.wasm_variant}`),
     { executionProviders: ['wasm'] }), ort.Tensor, sidecar);
-  int8.samples = 1;
+  int8.samples = onWasm.samples;
   referenceInt8 = await synthesizeOffline(int8, defaultSkeleton, walk.tracking,
     { reach: true, batch: windowsPerCall(sidecar, sidecar.wasm_variant!) });  // one window a call, as the worker runs it
 });
@@ -93,8 +96,8 @@ describe('demo page on WASM', () => {
     const hud = await page.locator('#hud pre').textContent();
     expect(hud).toMatch(/denoiser\s+\d+\.\d+ ms \/ call/);
     expect(hud).toMatch(/window\s+\d+\.\d+ ms/);
-    const steps = checkSidecar(JSON.parse(readFileSync('public/models/bodiffusion.json', 'utf8'))).diffusion!.default_steps;
-    expect(hud).toMatch(new RegExp(`model\\s+BoDiffusion, ${steps} steps × 1 sample, IK\\n`));  // the model's own default
+    const { steps, samples } = onWasm;  // the model's own default, as many samples as WASM affords
+    expect(hud).toMatch(new RegExp(`model\\s+BoDiffusion, ${steps} steps × ${samples} sample${samples === 1 ? '' : 's'}, IK\\n`));
   });
 
   it('shows the synthesis\'s jitter over consecutive frames, though this page draws fewer than 30 a second', async () => {
@@ -110,13 +113,12 @@ describe('demo page on WASM', () => {
     expect(Math.max(...readings)).toBeLessThan(30);
   });
 
-  it('synthesises what the Node-side reference synthesises (one sample per window on WASM)', async () => {
-    // Where the model's default is several samples, the page says it takes one on WASM.
-    const several = (checkSidecar(JSON.parse(readFileSync('public/models/bodiffusion.json', 'utf8'))).diffusion!.default_samples ?? 1) > 1;
-    expect((await page.evaluate(() => api().status())).includes('One sample per window on WASM')).toBe(several);
+  it('synthesises what the Node-side reference synthesises (as many samples per window as WASM affords)', async () => {
+    // Where the model's default is more samples than WASM affords at its steps, the page says it takes fewer.
+    expect((await page.evaluate(() => api().status())).includes('per window on WASM')).toBe(onWasm.note !== '');
     const poses = await page.evaluate(() => api().offlinePoses());
-    expect(poses.length).toBe(referenceOneSample.length);
-    expect(worstPoseDiff(poses, referenceOneSample)).toBeLessThan(1e-3);
+    expect(poses.length).toBe(referenceOnWasm.length);
+    expect(worstPoseDiff(poses, referenceOnWasm)).toBeLessThan(1e-3);
     // The hands are on the tracking (IK on by default): each wrist where the recording has it, or,
     // where the tracked wrist is beyond the arm's length from the predicted shoulder, the arm
     // straight and pointing at it (reach.ts), short of it by no more than that excess.
@@ -142,7 +144,7 @@ describe('demo page on WASM', () => {
     const frame = await page.evaluate(() => { api().state.playing = false; return api().frameAt(); });
     await page.waitForTimeout(200);
     const joints = await page.evaluate(() => api().avatarJoints());
-    const fk = defaultSkeleton.forwardKinematics(referenceOneSample[frame].localRot, referenceOneSample[frame].rootPos).globalPos;
+    const fk = defaultSkeleton.forwardKinematics(referenceOnWasm[frame].localRot, referenceOnWasm[frame].rootPos).globalPos;
     fk.forEach((p, j) => expect(Math.hypot(...p.map((v, i) => v - joints[j][i]))).toBeLessThan(2e-3));
     await page.evaluate(() => { api().state.playing = true; });
   });
@@ -272,7 +274,7 @@ describe('demo page on WASM, int8 weights (the default there)', () => {
     const perFrame = (ref: PoseFrame[], other: unknown[]) =>
       ref.map((p, f) => worstPoseDiff([other[f]] as Parameters<typeof worstPoseDiff>[0], [p])).sort((x, y) => x - y);
     const median = (d: number[]) => d[Math.floor(d.length / 2)];
-    const page8 = perFrame(referenceInt8, poses), noise = perFrame(referenceOneSample, referenceInt8);
+    const page8 = perFrame(referenceInt8, poses), noise = perFrame(referenceOnWasm, referenceInt8);
     expect(median(page8)).toBeLessThan(1.5 * median(noise));
     expect(page8[page8.length - 1]).toBeLessThan(1.5 * noise[noise.length - 1]);
     expect(log.errors).toEqual([]);

@@ -16,7 +16,7 @@ from bodiffusion.evaluation.metrics import clip_sums, summarise
 from bodiffusion.model.dit import MODEL_CONFIGS
 from bodiffusion.model.noise import frame_noise
 from bodiffusion.model.train import read_checkpoint, save_checkpoint, save_untrained
-from bodiffusion.synthesis.inference import StandingPredictor, load_predictor, synthesize
+from bodiffusion.synthesis.inference import FIXED_NOISE, StandingPredictor, default_noise, load_predictor, synthesize
 
 from test_dataset_cli import folder
 
@@ -82,6 +82,17 @@ def test_synthesis_numbers_the_frames_of_its_windows(mode, noise, expected):
     np.testing.assert_array_equal(predictor.starts, expected)
     with pytest.raises(ValueError, match="noise must be one of per-frame, per-window, fixed"):
         synthesize(predictor, SKELETON, *tracked_from_pose(SKELETON, local, root), mode, "shared")
+
+
+@pytest.mark.parametrize("mode", ["online", "offline"])
+def test_a_model_that_reads_its_noise_gets_one_draw_for_every_window(mode):
+    """An edm-model's own scheme (FIXED_NOISE, its sidecar's fixed_noise) is the default in both modes."""
+    local, root = standing_walk(100)
+    predictor = _RecordingPredictor()
+    predictor.fixed_noise = FIXED_NOISE["edm"]
+    synthesize(predictor, SKELETON, *tracked_from_pose(SKELETON, local, root), mode)
+    assert len(predictor.starts) > 1 and not predictor.starts.any()
+    assert default_noise(mode, fixed=True) == "fixed" and not FIXED_NOISE["x0"] and not FIXED_NOISE["epsilon"]
 
 
 def test_diffusion_samples_depend_on_frame_numbers_not_on_batching(tmp_path):
@@ -280,9 +291,10 @@ def test_proportions_say_what_the_true_motion_itself_scores_under_their_protocol
 
 
 def test_the_shipped_sidecars_sample_as_the_export_would():
-    """The page's steps and samples per window are the export's for the model's prediction (an
-    x̂0-model 2 steps × 1 sample, the ε-model 5 × 4), so that a re-export changes neither."""
+    """The page's steps, samples and noise per window are the export's for the model's prediction (an
+    x̂0-model 2 steps × 1 sample, the ε-model 5 × 4), so that a re-export changes none."""
     from bodiffusion.browser.export_onnx import DEFAULT_SAMPLES, DEFAULT_STEPS
     for name in ("bodiffusion", "spread"):
         d = json.loads((Path(__file__).parents[2] / f"public/models/{name}.json").read_text())["diffusion"]
         assert (d["default_steps"], d["default_samples"]) == (DEFAULT_STEPS[d["prediction"]], DEFAULT_SAMPLES[d["prediction"]]), name
+        assert d.get("fixed_noise", False) == FIXED_NOISE[d["prediction"]], name

@@ -2,7 +2,7 @@ import json
 
 from bodiffusion.core.skeleton import Skeleton
 from bodiffusion.evaluation.evaluate import evaluate
-from bodiffusion.evaluation.model_card import diffusion_section, update_card
+from bodiffusion.evaluation.model_card import diffusion_section, live_budgets, update_card
 from bodiffusion.synthesis.inference import StandingPredictor
 
 from test_dataset_cli import folder
@@ -165,7 +165,7 @@ def test_the_diffusion_section_holds_each_model_to_its_goals(tmp_path):
         (tmp_path / f"spread/{name}{steps}.json").write_text(json.dumps(
             {"model": f"models/{name}.onnx", "spread_model": f"models/{name}.onnx", "steps": steps,
              "spread_cm": {"all": 0.1 if "bodiffusion" in name else 4.0, "lower_body": 0.2}, "rank_correlation": {"windows": rho}}))
-    text = diffusion_section(tmp_path)
+    text = diffusion_section(tmp_path, live_budgets(tmp_path))
     assert "| BoDiffusion (ours), 2 DDIM steps (bodiffusion.int8.onnx) | 2 | 4.90 / 4.90 / 4.90 / 5.00 | 0.20 (0.74) | 4.90 |" in text
     assert "| regression baseline (regression.onnx) | 1 | – (no noisy input) | – | 4.94 |" in text
     assert "| ε-model (the spread view's), 5 DDIM steps (spread.int8.onnx) | 5 | 0.17 / 0.89 / 0.95 / 42.00 | 0.20 (0.45) |" in text

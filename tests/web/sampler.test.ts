@@ -124,6 +124,16 @@ describe('DDIM sampler', () => {
     expect(worst(mean, alone[0].map((v, i) => (v + alone[1][i] + alone[2][i]) / 3))).toBeLessThan(1e-5);
     model.samples = 0;
     await expect(model.predict(cond, 2, [5, 46])).rejects.toThrow(/samples must be a whole number ≥ 1/);
+    // A model that reads its noise (fixed_noise) starts every window from the draw of frames 0 … W − 1.
+    const fixed = new DiffusionModel(session, ort.Tensor, checkSidecar({ ...sidecar, diffusion: { ...sidecar.diffusion, fixed_noise: true } }), 3);
+    Object.assign(fixed, { steps: 3, eta: 0.5, samples: 3 });
+    const [e, g] = half(await fixed.predict(cond, 2, [5, 46]));
+    expect(worst(e, g)).toBeLessThan(1e-6);
+    model.samples = 3;
+    const [zero] = half(await model.predict(cond, 2, [0, 0]));
+    expect(worst(e, zero)).toBeLessThan(1e-6);
+    expect(() => checkSidecar({ ...sidecar, diffusion: { ...sidecar.diffusion, fixed_noise: 'yes' } }))
+      .toThrow(/fixed_noise must be true or false, got "yes"/);
     model.samples = 1;  // the streams below: one sample each
     const online = await synthesizeOnline(model, defaultSkeleton, tracking);
     for (const f of [0, 20, 41]) {

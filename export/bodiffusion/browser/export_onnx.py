@@ -15,7 +15,7 @@ from ..core.skeleton import JOINT_NAMES, PARENTS, TRACKED, Skeleton
 from ..model.diffusion import GaussianDiffusion
 from ..model.dit import OUT_CHANNELS, POSE_DIM
 from ..model.train import load_weights
-from ..synthesis.inference import OFFLINE_STRIDE
+from ..synthesis.inference import FIXED_NOISE, OFFLINE_STRIDE
 
 SIDECAR_FORMAT = 1
 OPSET = 18
@@ -28,15 +28,18 @@ MAX_DIFF = 1e-4
 # little: on the whole validation split, online, as the page shows it (int8, 1€, IK, foot stage), 2
 # steps gave MPJPE 4.907 cm, jitter 1.43 and foot skating 1.84× the ground truth's, 5 steps 4.910 /
 # 1.43 / 1.84× — at 2/5 of the forwards, the live latency's largest part (`npm run bench:latency`).
-# An edm-model (x̂0 through EDM's skip from x_t) starts at the x̂0-model's budget until it is measured.
-DEFAULT_STEPS = {"epsilon": 5, "x0": 2, "edm": 2}
+# An edm-model (x̂0 through EDM's skip from x_t, one noise for every window: inference.py's FIXED_NOISE) is
+# best at one step (validation subset, as shown, 1.13 h of training: 2 steps no better, 3 worse).
+DEFAULT_STEPS = {"epsilon": 5, "x0": 2, "edm": 1}
 # The page's default for an ε-model: each window the mean of 4 DDIM samples. On training clips (3 per
 # source, 30 s, offline, 10 steps) 1 / 2 / 4 samples gave MPJPE 7.38 / 6.47 / 5.84 cm and jitter
 # 4.40 / 3.14 / 2.28; online (5 steps) 10.17 / 9.64 / 8.86 cm. The page starts at one sample on WASM,
 # where 4 cost about 4× (npm run bench). An x̂0-model's samples coincide (validation subset, 5 steps,
 # offline: the mean of 4 gave the one sample's MPJPE 3.27 cm and jitter 0.93 to the second decimal),
-# so one is its default everywhere.
-DEFAULT_SAMPLES = {"epsilon": 4, "x0": 1, "edm": 1}
+# so one is its default everywhere. An edm-model's do not (its own spread ranks its error, ρ 0.65): two
+# samples, the fewest that have a spread, run as one batch (whole validation split, as shown, 1 step:
+# MPJPE 4.77 cm at 1.75 h of training).
+DEFAULT_SAMPLES = {"epsilon": 4, "x0": 1, "edm": 2}
 FEATURE_LAYOUT = {
     "per_joint": ["position", "position", "position", "rot6d", "rot6d", "rot6d", "rot6d", "rot6d", "rot6d",
                   "velocity", "velocity", "velocity", "angvel6d", "angvel6d", "angvel6d", "angvel6d",
@@ -144,7 +147,8 @@ def sidecar(meta: dict, name: str) -> dict:
     if meta["kind"] == "diffusion":
         schedule = GaussianDiffusion.of(meta).schedule()
         out["diffusion"] = {**schedule, "sampler": "ddim", "default_steps": DEFAULT_STEPS[schedule["prediction"]],
-                            "default_samples": DEFAULT_SAMPLES[schedule["prediction"]], "eta": 0.0}
+                            "default_samples": DEFAULT_SAMPLES[schedule["prediction"]], "eta": 0.0,
+                            "fixed_noise": FIXED_NOISE[schedule["prediction"]]}
     return out
 
 

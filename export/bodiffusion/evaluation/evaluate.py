@@ -92,7 +92,8 @@ def evaluate(predictor: Predictor, mocap: str | Path, skeleton: Skeleton, mode: 
         "per_subject": {name: {**summarise(group), "clips": len(group), "frames": int(sum(s["frames"] for s in group))}
                         for name, group in sorted(per_subject.items())},
         "steps": predictor.steps if isinstance(predictor, DiffusionPredictor) else None,
-        "mode": mode, "noise": (noise or default_noise(mode)) if isinstance(predictor, DiffusionPredictor) else None,
+        "mode": mode, "noise": (noise or default_noise(mode, predictor.fixed_noise)) if isinstance(predictor, DiffusionPredictor) else None,
+        "fixed_noise": predictor.fixed_noise if isinstance(predictor, DiffusionPredictor) else None,
         "samples": predictor.samples if isinstance(predictor, DiffusionPredictor) else None, "clips": len(every), "frames": int(sum(s["frames"] for s in every)),
         "split": split, "clip_seconds": clip_seconds, "max_clips_per_source": max_clips,
         "smoothing": None if smoothing is None else {"filter": "one-euro", **asdict(smoothing)},

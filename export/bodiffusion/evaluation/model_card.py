@@ -21,7 +21,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from ..browser.export_onnx import DEFAULT_STEPS
+from ..browser.export_onnx import DEFAULT_SAMPLES, DEFAULT_STEPS
 from ..model.contact import TRUE_CONTACT
 from .denoising import CURVE_GOAL_CM, CURVE_GOAL_T
 from ..synthesis.inference import default_noise
@@ -60,7 +60,7 @@ def _label(report: dict, names: dict = NAMES) -> str:
     label = names.get(model, model)
     if report.get("steps"):
         label += f", {_setting(report)}"
-    if report.get("noise") and report["noise"] != default_noise(report["mode"]):
+    if report.get("noise") and report["noise"] != default_noise(report["mode"], report.get("fixed_noise") or False):
         label += {"per-window": ", a noise draw per window", "fixed": ", one noise for every window"}.get(report["noise"], ", noise per frame")
     if report.get("smoothing"):
         label += ", 1€ filter"
@@ -70,8 +70,11 @@ def _label(report: dict, names: dict = NAMES) -> str:
 
 
 def _setting(report: dict) -> str:
-    samples = report.get("samples") or 1
-    return f"{report['steps']} DDIM steps" + (f", mean of {samples} samples" if samples > 1 else "")
+    return _budget_words(report["steps"], report.get("samples") or 1)
+
+
+def _budget_words(steps: int, samples: int) -> str:
+    return f"{steps} DDIM step{'s' if steps != 1 else ''}" + (f", mean of {samples} samples" if samples > 1 else "")
 
 
 def _row(report: dict, names: dict) -> str:
@@ -111,17 +114,17 @@ def _checks(best: dict, regression: dict, standing: dict) -> list[str]:
     ]
 
 
-def _is_live(report: dict) -> bool:
-    """BoDiffusion as the page runs it on WASM: the default steps, one sample, as the model gives it."""
-    return (_model_of(report) == "bodiffusion" and report.get("steps") == _live_steps("bodiffusion")
-            and (report.get("samples") or 1) == 1 and not report.get("smoothing") and not report.get("reach")
-            and report.get("noise") in (None, default_noise(report["mode"])))
+def _is_live(report: dict, budgets: dict) -> bool:
+    """BoDiffusion as the page runs it on WASM: its live budget's steps and samples, as the model gives it."""
+    return (_model_of(report) == "bodiffusion" and (report.get("steps"), report.get("samples") or 1) == budgets["bodiffusion"]
+            and not report.get("smoothing") and not report.get("reach")
+            and report.get("noise") in (None, default_noise(report["mode"], report.get("fixed_noise") or False)))
 
 
-def _live_goal(group: list[dict]) -> list[str]:
+def _live_goal(group: list[dict], budgets: dict) -> list[str]:
     """BoDiffusion at the live budget against the regression baseline: MPJPE, jitter and Lower PE at
     or below, FCAcc at or above, and no source more than SOURCE_MARGIN worse on MPJPE."""
-    live = [r for r in group if _is_live(r)]
+    live = [r for r in group if _is_live(r, budgets)]
     regression = [r for r in group if _model_of(r) == "regression" and not r.get("smoothing")
                   and not r.get("reach")]
     if not live or not regression:
@@ -131,7 +134,7 @@ def _live_goal(group: list[dict]) -> list[str]:
     cells = [(name, d[k], g[k], d[k] <= g[k] if lower else d[k] >= g[k])
              for k, name, lower in (("mpjpe_cm", "MPJPE", True), ("jitter", "jitter", True),
                                     ("lower_pe_cm", "Lower PE", True), ("fcacc", "FCAcc", False))]
-    lines = [f"Live budget ({_live_steps('bodiffusion')} DDIM steps, one sample, as the page runs on WASM), BoDiffusion against "
+    lines = [f"Live budget ({_budget_words(*budgets['bodiffusion'])}, as the page runs on WASM), BoDiffusion against "
              "the regression baseline:", ""]
     lines += [f"- {name} {a:.2f} against {b:.2f}: {verdict(ok)} ({'at or below' if name != 'FCAcc' else 'at or above'})."
               for name, a, b, ok in cells]
@@ -180,7 +183,7 @@ def _scope(report: dict) -> tuple:
     return report["mode"], report.get("max_clips_per_source"), report.get("clip_seconds")
 
 
-def results_section(eval_dir: str | Path) -> str:
+def results_section(eval_dir: str | Path, budgets: dict) -> str:
     reports = _reports(Path(eval_dir))
     if not reports:
         raise ValueError(f"{eval_dir}: no evaluation reports")
@@ -205,7 +208,7 @@ def results_section(eval_dir: str | Path) -> str:
         compared = _compared(group) if mode == "offline" else None
         if compared:
             lines += _checks(*compared) + [""] + _per_source(*compared) + [""]
-        goal = _live_goal(group)
+        goal = _live_goal(group, budgets)
         if goal:
             lines += goal + [""]
         if earlier:
@@ -275,14 +278,26 @@ def _shown_reports(shown_dir: Path) -> dict[tuple[str, str, str, int | None], di
     return out
 
 
-def _live_steps(model: str) -> int | None:
-    """The steps the page runs a shipped model at: BoDiffusion is an x̂0-model, the spread view's an
-    ε-model (the regression has none)."""
-    return DEFAULT_STEPS["x0"] if model == "bodiffusion" else DEFAULT_STEPS["epsilon"] if model == "spread" else None
+def live_budgets(models_dir: Path) -> dict[str, tuple[int, int]]:
+    """(DDIM steps, samples a window) the page runs each shipped diffusion model at: its sidecar's defaults
+    in `models_dir`; without one there, the export's for BoDiffusion as an x̂0-model and the spread view's ε-model."""
+    budgets = {"bodiffusion": (DEFAULT_STEPS["x0"], DEFAULT_SAMPLES["x0"]),
+               "spread": (DEFAULT_STEPS["epsilon"], DEFAULT_SAMPLES["epsilon"])}
+    for name in budgets:
+        side = models_dir / f"{name}.json"
+        schedule = json.loads(side.read_text()).get("diffusion") if side.exists() else None
+        if schedule:
+            budgets[name] = (schedule["default_steps"], schedule.get("default_samples", 1))
+    return budgets
 
 
-def _shown_label(model: str, steps: int | None, backend: str = "wasm") -> str:
-    return NAMES.get(model, model) + (f", {steps} DDIM steps" if steps else "") + (", WebGPU (float32)" if backend == "webgpu" else "")
+def _live_steps(model: str, budgets: dict) -> int | None:
+    """The steps the page runs a shipped model at (the regression has none)."""
+    return budgets[model][0] if model in budgets else None
+
+
+def _shown_label(model: str, steps: int | None, backend: str = "wasm", samples: int | None = None) -> str:
+    return NAMES.get(model, model) + (f", {_budget_words(steps, samples or 1)}" if steps else "") + (", WebGPU (float32)" if backend == "webgpu" else "")
 
 
 def _feet_cells(row: dict) -> list[str]:
@@ -316,7 +331,7 @@ def _feet_goals(free: dict, locked: dict) -> list[str]:
     return lines
 
 
-def shown_section(shown_dir: Path) -> str:
+def shown_section(shown_dir: Path, budgets: dict) -> str:
     reports = _shown_reports(shown_dir)
     if not reports:
         return "\n".join([SHOWN[0], "", "(no as-shown reports)", "", SHOWN[1]])
@@ -331,21 +346,22 @@ def shown_section(shown_dir: Path) -> str:
              "shown pelvis's velocity behind the true one that matches them best (the model's own and the 1€ "
              "filter's; the foot stage does not move the pelvis).", "",
              "| model | feet | " + " | ".join(head) + " |", "|---|---|" + "---|" * len(head)]
-    order = lambda kv: (kv[0][0] != "bodiffusion", kv[0][3] != _live_steps(kv[0][0]), kv[0][3] or 0, kv[0][1] != "wasm",  # noqa: E731
+    order = lambda kv: (kv[0][0] != "bodiffusion", kv[0][3] != _live_steps(kv[0][0], budgets), kv[0][3] or 0, kv[0][1] != "wasm",  # noqa: E731
                         FEET_ROWS.index(kv[0][2]))
     shown = sorted(reports.items(), key=order)
     for (model, backend, feet, steps), r in shown:
-        lines.append(f"| {_shown_label(model, steps, backend)} | {feet} | " + " | ".join(_feet_cells(r["overall"])) + " |")
+        lines.append(f"| {_shown_label(model, steps, backend, r.get('samples'))} | {feet} | " + " | ".join(_feet_cells(r["overall"])) + " |")
     lines += ["", "Per source:", "", "| model | feet | source | " + " | ".join(head) + " |", "|---|---|---|" + "---|" * len(head)]
     for (model, backend, feet, steps), r in shown:
         for source, row in r["per_source"].items():
-            lines.append(f"| {_shown_label(model, steps, backend)} | {feet} | {source} | " + " | ".join(_feet_cells(row)) + " |")
+            lines.append(f"| {_shown_label(model, steps, backend, r.get('samples'))} | {feet} | {source} | " + " | ".join(_feet_cells(row)) + " |")
     for model, backend in (("bodiffusion", "wasm"), ("bodiffusion", "webgpu"), ("regression", "wasm")):
-        live = {feet: reports.get((model, backend, feet, _live_steps(model))) for feet in ("free", "locked")}
+        live = {feet: reports.get((model, backend, feet, _live_steps(model, budgets))) for feet in ("free", "locked")}
         if live["free"] and live["locked"]:
-            lines += ["", f"The foot stage's goals, {_shown_label(model, _live_steps(model), backend)}:", ""] + _feet_goals(live["free"], live["locked"])
+            label = _shown_label(model, _live_steps(model, budgets), backend, live["locked"].get("samples"))
+            lines += ["", f"The foot stage's goals, {label}:", ""] + _feet_goals(live["free"], live["locked"])
     performers = [(_shown_label(m, None, b), r) for (m, b, feet, steps), r in shown
-                  if feet == "locked" and steps == _live_steps(m) and "per_subject" in r]
+                  if feet == "locked" and steps == _live_steps(m, budgets) and "per_subject" in r]
     if performers:
         lines += ["", "Per performer (as shown, feet locked), MPJPE / Lower PE cm — Bandai names no actors: its rows are its two datasets:", "",
                   "| performer | clips | frames | " + " | ".join(label for label, _ in performers) + " |",
@@ -382,12 +398,12 @@ def proportions_section(dir_: Path) -> str:
     return "\n".join(lines + ["", PROPORTIONS[1]])
 
 
-def diffusion_section(eval_dir: Path) -> str:
+def diffusion_section(eval_dir: Path, budgets: dict) -> str:
     """Issue 25's comparison: per shipped model at the live budget, as shown with the feet locked, whether
     it reads x_t (its x̂0 given the truth noised to t, on the graph the page runs), whether its own
     samples spread where its body errs, and its body; then the goals and which model wins."""
     shown = {m: r for (m, backend, feet, steps), r in _shown_reports(eval_dir / "shown").items()
-             if backend == "wasm" and feet == "locked" and steps == _live_steps(m)}
+             if backend == "wasm" and feet == "locked" and steps == _live_steps(m, budgets)}
     if not shown:
         return "\n".join([DIFFUSION[0], "", "(no as-shown reports)", "", DIFFUSION[1]])
     curves = {Path(r["model"]).name: r["mpjpe_cm_at_t"] for r in _reports(eval_dir / "denoising")}
@@ -407,7 +423,7 @@ def diffusion_section(eval_dir: Path) -> str:
         curve = curves.get(graph)
         spread = spreads.get((graph, r.get("steps")))
         rho = "–" if spread is None or spread["rank_correlation"]["windows"] is None else f"{spread['rank_correlation']['windows']:.2f}"
-        lines.append(f"| {_shown_label(m, r.get('steps'))} ({graph}) | {(r.get('steps') or 1) * (r.get('samples') or 1)} | "
+        lines.append(f"| {_shown_label(m, r.get('steps'), samples=r.get('samples'))} ({graph}) | {(r.get('steps') or 1) * (r.get('samples') or 1)} | "
                      + (" / ".join(f"{v:.2f}" for v in curve.values()) if curve else "– (no noisy input)") + " | "
                      + (f"{spread['spread_cm']['lower_body']:.2f} ({rho})" if spread else "–") + " | "
                      f"{o['mpjpe_cm']:.2f} | {o['lower_pe_cm']:.2f} | {o['jitter']:.2f} ({o['jitter_gt']:.2f}) | "
@@ -435,12 +451,12 @@ def diffusion_section(eval_dir: Path) -> str:
                          f"skating {o['foot_skate_cm_s']:.2f} and {regression['foot_skate_cm_s']:.2f} cm/s ({verdict(better('foot_skate_cm_s'))}, at or below), "
                          f"jitter {o['jitter']:.3f} and {regression['jitter']:.3f} ({verdict(better('jitter'))}, at or below), "
                          f"FCAcc {o['fcacc']:.1f} and {regression['fcacc']:.1f} % ({verdict(better('fcacc', False))}, at or above)")
-        lines.append(f"- {_shown_label(m, r.get('steps'))}: " + "; ".join(parts))
+        lines.append(f"- {_shown_label(m, r.get('steps'), samples=r.get('samples'))}: " + "; ".join(parts))
     best = min(shown, key=lambda m: shown[m]["overall"]["mpjpe_cm"])
     b = shown[best]["overall"]
     rivals = [m for m in shown if m != best]
     calm = all(b["foot_skate_cm_s"] <= shown[m]["overall"]["foot_skate_cm_s"] and b["jitter"] <= shown[m]["overall"]["jitter"] for m in rivals)
-    lines.append(f"- the winner on MPJPE: {_shown_label(best, shown[best].get('steps'))} ({b['mpjpe_cm']:.2f} cm), "
+    lines.append(f"- the winner on MPJPE: {_shown_label(best, shown[best].get('steps'), samples=shown[best].get('samples'))} ({b['mpjpe_cm']:.2f} cm), "
                  f"{'at' if calm else 'NOT at'} equal or better skating and jitter than "
                  + ", ".join(f"{NAMES.get(m, m)} ({shown[m]['overall']['foot_skate_cm_s']:.2f} cm/s, {shown[m]['overall']['jitter']:.3f})" for m in rivals)
                  + f" against its {b['foot_skate_cm_s']:.2f} cm/s, {b['jitter']:.3f}")
@@ -456,10 +472,11 @@ def _replace(text: str, markers: tuple[str, str], section: str, card: Path) -> s
 
 def update_card(card: str | Path, eval_dir: str | Path) -> None:
     card = Path(card)
-    text = _replace(card.read_text(), (START, END), results_section(eval_dir), card)
+    budgets = live_budgets(card.parent)
+    text = _replace(card.read_text(), (START, END), results_section(eval_dir, budgets), card)
     text = _replace(text, RECIPES, recipes_section(Path(eval_dir) / "recipes"), card)
     text = _replace(text, SPREAD, spread_section(Path(eval_dir) / "spread"), card)
-    text = _replace(text, SHOWN, shown_section(Path(eval_dir) / "shown"), card)
+    text = _replace(text, SHOWN, shown_section(Path(eval_dir) / "shown", budgets), card)
     text = _replace(text, PROPORTIONS, proportions_section(Path(eval_dir) / "proportions"), card)
-    text = _replace(text, DIFFUSION, diffusion_section(Path(eval_dir)), card)
+    text = _replace(text, DIFFUSION, diffusion_section(Path(eval_dir), budgets), card)
     card.write_text(_replace(text, TRAINING, training_section(card.parent), card))

@@ -43,6 +43,8 @@ OFFLINE_STRIDE = 20
 class Predictor:
     window: int
     fps: float
+    # The model is sampled with one noise for every window wherever it runs (its sidecar's `fixed_noise`).
+    fixed_noise: bool = False
 
     def predict(self, cond: np.ndarray, starts: np.ndarray) -> np.ndarray:
         """Motions (N, W, 132) for the conditions (N, W, 54) of windows whose first frames are
@@ -88,6 +90,7 @@ class DiffusionPredictor(Predictor):
     samples: int = 1
     seed: int = 0
     batch: int = 256
+    fixed_noise: bool = False
 
     def predict(self, cond: np.ndarray, starts: np.ndarray) -> np.ndarray:
         if self.samples < 1:
@@ -197,13 +200,14 @@ def load_predictor(path: str, steps: int = 50, eta: float = 0.0, seed: int = 0, 
         # in batches of 256).
         batch = 1 if meta.get("wasm_variant") == Path(path).name else DiffusionPredictor.batch
         return DiffusionPredictor(_OnnxDenoiser(session), GaussianDiffusion.of(meta["diffusion"]), meta["window"],
-                                  meta["fps"], steps, eta, samples, seed, batch)
+                                  meta["fps"], steps, eta, samples, seed, batch, meta["diffusion"].get("fixed_noise", False))
     from ..model.train import load_weights
     model, meta = load_weights(path)
     if meta["kind"] == "regression":
         return RegressionPredictor(model, meta["window"], meta["fps"])
-    return DiffusionPredictor(_TorchDenoiser(model), GaussianDiffusion.of(meta), meta["window"], meta["fps"],
-                              steps, eta, samples, seed)
+    diffusion = GaussianDiffusion.of(meta)
+    return DiffusionPredictor(_TorchDenoiser(model), diffusion, meta["window"], meta["fps"],
+                              steps, eta, samples, seed, fixed_noise=FIXED_NOISE[diffusion.prediction])
 
 
 def _sidecar_of(onnx_path: Path) -> Path:
@@ -245,11 +249,17 @@ def _to_world_6d(motion: np.ndarray, rot_c: np.ndarray) -> np.ndarray:
 NOISE_SCHEMES = ("per-frame", "per-window", "fixed")
 
 
-def default_noise(mode: str) -> str:
-    """Online, per frame (the module's docstring says why); offline, per window: blended windows of
-    independent draws average out, where shared frames' noise would correlate them (training clips,
-    10 steps: MPJPE 7.38 cm per window against 7.69 per frame, jitter alike)."""
-    return "per-frame" if mode == "online" else "per-window"
+# A model that reads its noise (an edm-model's x̂0 starts from x_t) is sampled with one noise for every
+# window, online and offline alike; the others with their mode's own (`default_noise`).
+FIXED_NOISE = {"epsilon": False, "x0": False, "edm": True}
+
+
+def default_noise(mode: str, fixed: bool = False) -> str:
+    """`fixed` for a model sampled so (`FIXED_NOISE`). Otherwise online, per frame (the module's
+    docstring says why); offline, per window: blended windows of independent draws average out, where
+    shared frames' noise would correlate them (training clips, 10 steps: MPJPE 7.38 cm per window
+    against 7.69 per frame, jitter alike)."""
+    return "fixed" if fixed else "per-frame" if mode == "online" else "per-window"
 
 
 def synthesize(predictor: Predictor, skeleton: Skeleton, track_rot: np.ndarray, track_pos: np.ndarray,
@@ -257,12 +267,11 @@ def synthesize(predictor: Predictor, skeleton: Skeleton, track_rot: np.ndarray, 
                smoothing: OneEuro | None = None, reach: bool = False, feet: FootSettings | None = None,
                contact: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Tracking (F, 3, 3, 3) rotations and (F, 3, 3) positions → local rotations (F, 22, 3, 3), root (F, 3).
-    `noise`: one of NOISE_SCHEMES; by default the mode's own
-    (`default_noise`). `smoothing` (online only): the 1€ filter on the poses, as the live page has it.
+    `noise`: one of NOISE_SCHEMES; by default the model's or its mode's own (`default_noise`). `smoothing` (online only): the 1€ filter on the poses, as the live page has it.
     `reach`: the head and wrists put at their tracking (reach.py), as the page has it. `feet`: then the
     foot stage (feet.py), frame by frame, with the contact probabilities `contact` (F, 4)
     (`contact_estimates`; None: the floor alone)."""
-    noise = noise or default_noise(mode)
+    noise = noise or default_noise(mode, predictor.fixed_noise)
     if noise not in NOISE_SCHEMES:
         raise ValueError(f"noise must be one of {', '.join(NOISE_SCHEMES)}, not {noise!r}")
     if smoothing is not None and mode != "online":

@@ -26,7 +26,8 @@ export interface Sidecar {
   fps: number;
   parameters: number;
   model: Record<string, number>;
-  diffusion?: Schedule & { default_steps: number; default_samples?: number; eta: number };
+  /** `fixed_noise`: every window starts from the same draw (inference.py's FIXED_NOISE); absent: each frame its own. */
+  diffusion?: Schedule & { default_steps: number; default_samples?: number; eta: number; fixed_noise?: boolean };
   skeleton: { fingerprint: string; offsets: number[][] };
   /** The file (beside this one) to load on WASM instead: int8 weights (export/bodiffusion/browser/quantize.py). */
   wasm_variant?: string;
@@ -85,6 +86,8 @@ export function checkSidecar(value: unknown): Sidecar {
       throw new Error(`model description: prediction must be ${PREDICTIONS.join(' or ')}, got ${JSON.stringify(d.prediction)}`);
     if (d.default_samples !== undefined && !(Number.isInteger(d.default_samples) && d.default_samples >= 1))
       throw new Error(`model description: default_samples must be a whole number ≥ 1, got ${JSON.stringify(d.default_samples)}`);
+    if (d.fixed_noise !== undefined && typeof d.fixed_noise !== 'boolean')
+      throw new Error(`model description: fixed_noise must be true or false, got ${JSON.stringify(d.fixed_noise)}`);
   }
   if (s.wasm_variant !== undefined && !(typeof s.wasm_variant === 'string' && /^[\w.-]+\.onnx$/.test(s.wasm_variant)))
     throw new Error(`model description: wasm_variant must name an .onnx file beside it, got ${JSON.stringify(s.wasm_variant)}`);
@@ -148,8 +151,10 @@ export class DiffusionModel implements MotionModel {
     if (starts.length !== batch) throw new Error(`${batch} windows need ${batch} first-frame numbers, got ${starts.length}`);
     const k = this.samples;
     if (!Number.isInteger(k) || k < 1) throw new Error(`samples must be a whole number ≥ 1, got ${k}`);
+    // A model that reads its noise gets the same draw in every window: frames numbered from each window's start.
+    const numbers = this.sidecar.diffusion!.fixed_noise ? starts.map(() => 0) : starts;
     // Sample s of every window, one after the other in one batch: x_T, then fresh noise per step when η > 0.
-    const draws = Array.from({ length: k }, (_, s) => frameNoise(this.seed, starts, this.window, this.eta > 0 ? 1 + this.steps : 1, s));
+    const draws = Array.from({ length: k }, (_, s) => frameNoise(this.seed, numbers, this.window, this.eta > 0 ? 1 + this.steps : 1, s));
     const stacked = (d: number) => concat(draws.map((sample) => sample[d]));
     const repeated = concat(Array(k).fill(cond));
     const out = await ddimSample(onnxDenoiser(this.session, this.TensorClass, this.window), this.sidecar.diffusion!, repeated,

@@ -9,10 +9,18 @@ export function wasmThreads(hardwareConcurrency: number): number {
   return Math.min(4, Math.max(1, hardwareConcurrency || 1));
 }
 
-/** The model's defaults where the address named none; on WASM one sample, so that live modes keep up. */
+/** Denoiser forwards a window (steps × samples) that the live path keeps up with on WASM: 5, at which a
+ * reading was in a pose 52 ms later (median; p95 73 ms) on a 2-core machine (BENCHMARKS.md). */
+export const WASM_FORWARDS = 5;
+
+/** The model's defaults where the address named none; on WASM no more samples than WASM_FORWARDS allows at
+ * its steps (at least one), so that live modes keep up. */
 export function initialSampling(defaults: Sampling, backend: Backend,
   asked: { steps: number | null; samples: number | null }): Sampling & { note: string } {
-  const fewer = asked.samples === null && backend === 'wasm' && defaults.samples > 1;
-  return { steps: asked.steps ?? defaults.steps, samples: fewer ? 1 : asked.samples ?? defaults.samples,
-    note: fewer ? `One sample per window on WASM (the model's default, ${defaults.samples}, costs ${defaults.samples}× as much).` : '' };
+  const steps = asked.steps ?? defaults.steps;
+  const affordable = Math.max(1, Math.floor(WASM_FORWARDS / steps));
+  const fewer = asked.samples === null && backend === 'wasm' && defaults.samples > affordable;
+  const samples = fewer ? affordable : asked.samples ?? defaults.samples;
+  return { steps, samples, note: fewer ? `${samples === 1 ? 'One sample' : `${samples} samples`} per window on WASM (the model's default, `
+    + `${defaults.samples}, costs ${steps * defaults.samples} forwards a window).` : '' };
 }

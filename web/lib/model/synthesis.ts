@@ -13,7 +13,8 @@
  * The diffusion model's noise belongs to frame numbers (export/bodiffusion/synthesis/inference.py says why):
  * online, frames are numbered from the first tracking frame (the padding gets −W … −1), so that
  * windows one frame apart share their noise where they overlap; offline, every window gets frame
- * numbers of its own, and the blend averages independent samples.
+ * numbers of its own, and the blend averages independent samples. A model that reads its noise (an
+ * edm-model, its sidecar's fixed_noise) numbers every window's frames from 0 itself (models.ts).
  */
 import { condition, type CanonicalFrame, type TrackingFrame } from '../kinematics/features';
 import { type Mat3, type Vec3, matrixTo6d, multiply, sixdToMatrix, transpose } from '../kinematics/rotations';
