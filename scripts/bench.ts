@@ -1,7 +1,8 @@
 /**
  * `npm run bench [-- --json out.json] [--threads N]`: the shipped diffusion model in Node, on
  * onnxruntime-web (WASM) and onnxruntime-node (CPU): ms per denoiser forward, ms per window at
- * 5/10/20/50 DDIM steps, and the real-time factor of streaming (causal) mode: synthesised frames
+ * 5/10/20/50 DDIM steps, a window's mean of K one-step samples run as one batch against K windows of one sample
+ * in turn, and the real-time factor of streaming (causal) mode: synthesised frames
  * per second of compute ÷ 30. Streaming runs what the built page runs on WASM on this machine
  * (web/lib/model/pageSampling.ts): its threads and its steps and samples. Where the sidecar names a
  * WASM variant (int8 weights), it is measured beside the float32 model, alternating, two rounds.
@@ -97,14 +98,27 @@ async function run(name: string, ort: typeof ortWeb, session: ortWeb.InferenceSe
     model.steps = steps;
     msPerWindow[steps] = await medianMs(() => model.predict(cond, 1, [0]), Math.max(3, Math.round(200 / steps)));
   }
+  // The mean of K one-step samples as the page runs it, one batch of K in one forward, against K one-sample windows in turn.
+  const samplesOneStep: Record<string, { batched_ms: number; one_by_one_ms: number }> = {};
+  model.steps = 1;
+  for (const k of [2, 4]) {
+    model.samples = k;
+    const batched = await medianMs(() => model.predict(cond, 1, [0]), 30);
+    model.samples = 1;
+    const oneByOne = await medianMs(async () => { for (let s = 0; s < k; s++) await model.predict(cond, 1, [s]); }, 30);
+    samplesOneStep[k] = { batched_ms: batched, one_by_one_ms: oneByOne };
+  }
   model.steps = streamed.steps;  // streaming: what the page runs on WASM
   model.samples = streamed.samples;
   const frames = Math.min(recording.frames, 90);
   const start = performance.now();
   for (let f = 0; f < frames; f++) await synthesizeLatest(model, defaultSkeleton, recording.tracking.slice(Math.max(0, f - w), f + 1));
   const seconds = (performance.now() - start) / 1000;
-  const result = { ms_per_forward: msPerForward, ms_per_window: msPerWindow, realtime_factor: frames / seconds / sidecar.fps };
-  console.log(`${name.padEnd(6)} forward ${msPerForward.toFixed(2)} ms | window ${STEPS.map((s) => `${s}: ${msPerWindow[s].toFixed(1)}`).join(', ')} ms | streaming at ${model.steps} steps × ${model.samples} samples: ${result.realtime_factor.toFixed(2)}× real time`);
+  const result = { ms_per_forward: msPerForward, ms_per_window: msPerWindow, samples_one_step: samplesOneStep,
+    realtime_factor: frames / seconds / sidecar.fps };
+  console.log(`${name.padEnd(6)} forward ${msPerForward.toFixed(2)} ms | window ${STEPS.map((s) => `${s}: ${msPerWindow[s].toFixed(1)}`).join(', ')} ms | `
+    + `1 step, K samples in one batch / one by one: ${Object.entries(samplesOneStep).map(([k, r]) => `${k}: ${r.batched_ms.toFixed(1)} / ${r.one_by_one_ms.toFixed(1)}`).join(', ')} ms | `
+    + `streaming at ${model.steps} steps × ${model.samples} samples: ${result.realtime_factor.toFixed(2)}× real time`);
   return result;
 }
 

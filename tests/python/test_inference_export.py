@@ -180,6 +180,20 @@ def test_export_matches_torch_and_describes_itself(exported):
     assert model.graph.input[0].type.tensor_type.shape.dim[0].dim_param  # dynamic batch
 
 
+def test_a_re_export_keeps_the_contact_model_its_sidecar_named(tmp_path):
+    save_untrained(tmp_path / "ck.safetensors", "regression", MODEL_CONFIGS["tiny"])
+    out = tmp_path / "models"
+    out.mkdir()
+    (out / "contact.onnx").write_bytes(b"x" * 3)
+    (out / "contact.json").write_text("{}")
+    (out / "regression.json").write_text(json.dumps({"contact_model": "contact.onnx"}))
+    json_path = export_model(tmp_path / "ck.safetensors", out)[1]
+    side = json.loads(json_path.read_text())
+    assert side["contact_model"] == "contact.onnx" and [f["name"] for f in side["files"]["wasm"]][1:] == ["contact.json", "contact.onnx"]
+    (out / "contact.onnx").unlink()  # gone: no longer named
+    assert "contact_model" not in json.loads(export_model(tmp_path / "ck.safetensors", out)[1].read_text())
+
+
 def test_wasm_variant_quantises_the_blocks_and_keeps_the_ends_float(exported, tmp_path):
     import shutil
 

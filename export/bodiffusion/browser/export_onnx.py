@@ -80,8 +80,16 @@ def export_model(checkpoint: str | Path, out_dir: str | Path, name: str | None =
                           dynamic_shapes=tuple(dynamic.values()), external_data=False)
         diff = verify(model, tmp_path, kind, window)
         onnx_path.write_bytes(tmp_path.read_bytes())
-    write_sidecar(json_path, sidecar(meta, name))
+    write_sidecar(json_path, {**sidecar(meta, name), **_kept_contact_model(json_path)})
     return onnx_path, json_path, diff
+
+
+def _kept_contact_model(json_path: Path) -> dict:
+    """The contact model that the sidecar being replaced names, where it is still beside it: a body model
+    re-exported keeps the foot stage's estimator (`contact export` names it)."""
+    old = json.loads(json_path.read_text()) if json_path.exists() else {}
+    contact = old.get("contact_model")
+    return {"contact_model": contact} if contact and (json_path.parent / contact).exists() else {}
 
 
 def files_by_backend(meta: dict, folder: Path) -> dict:
