@@ -89,6 +89,7 @@ async function run(name: string, ort: typeof ortWeb, session: ortWeb.InferenceSe
   const model = new DiffusionModel(session, ort.Tensor, sidecar);
   const w = sidecar.window;
   const cond = new Float32Array(w * 54).fill(0.1);
+  const windowFrames = (first: number) => Array.from({ length: w }, (_, i) => first + i);  // one window's frame numbers
   const feed = { x_t: new ort.Tensor('float32', new Float32Array(w * 132), [1, w, 132]),
     timestep: new ort.Tensor('float32', Float32Array.of(500), [1]), cond: new ort.Tensor('float32', cond, [1, w, 54]) };
   const msPerForward = await medianMs(() => session.run(feed), 50);
@@ -96,16 +97,16 @@ async function run(name: string, ort: typeof ortWeb, session: ortWeb.InferenceSe
   model.samples = 1;  // per window: one sample, the paper's protocol
   for (const steps of STEPS) {
     model.steps = steps;
-    msPerWindow[steps] = await medianMs(() => model.predict(cond, 1, [0]), Math.max(3, Math.round(200 / steps)));
+    msPerWindow[steps] = await medianMs(() => model.predict(cond, 1, windowFrames(0)), Math.max(3, Math.round(200 / steps)));
   }
   // The mean of K one-step samples as the page runs it, one batch of K in one forward, against K one-sample windows in turn.
   const samplesOneStep: Record<string, { batched_ms: number; one_by_one_ms: number }> = {};
   model.steps = 1;
   for (const k of [2, 4]) {
     model.samples = k;
-    const batched = await medianMs(() => model.predict(cond, 1, [0]), 30);
+    const batched = await medianMs(() => model.predict(cond, 1, windowFrames(0)), 30);
     model.samples = 1;
-    const oneByOne = await medianMs(async () => { for (let s = 0; s < k; s++) await model.predict(cond, 1, [s]); }, 30);
+    const oneByOne = await medianMs(async () => { for (let s = 0; s < k; s++) await model.predict(cond, 1, windowFrames(s * w)); }, 30);
     samplesOneStep[k] = { batched_ms: batched, one_by_one_ms: oneByOne };
   }
   model.steps = streamed.steps;  // streaming: what the page runs on WASM
@@ -118,7 +119,7 @@ async function run(name: string, ort: typeof ortWeb, session: ortWeb.InferenceSe
     realtime_factor: frames / seconds / sidecar.fps };
   console.log(`${name.padEnd(6)} forward ${msPerForward.toFixed(2)} ms | window ${STEPS.map((s) => `${s}: ${msPerWindow[s].toFixed(1)}`).join(', ')} ms | `
     + `1 step, K samples in one batch / one by one: ${Object.entries(samplesOneStep).map(([k, r]) => `${k}: ${r.batched_ms.toFixed(1)} / ${r.one_by_one_ms.toFixed(1)}`).join(', ')} ms | `
-    + `streaming at ${model.steps} steps × ${model.samples} samples: ${result.realtime_factor.toFixed(2)}× real time`);
+    + `streaming at ${model.steps} step${model.steps === 1 ? '' : 's'} × ${model.samples} sample${model.samples === 1 ? '' : 's'}: ${result.realtime_factor.toFixed(2)}× real time`);
   return result;
 }
 

@@ -306,9 +306,11 @@ def build_parser() -> argparse.ArgumentParser:
     ev.add_argument("--seed", type=int, default=0, help="seed of the starting noise")
     ev.add_argument("--mode", choices=["offline", "online"], default="offline")
     ev.add_argument("--samples", type=int, default=1, help="diffusion: each window the mean of N DDIM samples")
-    ev.add_argument("--noise", choices=["per-frame", "per-window", "fixed"],
-                    help="diffusion: each frame its own noise in every window holding it, a draw per window, or "
-                         "the same draw for every window (default: per frame online, per window offline, as the page)")
+    ev.add_argument("--noise", choices=["per-frame", "per-window", "fixed", "constant"],
+                    help="diffusion: each frame its own noise in every window holding it, a draw per window, the same "
+                         "draw for every window, or one noise pose for every frame of every window (default: the page's — "
+                         "per frame online, per window offline; a model whose sidecar says fixed_noise: fixed online, "
+                         "constant offline)")
     ev.add_argument("--smoothing", choices=["none", "one-euro"], default="none",
                     help="online: the live page's 1€ filter on the poses (default none, the paper's protocol)")
     ev.add_argument("--reach", action="store_true",

@@ -97,7 +97,7 @@ describe('demo page on WASM', () => {
     expect(hud).toMatch(/denoiser\s+\d+\.\d+ ms \/ call/);
     expect(hud).toMatch(/window\s+\d+\.\d+ ms/);
     const { steps, samples } = onWasm;  // the model's own default, as many samples as WASM affords
-    expect(hud).toMatch(new RegExp(`model\\s+BoDiffusion, ${steps} steps × ${samples} sample${samples === 1 ? '' : 's'}, IK\\n`));
+    expect(hud).toMatch(new RegExp(`model\\s+BoDiffusion, ${steps} step${steps === 1 ? '' : 's'} × ${samples} sample${samples === 1 ? '' : 's'}, IK\\n`));
   });
 
   it('shows the synthesis\'s jitter over consecutive frames, though this page draws fewer than 30 a second', async () => {
@@ -231,7 +231,7 @@ describe('live path (a recording replayed as a live stream)', () => {
     expect(lost.state[1]).toBe('neutral');
     expect(finite(lost.pose)).toBe(true);
     expect(await page.locator('#hud pre').textContent()).toMatch(/LOST: left hand neutral/);
-    expect(await page.locator('#hud pre').textContent()).toMatch(/model\s+BoDiffusion, \d+ steps × \d+ samples?, 1€ filter, IK\n/);  // both on by default
+    expect(await page.locator('#hud pre').textContent()).toMatch(/model\s+BoDiffusion, \d+ steps? × \d+ samples?, 1€ filter, IK\n/);  // both on by default
     await page.evaluate(() => api().dropJoint(1, false));
     await page.waitForTimeout(800);
     const back = await page.evaluate(() => api().live());

@@ -16,7 +16,8 @@ from bodiffusion.evaluation.metrics import clip_sums, summarise
 from bodiffusion.model.dit import MODEL_CONFIGS
 from bodiffusion.model.noise import frame_noise
 from bodiffusion.model.train import read_checkpoint, save_checkpoint, save_untrained
-from bodiffusion.synthesis.inference import FIXED_NOISE, StandingPredictor, default_noise, load_predictor, synthesize
+from bodiffusion.synthesis.inference import (FIXED_NOISE, StandingPredictor, default_noise, load_predictor, numbered,
+                                            synthesize)
 
 from test_dataset_cli import folder
 
@@ -62,9 +63,10 @@ def test_frame_noise_is_standard_normal():
 
 
 class _RecordingPredictor(StandingPredictor):
-    def predict(self, cond, starts):
-        self.starts = np.asarray(starts)
-        return super().predict(cond, starts)
+    def predict(self, cond, frames):
+        self.frames = np.asarray(frames)
+        self.starts = self.frames[:, 0]
+        return super().predict(cond, frames)
 
 
 @pytest.mark.parametrize("mode,noise,expected", [
@@ -72,6 +74,7 @@ class _RecordingPredictor(StandingPredictor):
     ("offline", "per-frame", np.array([0, 20, 40, 59])),
     ("online", "per-window", np.arange(100) * 41),  # disjoint: every window its own noise
     ("online", "fixed", np.zeros(100)),  # every window the same draw
+    ("offline", "constant", np.zeros(4)),  # and every frame of it the same noise
     ("offline", None, np.arange(4) * 41),  # the modes' own: per window offline
     ("online", None, np.arange(100) - 40),  # and per frame online
 ])
@@ -80,7 +83,9 @@ def test_synthesis_numbers_the_frames_of_its_windows(mode, noise, expected):
     predictor = _RecordingPredictor()
     synthesize(predictor, SKELETON, *tracked_from_pose(SKELETON, local, root), mode, noise)
     np.testing.assert_array_equal(predictor.starts, expected)
-    with pytest.raises(ValueError, match="noise must be one of per-frame, per-window, fixed"):
+    frames = predictor.frames
+    np.testing.assert_array_equal(frames[:, -1] - frames[:, 0], 0 if noise == "constant" else 40)
+    with pytest.raises(ValueError, match="noise must be one of per-frame, per-window, fixed, constant"):
         synthesize(predictor, SKELETON, *tracked_from_pose(SKELETON, local, root), mode, "shared")
 
 
@@ -91,8 +96,13 @@ def test_a_model_that_reads_its_noise_gets_one_draw_for_every_window(mode):
     predictor = _RecordingPredictor()
     predictor.fixed_noise = FIXED_NOISE["edm"]
     synthesize(predictor, SKELETON, *tracked_from_pose(SKELETON, local, root), mode)
-    assert len(predictor.starts) > 1 and not predictor.starts.any()
-    assert default_noise(mode, fixed=True) == "fixed" and not FIXED_NOISE["x0"] and not FIXED_NOISE["epsilon"]
+    assert len(predictor.frames) > 1
+    if mode == "online":  # each window's frames numbered from 0 (`fixed`)
+        np.testing.assert_array_equal(predictor.frames, np.broadcast_to(np.arange(41), predictor.frames.shape))
+    else:  # offline every frame of a window is drawn: one noise pose for all of them (`constant`)
+        assert not predictor.frames.any()
+    assert default_noise(mode, fixed=True) == ("fixed" if mode == "online" else "constant")
+    assert not FIXED_NOISE["x0"] and not FIXED_NOISE["epsilon"]
 
 
 def test_diffusion_samples_depend_on_frame_numbers_not_on_batching(tmp_path):
@@ -101,14 +111,14 @@ def test_diffusion_samples_depend_on_frame_numbers_not_on_batching(tmp_path):
     for p in predictor.denoiser.module.parameters():  # away from adaLN-Zero's all-zero output
         torch.nn.init.normal_(p, std=0.05, generator=torch.Generator().manual_seed(p.numel()))
     cond = np.repeat(np.random.default_rng(0).normal(size=(1, 41, 54)).astype(np.float32), 3, axis=0)
-    batched = predictor.predict(cond, np.array([5, 5, 46]))
+    batched = predictor.predict(cond, numbered(np.array([5, 5, 46]), 41))
     assert np.abs(batched[1] - batched[0]).max() < 1e-6  # the same frames: the same sample
     assert np.abs(batched[2] - batched[0]).max() > 1e-3  # other frames: another sample
     predictor.batch = 1
-    np.testing.assert_allclose(predictor.predict(cond, np.array([5, 5, 46])), batched, rtol=1e-4, atol=1e-4)
+    np.testing.assert_allclose(predictor.predict(cond, numbered(np.array([5, 5, 46]), 41)), batched, rtol=1e-4, atol=1e-4)
     # The mean of samples: sample s draws from (seed, s, frame), sample 0 is the single sample.
     predictor.samples = 3
-    mean = predictor.predict(cond[:1], np.array([5]))
+    mean = predictor.predict(cond[:1], numbered(np.array([5]), 41))
     draws = [torch.stack([frame_noise(0, np.arange(5, 46)[None], 4, s)[i, 0] for i in range(4)]) for s in range(3)]
     alone = [predictor.diffusion.ddim_sample(predictor.denoiser, torch.from_numpy(cond[:1]), 3, 0.5, noise=d[:1],
                                              step_noise=list(d[1:, None])).numpy() for d in draws]
@@ -117,7 +127,7 @@ def test_diffusion_samples_depend_on_frame_numbers_not_on_batching(tmp_path):
     assert np.abs(alone[1] - alone[0]).max() > 1e-3
     predictor.samples = 0
     with pytest.raises(ValueError, match="samples must be at least 1"):
-        predictor.predict(cond, np.array([5, 5, 46]))
+        predictor.predict(cond, numbered(np.array([5, 5, 46]), 41))
 
 
 def test_metrics_of_a_perfect_and_an_offset_prediction():
@@ -235,10 +245,10 @@ def test_the_wasm_variant_runs_each_window_alone_as_the_page(exported, tmp_path)
     rng = np.random.default_rng(1)
     cond = rng.normal(size=(2, 41, 54)).astype(np.float32)
     cond[1] *= 4  # a neighbour of wider range
-    alone = predictor.predict(cond[:1], np.array([0]))
-    np.testing.assert_array_equal(predictor.predict(cond, np.array([0, 60]))[:1], alone)
+    alone = predictor.predict(cond[:1], numbered(np.array([0]), 41))
+    np.testing.assert_array_equal(predictor.predict(cond, numbered(np.array([0, 60]), 41))[:1], alone)
     predictor.batch = 2
-    assert np.abs(predictor.predict(cond, np.array([0, 60]))[:1] - alone).max() > 1e-4
+    assert np.abs(predictor.predict(cond, numbered(np.array([0, 60]), 41))[:1] - alone).max() > 1e-4
     (tmp_path / "other.int8.onnx").write_bytes(out.read_bytes())
     with pytest.raises(FileNotFoundError, match="no sidecar"):
         load_predictor(str(tmp_path / "other.int8.onnx"))

@@ -66,30 +66,34 @@ describe('DDIM sampler', () => {
   });
 
   it('gives every numbered frame its own noise, the same in every window that holds it', () => {
-    const [a, b] = frameNoise(3, [0, 1], 4, 2);
+    const [a, b] = frameNoise(3, [0, 1, 2, 3, 1, 2, 3, 4], 2);  // two windows of 4 frames, one frame apart
     const frame = (z: Float32Array, window: number, i: number) => Array.from(z.subarray((window * 4 + i) * 132, (window * 4 + i + 1) * 132));
     for (const z of [a, b]) for (let i = 0; i < 3; i++) expect(frame(z, 1, i)).toEqual(frame(z, 0, i + 1));
     expect(frame(a, 0, 1)).not.toEqual(frame(a, 0, 0));
     expect(frame(a, 0, 0)).not.toEqual(frame(b, 0, 0));  // the step draws differ from x_T
-    expect(frameNoise(4, [0], 4, 1)[0]).not.toEqual(frameNoise(3, [0], 4, 1)[0]);
+    expect(frameNoise(4, [0], 1)[0]).not.toEqual(frameNoise(3, [0], 1)[0]);
+    expect(frameNoise(3, [0], 1, 1)[0]).not.toEqual(frameNoise(3, [0], 1)[0]);  // another sample, another draw
   });
 
   it('draws the same frame noise as Python', () => {
     const fx = sampler.frame_noise;
     // Windows of one frame each: draw d of frame f is values[d][f].
-    const ours = frameNoise(fx.seed, fx.frames, 1, fx.draws, fx.sample);
+    const ours = frameNoise(fx.seed, fx.frames, fx.draws, fx.sample);
     const expected = fx.values.map((draw) => draw.flat());
     const worst = ours.reduce((m, z, d) => z.reduce((w, v, i) => Math.max(w, Math.abs(v - expected[d][i])), m), 0);
     expect(worst).toBeLessThan(1e-8);  // the fixture's 9-decimal rounding: the same float32 values
   });
 
   it('draws standard normal frame noise', () => {
-    const [z] = frameNoise(0, Array.from({ length: 200 }, (_, i) => i - 100), 1, 1);
+    const [z] = frameNoise(0, Array.from({ length: 200 }, (_, i) => i - 100), 1);
     const mean = z.reduce((a, b) => a + b, 0) / z.length;
     const variance = z.reduce((a, b) => a + (b - mean) ** 2, 0) / z.length;
     expect(Math.abs(mean)).toBeLessThan(0.02);
     expect(Math.abs(variance - 1)).toBeLessThan(0.03);
   });
+
+  /** The frame numbers of windows of the fixture's length whose first frames are `starts`. */
+  const numbers = (starts: number[]) => starts.flatMap((s) => Array.from({ length: sidecar.window }, (_, i) => s + i));
 
   it('samples a window from its frames\' noise: online, batched or one frame at a time, alike', async () => {
     const bytes = readFileSync(join(__dirname, '../fixtures', sampler.model));
@@ -105,33 +109,28 @@ describe('DDIM sampler', () => {
     cond.set(one, one.length);
     const half = (out: Float32Array) => [out.subarray(0, out.length / 2), out.subarray(out.length / 2)];
     const worst = (a: Float32Array, b: Float32Array) => a.reduce((m, v, i) => Math.max(m, Math.abs(v - b[i])), 0);
-    const [a, b] = half(await model.predict(cond, 2, [5, 46]));
+    const [a, b] = half(await model.predict(cond, 2, numbers([5, 46])));
     expect(worst(a, b)).toBeGreaterThan(1e-3);
-    const [c, d] = half(await model.predict(cond, 2, [5, 5]));
+    const [c, d] = half(await model.predict(cond, 2, numbers([5, 5])));
     expect(worst(c, d)).toBeLessThan(1e-6);
     expect(worst(a, c)).toBeLessThan(1e-6);
-    await expect(model.predict(cond, 2, [5])).rejects.toThrow(/2 windows need 2 first-frame numbers/);
-    // The mean of samples: sample s is DDIM from frameNoise(seed, starts, W, draws, s).
+    await expect(model.predict(cond, 2, numbers([5]))).rejects.toThrow(/2 windows need 82 frame numbers, got 41/);
+    // The mean of samples: sample s is DDIM from frameNoise(seed, the window's frame numbers, draws, s).
     model.samples = 3;
-    const [mean] = half(await model.predict(cond, 2, [5, 46]));
+    const [mean] = half(await model.predict(cond, 2, numbers([5, 46])));
     const denoise = onnxDenoiser(session, ort.Tensor, sidecar.window);
     const alone = await Promise.all([0, 1, 2].map((s) => {
-      const z = frameNoise(3, [5], sidecar.window, 4, s);
+      const z = frameNoise(3, numbers([5]), 4, s);
       return ddimSample(denoise, checkSidecar(sidecar).diffusion!, one, 1, { steps: 3, eta: 0.5, noise: z[0], stepNoise: (k) => z[k + 1] });
     }));
     expect(worst(alone[0], a)).toBeLessThan(1e-5);
     expect(worst(alone[1], alone[0])).toBeGreaterThan(1e-3);
     expect(worst(mean, alone[0].map((v, i) => (v + alone[1][i] + alone[2][i]) / 3))).toBeLessThan(1e-5);
     model.samples = 0;
-    await expect(model.predict(cond, 2, [5, 46])).rejects.toThrow(/samples must be a whole number ≥ 1/);
-    // A model that reads its noise (fixed_noise) starts every window from the draw of frames 0 … W − 1.
-    const fixed = new DiffusionModel(session, ort.Tensor, checkSidecar({ ...sidecar, diffusion: { ...sidecar.diffusion, fixed_noise: true } }), 3);
-    Object.assign(fixed, { steps: 3, eta: 0.5, samples: 3 });
-    const [e, g] = half(await fixed.predict(cond, 2, [5, 46]));
-    expect(worst(e, g)).toBeLessThan(1e-6);
-    model.samples = 3;
-    const [zero] = half(await model.predict(cond, 2, [0, 0]));
-    expect(worst(e, zero)).toBeLessThan(1e-6);
+    await expect(model.predict(cond, 2, numbers([5, 46]))).rejects.toThrow(/samples must be a whole number ≥ 1/);
+    // A model that reads its noise says so (synthesis.ts then numbers its windows' frames alike).
+    expect(model.fixedNoise).toBe(false);
+    expect(new DiffusionModel(session, ort.Tensor, checkSidecar({ ...sidecar, diffusion: { ...sidecar.diffusion, fixed_noise: true } })).fixedNoise).toBe(true);
     expect(() => checkSidecar({ ...sidecar, diffusion: { ...sidecar.diffusion, fixed_noise: 'yes' } }))
       .toThrow(/fixed_noise must be true or false, got "yes"/);
     model.samples = 1;  // the streams below: one sample each

@@ -17,7 +17,7 @@ import torch
 
 from ..browser.export_onnx import random_inputs
 from ..model.diffusion import GaussianDiffusion
-from ..synthesis.inference import DiffusionPredictor, _OnnxDenoiser
+from ..synthesis.inference import DiffusionPredictor, _OnnxDenoiser, numbered
 
 STEPS = (5, 10, 20, 50)
 
@@ -44,7 +44,7 @@ def bench_model(onnx_path: Path, window: int, threads: int, repeats: int) -> dic
     predictor = DiffusionPredictor(_OnnxDenoiser(session), GaussianDiffusion(), window, 30.0)  # timing only
     for steps in STEPS:
         predictor.steps = steps
-        out[f"ms_per_window_{steps}"] = _median_ms(lambda: predictor.predict(cond, np.zeros(1, int)), max(3, repeats // steps))
+        out[f"ms_per_window_{steps}"] = _median_ms(lambda: predictor.predict(cond, numbered(np.zeros(1, int), window)), max(3, repeats // steps))
     return out
 
 

@@ -61,7 +61,8 @@ def _label(report: dict, names: dict = NAMES) -> str:
     if report.get("steps"):
         label += f", {_setting(report)}"
     if report.get("noise") and report["noise"] != default_noise(report["mode"], report.get("fixed_noise") or False):
-        label += {"per-window": ", a noise draw per window", "fixed": ", one noise for every window"}.get(report["noise"], ", noise per frame")
+        label += {"per-window": ", a noise draw per window", "fixed": ", one noise for every window",
+                  "constant": ", one noise pose for every frame"}.get(report["noise"], ", noise per frame")
     if report.get("smoothing"):
         label += ", 1€ filter"
     if report.get("reach"):

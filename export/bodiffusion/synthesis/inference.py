@@ -46,14 +46,19 @@ class Predictor:
     # The model is sampled with one noise for every window wherever it runs (its sidecar's `fixed_noise`).
     fixed_noise: bool = False
 
-    def predict(self, cond: np.ndarray, starts: np.ndarray) -> np.ndarray:
-        """Motions (N, W, 132) for the conditions (N, W, 54) of windows whose first frames are
-        numbered `starts` (N,); a model that samples takes each frame's noise from its number."""
+    def predict(self, cond: np.ndarray, frames: np.ndarray) -> np.ndarray:
+        """Motions (N, W, 132) for the conditions (N, W, 54) of windows whose frames are numbered
+        `frames` (N, W); a model that samples takes each frame's noise from its number."""
         raise NotImplementedError
 
 
-def _batched(fn, cond: np.ndarray, starts: np.ndarray, batch: int) -> np.ndarray:
-    return np.concatenate([fn(cond[i:i + batch], starts[i:i + batch]) for i in range(0, len(cond), batch)]) \
+def numbered(starts: np.ndarray, window: int) -> np.ndarray:
+    """The frame numbers (N, W) of windows whose first frames are numbered `starts` (N,)."""
+    return np.asarray(starts)[:, None] + np.arange(window)
+
+
+def _batched(fn, cond: np.ndarray, frames: np.ndarray, batch: int) -> np.ndarray:
+    return np.concatenate([fn(cond[i:i + batch], frames[i:i + batch]) for i in range(0, len(cond), batch)]) \
         if len(cond) else np.zeros((0, cond.shape[1], POSE_DIM), np.float32)
 
 
@@ -92,20 +97,19 @@ class DiffusionPredictor(Predictor):
     batch: int = 256
     fixed_noise: bool = False
 
-    def predict(self, cond: np.ndarray, starts: np.ndarray) -> np.ndarray:
+    def predict(self, cond: np.ndarray, frames: np.ndarray) -> np.ndarray:
         if self.samples < 1:
             raise ValueError(f"samples must be at least 1, got {self.samples}")
         draws = 1 + self.steps if self.eta > 0 else 1  # x_T, then fresh noise for every step
         k = self.samples
 
-        def run(c, first):
-            frames = first[:, None] + np.arange(c.shape[1])
-            noise = torch.cat([frame_noise(self.seed, frames, draws, s) for s in range(k)], dim=1)  # samples × windows
+        def run(c, numbers):
+            noise = torch.cat([frame_noise(self.seed, numbers, draws, s) for s in range(k)], dim=1)  # samples × windows
             x = self.diffusion.ddim_sample(self.denoiser, torch.from_numpy(c.astype(np.float32)).repeat(k, 1, 1),
                                            self.steps, self.eta, noise=noise[0], step_noise=list(noise[1:]))
             return x.reshape(k, len(c), *x.shape[1:]).mean(dim=0).numpy()
         with torch.no_grad():
-            return _batched(run, cond, np.asarray(starts), max(1, self.batch // k))
+            return _batched(run, cond, np.asarray(frames), max(1, self.batch // k))
 
 
 @dataclass
@@ -115,14 +119,14 @@ class RegressionPredictor(Predictor):
     fps: float
     batch: int = 256
 
-    def predict(self, cond: np.ndarray, starts: np.ndarray) -> np.ndarray:
+    def predict(self, cond: np.ndarray, frames: np.ndarray) -> np.ndarray:
         def run(c, _):
             c = c.astype(np.float32)
             if isinstance(self.model, torch.nn.Module):
                 return self.model(torch.from_numpy(c)).numpy()
             return self.model.run(["motion"], {"cond": c})[0]
         with torch.no_grad():
-            return _batched(run, cond, np.asarray(starts), self.batch)
+            return _batched(run, cond, np.asarray(frames), self.batch)
 
 
 @dataclass
@@ -133,7 +137,7 @@ class StandingPredictor(Predictor):
     window: int = 41
     fps: float = 30.0
 
-    def predict(self, cond: np.ndarray, starts: np.ndarray) -> np.ndarray:
+    def predict(self, cond: np.ndarray, frames: np.ndarray) -> np.ndarray:
         local = np.broadcast_to(np.eye(3), cond.shape[:2] + (NUM_JOINTS, 3, 3)).copy()
         local[..., 16, :, :] = axis_rotation("Z", np.deg2rad(-75.0))  # left upper arm down
         local[..., 17, :, :] = axis_rotation("Z", np.deg2rad(75.0))
@@ -245,21 +249,27 @@ def _to_world_6d(motion: np.ndarray, rot_c: np.ndarray) -> np.ndarray:
 # per-frame: each frame its own noise, the same in every window holding it; per-window: each window a draw of
 # its own; fixed: every window the same draw (its frames numbered from the window's start), so that an
 # online model that reads its noise gives one sample's body throughout, where a noise that moves with the
-# frames makes it jitter (EDM-model, validation subset, as shown: jitter 0.91 against 1.31 per frame).
-NOISE_SCHEMES = ("per-frame", "per-window", "fixed")
+# frames makes it jitter (EDM-model, validation subset, as shown: jitter 0.91 against 1.31 per frame);
+# constant: one noise pose for every frame of every window, so that nothing in the noise moves along a
+# window either — what offline windows, every frame of which is drawn, need from such a model.
+NOISE_SCHEMES = ("per-frame", "per-window", "fixed", "constant")
 
 
 # A model that reads its noise (an edm-model's x̂0 starts from x_t) is sampled with one noise for every
-# window, online and offline alike; the others with their mode's own (`default_noise`).
+# window; the others with their mode's own (`default_noise`).
 FIXED_NOISE = {"epsilon": False, "x0": False, "edm": True}
 
 
 def default_noise(mode: str, fixed: bool = False) -> str:
-    """`fixed` for a model sampled so (`FIXED_NOISE`). Otherwise online, per frame (the module's
-    docstring says why); offline, per window: blended windows of independent draws average out, where
-    shared frames' noise would correlate them (training clips, 10 steps: MPJPE 7.38 cm per window
-    against 7.69 per frame, jitter alike)."""
-    return "fixed" if fixed else "per-frame" if mode == "online" else "per-window"
+    """For a model sampled with one noise (`FIXED_NOISE`): online `fixed`, offline `constant` (EDM-model,
+    2 370 steps, validation subset, offline, 1 step × 2 samples: jitter 3.47 fixed, 1.17 constant, MPJPE
+    4.46 / 4.49 cm; online as shown fixed is the better body, 4.69 against 4.76 cm). Otherwise online,
+    per frame (the module's docstring says why); offline, per window: blended windows of independent draws
+    average out, where shared frames' noise would correlate them (training clips, 10 steps: MPJPE 7.38 cm
+    per window against 7.69 per frame, jitter alike)."""
+    if fixed:
+        return "fixed" if mode == "online" else "constant"
+    return "per-frame" if mode == "online" else "per-window"
 
 
 def synthesize(predictor: Predictor, skeleton: Skeleton, track_rot: np.ndarray, track_pos: np.ndarray,
@@ -288,9 +298,10 @@ def synthesize(predictor: Predictor, skeleton: Skeleton, track_rot: np.ndarray, 
     else:
         raise ValueError(f"mode must be offline or online, not {mode!r}")
     # Frames are numbered from the first tracking frame (the padding gets −W … −1).
-    starts = {"per-frame": ends - w + 1 - pad, "per-window": np.arange(len(ends)) * w, "fixed": np.zeros(len(ends), np.int64)}[noise]
+    numbers = np.zeros((len(ends), w), np.int64) if noise == "constant" else numbered(
+        {"per-frame": ends - w + 1 - pad, "per-window": np.arange(len(ends)) * w, "fixed": np.zeros(len(ends), np.int64)}[noise], w)
     cond, rot_c = _window_conditions(rot, pos, predictor.fps, ends, w)
-    world = _to_world_6d(predictor.predict(cond, starts), rot_c)
+    world = _to_world_6d(predictor.predict(cond, numbers), rot_c)
     if mode == "online":
         six = world[:, -1] if smoothing is None else smooth_sequence(world[:, -1], predictor.fps, smoothing)
     else:

@@ -27,11 +27,11 @@ function frameValues(key: number, count: number): Float32Array {
 }
 
 /**
- * For windows of `window` frames starting at frame numbers `starts`, `draws` arrays of B·W·132
- * standard normal values: a frame's depend on (seed, sample, frame number) only, so they are the
- * same in every window and batch that holds it (export/bodiffusion/synthesis/inference.py says why).
+ * For frames numbered `numbers` (B·W of them: each window's frames in turn), `draws` arrays of B·W·132
+ * standard normal values: a frame's depend on (seed, sample, frame number) only, so they are the same in
+ * every window and batch that holds it (export/bodiffusion/synthesis/inference.py says why).
  */
-export function frameNoise(seed: number, starts: number[], window: number, draws: number, sample = 0): Float32Array[] {
+export function frameNoise(seed: number, numbers: ArrayLike<number>, draws: number, sample = 0): Float32Array[] {
   const stream = mix32(mix32(seed) + sample);
   const perFrame = new Map<number, Float32Array>();
   const of = (f: number) => {
@@ -40,10 +40,8 @@ export function frameNoise(seed: number, starts: number[], window: number, draws
     return z;
   };
   return Array.from({ length: draws }, (_, d) => {
-    const out = new Float32Array(starts.length * window * POSE_DIM);
-    starts.forEach((s, b) => {
-      for (let i = 0; i < window; i++) out.set(of(s + i).subarray(d * POSE_DIM, (d + 1) * POSE_DIM), (b * window + i) * POSE_DIM);
-    });
+    const out = new Float32Array(numbers.length * POSE_DIM);
+    for (let i = 0; i < numbers.length; i++) out.set(of(numbers[i]).subarray(d * POSE_DIM, (d + 1) * POSE_DIM), i * POSE_DIM);
     return out;
   });
 }

@@ -26,7 +26,8 @@ export interface Sidecar {
   fps: number;
   parameters: number;
   model: Record<string, number>;
-  /** `fixed_noise`: every window starts from the same draw (inference.py's FIXED_NOISE); absent: each frame its own. */
+  /** `fixed_noise`: the model reads its noise, so every window starts from the same draw (inference.py's
+   * FIXED_NOISE; synthesis.ts numbers the frames); absent: each frame its own. */
   diffusion?: Schedule & { default_steps: number; default_samples?: number; eta: number; fixed_noise?: boolean };
   skeleton: { fingerprint: string; offsets: number[][] };
   /** The file (beside this one) to load on WASM instead: int8 weights (export/bodiffusion/browser/quantize.py). */
@@ -127,6 +128,7 @@ export class DiffusionModel implements MotionModel {
   eta: number;
   /** Each window's motion is the mean of this many samples (export/bodiffusion/synthesis/inference.py). */
   samples: number;
+  readonly fixedNoise: boolean;
 
   /** The same seed, frame numbers and conditions give the same motion. */
   constructor(private readonly session: InferenceSession, private readonly TensorClass: TensorCtor,
@@ -136,25 +138,24 @@ export class DiffusionModel implements MotionModel {
     this.steps = sidecar.diffusion!.default_steps;
     this.eta = sidecar.diffusion!.eta;
     this.samples = sidecar.diffusion!.default_samples ?? 1;
+    this.fixedNoise = sidecar.diffusion!.fixed_noise ?? false;
   }
 
   /** Motions for `batch` windows: the mean of the samples. */
-  async predict(cond: Float32Array, batch: number, starts: number[]): Promise<Float32Array> {
-    const all = await this.predictSamples(cond, batch, starts);
+  async predict(cond: Float32Array, batch: number, frames: ArrayLike<number>): Promise<Float32Array> {
+    const all = await this.predictSamples(cond, batch, frames);
     const mean = new Float32Array(all[0].length);
     for (const sample of all) for (let i = 0; i < mean.length; i++) mean[i] += sample[i] / all.length;
     return mean;
   }
 
   /** Each of the `samples` motions for `batch` windows, not averaged (the page's spread view draws them). */
-  async predictSamples(cond: Float32Array, batch: number, starts: number[]): Promise<Float32Array[]> {
-    if (starts.length !== batch) throw new Error(`${batch} windows need ${batch} first-frame numbers, got ${starts.length}`);
+  async predictSamples(cond: Float32Array, batch: number, frames: ArrayLike<number>): Promise<Float32Array[]> {
+    if (frames.length !== batch * this.window) throw new Error(`${batch} windows need ${batch * this.window} frame numbers, got ${frames.length}`);
     const k = this.samples;
     if (!Number.isInteger(k) || k < 1) throw new Error(`samples must be a whole number ≥ 1, got ${k}`);
-    // A model that reads its noise gets the same draw in every window: frames numbered from each window's start.
-    const numbers = this.sidecar.diffusion!.fixed_noise ? starts.map(() => 0) : starts;
     // Sample s of every window, one after the other in one batch: x_T, then fresh noise per step when η > 0.
-    const draws = Array.from({ length: k }, (_, s) => frameNoise(this.seed, numbers, this.window, this.eta > 0 ? 1 + this.steps : 1, s));
+    const draws = Array.from({ length: k }, (_, s) => frameNoise(this.seed, frames, this.eta > 0 ? 1 + this.steps : 1, s));
     const stacked = (d: number) => concat(draws.map((sample) => sample[d]));
     const repeated = concat(Array(k).fill(cond));
     const out = await ddimSample(onnxDenoiser(this.session, this.TensorClass, this.window), this.sidecar.diffusion!, repeated,

@@ -14,7 +14,8 @@
  * online, frames are numbered from the first tracking frame (the padding gets −W … −1), so that
  * windows one frame apart share their noise where they overlap; offline, every window gets frame
  * numbers of its own, and the blend averages independent samples. A model that reads its noise (an
- * edm-model, its sidecar's fixed_noise) numbers every window's frames from 0 itself (models.ts).
+ * edm-model, its sidecar's fixed_noise: `fixedNoise`) gets one draw for every window: online each window's
+ * frames numbered 0 … W − 1, offline (where every frame of a window is drawn) all of them frame 0's noise.
  */
 import { condition, type CanonicalFrame, type TrackingFrame } from '../kinematics/features';
 import { type Mat3, type Vec3, matrixTo6d, multiply, sixdToMatrix, transpose } from '../kinematics/rotations';
@@ -30,8 +31,21 @@ const COND_DIM = 54;
 export interface MotionModel {
   readonly window: number;
   readonly fps: number;
-  /** Motions for `batch` windows whose first frames are numbered `starts`. */
-  predict(cond: Float32Array, batch: number, starts: number[]): Promise<Float32Array>;
+  /** The model reads its noise: one draw for every window (models.ts, the sidecar's fixed_noise). */
+  readonly fixedNoise?: boolean;
+  /** Motions for `batch` windows whose frames are numbered `frames` (B · W: each window's in turn). */
+  predict(cond: Float32Array, batch: number, frames: ArrayLike<number>): Promise<Float32Array>;
+}
+
+/** The frame numbers of windows whose first frames are numbered `starts`, or for a model that reads its
+ * noise, one draw for every window: online frames 0 … W − 1 in each, offline frame 0 throughout. */
+function numbered(model: MotionModel, starts: number[], offline = false): Int32Array {
+  const w = model.window;
+  const out = new Int32Array(starts.length * w);
+  starts.forEach((s, b) => {
+    for (let i = 0; i < w; i++) out[b * w + i] = model.fixedNoise ? (offline ? 0 : i) : s + i;
+  });
+  return out;
 }
 
 /** Conditions (B · W · 54) → the probability that the left and right ankle and toe are planted at each window's last frame (B · 4). */
@@ -80,7 +94,7 @@ function poseFromSixd(skeleton: Skeleton, sixd: number[][], tracking: TrackingFr
 
 /** Windows ending at `ends` of the padded `frames`; `start(k)`: the number of window k's first frame. */
 async function predictWindows(model: MotionModel, frames: TrackingFrame[], ends: number[], batch: number,
-  start: (k: number) => number) {
+  start: (k: number) => number, offline = false) {
   const w = model.window;
   const results: { motion: Float32Array; offset: number; frame: CanonicalFrame }[] = [];
   for (let first = 0; first < ends.length; first += batch) {
@@ -91,7 +105,7 @@ async function predictWindows(model: MotionModel, frames: TrackingFrame[], ends:
       cond.set(c.cond, b * w * COND_DIM);
       return c.frame;
     });
-    const motion = await model.predict(cond, chunk.length, chunk.map((_, b) => start(first + b)));
+    const motion = await model.predict(cond, chunk.length, numbered(model, chunk.map((_, b) => start(first + b)), offline));
     canon.forEach((frame, b) => results.push({ motion, offset: b * w * POSE_DIM, frame }));
   }
   return results;
@@ -108,7 +122,7 @@ export async function synthesizeOffline(model: MotionModel, skeleton: Skeleton, 
   const ends: number[] = [];
   for (let e = Math.min(2 * w - 1, last); e <= last; e += OFFLINE_STRIDE) ends.push(e);
   if (ends[ends.length - 1] !== last) ends.push(last);
-  const windows = await predictWindows(model, frames, ends, batch, (k) => k * w);  // apart: independent draws
+  const windows = await predictWindows(model, frames, ends, batch, (k) => k * w, true);  // apart: independent draws
   const acc = frames.map(() => Array.from({ length: NUM_JOINTS }, () => new Float64Array(6)));
   const weight = new Float64Array(frames.length);
   windows.forEach(({ motion, offset, frame }, k) => {
@@ -138,7 +152,7 @@ export async function synthesizeLatest(model: MotionModel, skeleton: Skeleton, r
 
 /** A diffusion model that can give its samples one by one (DiffusionModel). */
 export interface SampledModel extends MotionModel {
-  predictSamples(cond: Float32Array, batch: number, starts: number[]): Promise<Float32Array[]>;
+  predictSamples(cond: Float32Array, batch: number, frames: ArrayLike<number>): Promise<Float32Array[]>;
 }
 
 /**
@@ -151,7 +165,7 @@ export async function sampleLatest(model: SampledModel, skeleton: Skeleton, rece
   const frames = latestWindow(recent, w);
   // The window, condition and frame numbers synthesizeLatest gives the model; only the samples are kept apart.
   const { cond, frame } = windowCondition(frames, w, w, model.fps);
-  const samples = await model.predictSamples(cond, 1, [newest - w + 1]);
+  const samples = await model.predictSamples(cond, 1, numbered(model, [newest - w + 1]));
   return samples.map((motion) => poseFromSixd(skeleton, worldSixd(motion, (w - 1) * POSE_DIM, frame), frames[w]));
 }
 

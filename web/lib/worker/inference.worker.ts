@@ -197,10 +197,10 @@ function timed(model: MotionModel, steps: number) {
   let ms = 0;
   let windows = 0;
   const wrapped: MotionModel = {
-    window: model.window, fps: model.fps,
-    async predict(cond, batch, starts) {
+    window: model.window, fps: model.fps, fixedNoise: model.fixedNoise,
+    async predict(cond, batch, frames) {
       const start = performance.now();
-      const out = await model.predict(cond, batch, starts);
+      const out = await model.predict(cond, batch, frames);
       ms += performance.now() - start;
       windows += batch;
       return out;

@@ -108,7 +108,7 @@ export class PageState implements PanelActions {
   modelLabel(): string {
     const s = this.settings;
     const streamed = s.source !== 'recording' || s.mode === 'streaming';
-    return (s.model === 'diffusion' ? `BoDiffusion, ${s.steps} steps × ${s.samples} sample${s.samples === 1 ? '' : 's'}` : 'regression baseline')
+    return (s.model === 'diffusion' ? `BoDiffusion, ${s.steps} step${s.steps === 1 ? '' : 's'} × ${s.samples} sample${s.samples === 1 ? '' : 's'}` : 'regression baseline')
       + (streamed && s.smoothing ? ', 1€ filter' : '') + (s.reach ? ', IK' : '');
   }
 
