@@ -15,7 +15,7 @@
 #   scripts/gpu_tree.sh pack; scripts/gpu_tree.sh enter
 #   device run, carry [gpu]: RETURN=$OUT scripts/train_gpu_schedule.sh /tmp/runs 7
 #   scripts/gpu_tree.sh leave
-# Rehearse on the CPU: PYTHON=.venv/bin/python BATCH=16 RETURN=/tmp/back scripts/train_gpu_schedule.sh /tmp/s 1 x0-more edm
+# Rehearse on the CPU: PYTHON=.venv/bin/python BATCH=16 RETURN=/tmp/back scripts/train_gpu_schedule.sh /tmp/s 1 edm-more regression-more
 set -euo pipefail
 cd "$(dirname "$0")/.."
 OUT=${1:?usage: scripts/train_gpu_schedule.sh OUT MINUTES [RUN …]}
@@ -26,12 +26,11 @@ MOCAP=${MOCAP:-../shared/mocap}
 CACHE=${CACHE:-cache/data}
 # run | config | the checkpoint it continues ('-': the config's own start) | what it serves
 SCHEDULE="
-x0-more                configs/web.json                           checkpoints/web/checkpoint.safetensors            the levers' control: the shipped recipe, longer
-x0-proportions         configs/web-proportions.json               checkpoints/web/checkpoint.safetensors            issue 24: bodies of other proportions
-x0-tracking-noise      configs/web-tracking-noise.json            checkpoints/web/checkpoint.safetensors            issue 24: a headset's tracking
+edm-more               configs/web-edm.json                       checkpoints/web-edm/checkpoint.safetensors        the levers' control: the shipped recipe, longer (issue 25: its denoising curve, per source)
+edm-proportions        configs/web-edm-proportions.json           checkpoints/web-edm/checkpoint.safetensors        issue 24: bodies of other proportions
+edm-tracking-noise     configs/web-edm-tracking-noise.json        checkpoints/web-edm/checkpoint.safetensors        issue 24: a headset's tracking
 regression-more        configs/web-regression-fk.json             checkpoints/web-regression-fk/checkpoint.safetensors  issue 25: the fair regression given the same extra time
 regression-proportions configs/web-regression-fk-proportions.json checkpoints/web-regression-fk/checkpoint.safetensors  issue 24: the proportions recipe's fair twin
-edm                    configs/web-edm.json                       -                                                 issue 25: a model that reads x_t, from the regression
 "
 export PYTHONPATH=$PWD/export${PYTHONPATH:+:$PYTHONPATH}
 if [ ! -f "$CACHE/train.npz" ] && [ -d gpu/cache ]; then

@@ -11,6 +11,7 @@ import { ANKLE_FLOOR, FootLock, TOE_FLOOR } from '../../web/lib/kinematics/feet'
 import { type Mat3, type Vec3 } from '../../web/lib/kinematics/rotations';
 import { defaultSkeleton as skeleton } from '../../web/lib/kinematics/skeleton';
 import { checkContactSidecar, checkSidecar, ContactModel, DiffusionModel } from '../../web/lib/model/models';
+import { initialSampling } from '../../web/lib/model/pageSampling';
 import { contactsPerFrame, type PoseFrame, synthesizeOffline } from '../../web/lib/model/synthesis';
 import { parseRecording, type Recording } from '../../web/src/recording/recording';
 import { openPage, waitFor } from './harness';
@@ -32,9 +33,11 @@ const squat = parseRecording(text('squat.json'));
 let referenceLocked: PoseFrame[];  // the walk as the page synthesises it on float32 WASM, its feet placed in Node
 
 beforeAll(async () => {
+  const sidecar = checkSidecar(servedJson('bodiffusion.json'));
   const model = new DiffusionModel(await ort.InferenceSession.create(served('bodiffusion.onnx'), { executionProviders: ['wasm'] }),
-    ort.Tensor, checkSidecar(servedJson('bodiffusion.json')));
-  model.samples = 1;  // what the page runs on WASM
+    ort.Tensor, sidecar);
+  const d = sidecar.diffusion!;  // what the page runs on WASM
+  model.samples = initialSampling({ steps: d.default_steps, samples: d.default_samples ?? 1 }, 'wasm', { steps: null, samples: null }).samples;
   const contact = new ContactModel(await ort.InferenceSession.create(served('contact.onnx'), { executionProviders: ['wasm'] }),
     ort.Tensor, checkContactSidecar(servedJson('contact.json')));
   const poses = await synthesizeOffline(model, skeleton, walk.tracking, { reach: true });

@@ -1,8 +1,9 @@
 /**
  * The spread view: what diffusion can show and regression cannot. At most once a second (one request
  * at a time) it asks the worker for K samples of the source's current tracking window from the
- * paper-recipe ε-model (the shipped x̂0-model's samples coincide; this one's spread ranks where the
- * shown body errs, public/models/eval/spread/epsilon-paper.json), draws them as faint bodies around the shown one,
+ * paper-recipe ε-model (the shipped model's own samples are millimetres apart, too close to draw; this
+ * one's spread ranks where the shown body errs, public/models/eval/spread/epsilon-paper.json), draws them
+ * as faint bodies around the shown one,
  * and gives the HUD their per-joint spread and what they cost.
  */
 import type { Engine } from '../../lib/Engine';
