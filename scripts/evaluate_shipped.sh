@@ -30,7 +30,8 @@ OTHERS=${OTHERS:-1}
 base() { [ "$OTHERS" = 1 ] || return 0; "$@"; }
 # Does a diffusion graph read x_t (denoising/), and do its samples' spread rank the shown body's error (spread/)?
 dn() { .venv/bin/bodiffusion denoising --threads 1 --model "$1" --json "$OUT/denoising/$(basename "${1%.onnx}").json" > /dev/null 2>&1; }
-sp() { .venv/bin/bodiffusion spread --threads 1 --model "$1" --spread-model "$2" --steps "$3" --json "$OUT/spread/$4.json" > /dev/null 2>&1; }
+# The shown body at the page's live budget (LIVE, below), the spread model's samples at the steps given.
+sp() { .venv/bin/bodiffusion spread --threads 1 --model "$1" --shown-steps "$L" --shown-samples "$K" --spread-model "$2" --steps "$3" --json "$OUT/spread/$4.json" > /dev/null 2>&1; }
 mkdir -p "$OUT/denoising" "$OUT/spread"
 (  # the offline rows, then the online subset's (the page's variants)
   base off --model standing --json "$OUT/standing_offline.json"

@@ -98,9 +98,11 @@ def cmd_spread(args) -> int:
     spread = load_predictor(args.spread_model, args.steps)
     if not isinstance(spread, DiffusionPredictor):
         raise SystemExit(f"{args.spread_model} is not a diffusion model: it has no samples to spread")
-    report = spread_report(load_predictor(args.model, args.steps), spread,
+    shown_steps = args.shown_steps or args.steps
+    report = spread_report(load_predictor(args.model, shown_steps, samples=args.shown_samples), spread,
                            WindowCache(f"{args.cache}/{args.split}.npz", skeleton), skeleton, args.windows, args.samples)
-    report.update(model=args.model, spread_model=args.spread_model, split=args.split)
+    report.update(model=args.model, spread_model=args.spread_model, split=args.split,
+                  shown_steps=shown_steps, shown_samples=args.shown_samples)
     print_spread_report(report)
     if args.json:
         write_json(report, args.json)
@@ -363,7 +365,9 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--split", choices=["train", "val"], default="val")
     sp.add_argument("--windows", type=int, default=1024, help="random windows of the split (fixed draw)")
     sp.add_argument("--samples", type=int, default=4)
-    sp.add_argument("--steps", type=int, default=5, help="DDIM steps of both models")
+    sp.add_argument("--steps", type=int, default=5, help="DDIM steps of the spread model (and of the shown one, unless --shown-steps)")
+    sp.add_argument("--shown-steps", dest="shown_steps", type=int, help="DDIM steps of the shown model (its live budget)")
+    sp.add_argument("--shown-samples", dest="shown_samples", type=int, default=1, help="samples averaged in the shown model's body")
     sp.add_argument("--json")
     sp.add_argument("--skeleton", default=str(SKELETON_JSON))
     sp.add_argument("--threads", type=int)
