@@ -33,8 +33,8 @@ MAX_DIFF = 1e-4
 DEFAULT_STEPS = {"epsilon": 5, "x0": 2, "edm": 1}
 # The page's default for an ε-model: each window the mean of 4 DDIM samples. On training clips (3 per
 # source, 30 s, offline, 10 steps) 1 / 2 / 4 samples gave MPJPE 7.38 / 6.47 / 5.84 cm and jitter
-# 4.40 / 3.14 / 2.28; online (5 steps) 10.17 / 9.64 / 8.86 cm. The page starts at one sample on WASM,
-# where 4 cost about 4× (npm run bench). An x̂0-model's samples coincide (validation subset, 5 steps,
+# 4.40 / 3.14 / 2.28; online (5 steps) 10.17 / 9.64 / 8.86 cm. On WASM the page cuts the samples to
+# its forward budget (web/lib/model/pageSampling.ts: 5 a window, so one at 5 steps). An x̂0-model's samples coincide (validation subset, 5 steps,
 # offline: the mean of 4 gave the one sample's MPJPE 3.27 cm and jitter 0.93 to the second decimal),
 # so one is its default everywhere. An edm-model's do not (its own spread ranks its error, ρ 0.65): two
 # samples, the fewest that have a spread, run as one batch (whole validation split, as shown, 1 step:
