@@ -159,6 +159,16 @@ def test_an_x0_model_that_knows_the_motion_samples_it(steps, eta):
         GaussianDiffusion(prediction="v")
 
 
+def test_the_x0_loss_weight_is_edms_lambda_capped_at_gamma():
+    t = torch.arange(1000)
+    w = DIFFUSION.x0_loss_weight(t, 5.0)
+    ac = torch.as_tensor(DIFFUSION.alphas_cumprod, dtype=torch.float32)
+    assert torch.all(w[1:] <= w[:-1]) and torch.all((w >= 1) & (w <= 6))
+    assert float(w[0]) == 6.0 and abs(float(w[999]) - 1) < 1e-3  # x_t the answer: capped; pure noise: the regression's 1
+    free = w < 6  # below the cap it is EDM's λ(σ) = 1 / (1 − ᾱ_t)
+    assert free.sum() > 800 and torch.allclose(w[free], 1 / (1 - ac[free]), rtol=1e-5)
+
+
 def edm_oracle(x0: torch.Tensor, diffusion: GaussianDiffusion):
     """An edm-model that knows the answer: F = (x0 − √ᾱ·x_t) / √(1−ᾱ), so that its x̂0 is the clean motion."""
     ac = torch.tensor(diffusion.alphas_cumprod, dtype=torch.float64)

@@ -55,6 +55,21 @@ def test_feature_fixture_is_what_the_pipeline_makes_from_the_real_clip():
     np.testing.assert_allclose(fresh["condition"], load("features.json")["condition"], atol=1e-7)
 
 
+def test_noise_number_vectors_match():
+    import onnxruntime as ort
+
+    from bodiffusion.browser.fixtures import FIXTURE_FPS, FIXTURE_WINDOW, noise_number_vectors
+    from bodiffusion.synthesis.inference import RegressionPredictor
+
+    fx = load("synthesis.json")
+    session = ort.InferenceSession(str(FIXTURES / fx["model"]), providers=["CPUExecutionProvider"])
+    tracking = load("features.json")
+    fresh = noise_number_vectors(RegressionPredictor(session, FIXTURE_WINDOW, FIXTURE_FPS), SKELETON,
+                                 np.array(tracking["track_rot"]), np.array(tracking["track_pos"]))
+    assert fresh == fx["noise_numbers"], "synthesis numbers its windows' noise otherwise: run `bodiffusion fixtures` again"
+    assert set(fx["noise_numbers"]["offline_fixed"]["numbers"]) == {0}  # one noise pose for every frame (constant)
+
+
 def test_one_euro_vectors_match():
     fx = load("synthesis.json")["one_euro"]
     # vitest holds the page's settings to these: a fixture written before a change of them is stale

@@ -167,6 +167,13 @@ def test_an_x0_model_starts_as_the_regression_and_trains_with_pose_losses(cache,
         x_t = torch.randn(3, 41, 132)  # read through the skip alone, at √ᾱ_999 = 0.0064
         assert torch.allclose(x0_of(x_t) - x0_of(torch.zeros_like(x_t)), float(np.sqrt(diffusion.alphas_cumprod[999])) * x_t, atol=1e-5)
     train(replace(x0_config, out=str(edm_out), prediction="edm", max_steps=2))
+    # Weighted by 1 + min(SNR_t, γ), the logged loss is the weighted one; ε-models are refused it.
+    train(replace(x0_config, out=str(edm_out), prediction="edm", max_steps=4, snr_gamma=5.0, log_every=1))
+    rows = [json.loads(line) for line in (edm_out / "log.jsonl").read_text().splitlines() if '"loss"' in line]
+    ratios = [r["loss"] / (r["mse"] + 10.0 * r["pos"] + 0.1 * r["vel"]) for r in rows[-4:]]
+    assert min(ratios) >= 1 - 1e-6 and max(ratios) > 1.05
+    with pytest.raises(ValueError, match="snr_gamma weights an x̂0 loss"):
+        train(config(cache, tmp_path / "eps3", snr_gamma=5.0, max_steps=1))
 
 
 def test_torchrun_two_processes_on_gloo(cache, tmp_path):

@@ -34,25 +34,20 @@ describe('synthesis', async () => {
   const session = await ort.InferenceSession.create(bytes, { executionProviders: ['wasm'] });
   const model = new RegressionModel(session, ort.Tensor, checkSidecar(sidecarJson));
 
-  it('numbers the frames of a model that reads its noise as Python does: online 0 … W − 1 in every window, offline 0', async () => {
-    const asked: number[][] = [];
-    const reading = { window: model.window, fps: model.fps, fixedNoise: true,
-      predict: (cond: Float32Array, batch: number, frames: ArrayLike<number>) => {
-        asked.push(Array.from(frames));
-        return model.predict(cond, batch);
-      } };
-    await synthesizeOnline(reading, defaultSkeleton, tracking.slice(0, 30), { batch: 8 });
-    const w = model.window;
-    expect(asked.flat().length).toBe(30 * w);
-    for (const frames of asked) frames.forEach((n, i) => expect(n).toBe(i % w));
-    asked.length = 0;
-    await synthesizeOffline(reading, defaultSkeleton, tracking);
-    expect(asked.flat().length).toBeGreaterThan(w);
-    expect(asked.flat().every((n) => n === 0)).toBe(true);
-    asked.length = 0;
-    await synthesizeOnline({ ...reading, fixedNoise: false }, defaultSkeleton, tracking.slice(0, 3), { batch: 8 });
-    // Each frame its own number: the window ending at frame 0 starts at 1 − W (the padding), the next one frame later.
-    expect([asked[0][0], asked[0][w - 1], asked[0][w]]).toEqual([1 - w, 0, 2 - w]);
+  it('numbers every window\'s noise as Python does, for a model that reads its noise (fixedNoise) and one that does not', async () => {
+    for (const [name, expected] of Object.entries(synthesis.noise_numbers)) {
+      const asked: number[] = [];
+      const recording = { window: model.window, fps: model.fps, fixedNoise: name.endsWith('_fixed'),
+        predict: (cond: Float32Array, batch: number, frames: ArrayLike<number>) => {
+          asked.push(...Array.from(frames));
+          return model.predict(cond, batch);
+        } };
+      const clip = tracking.slice(0, expected.frames);
+      if (name.startsWith('online')) await synthesizeOnline(recording, defaultSkeleton, clip, { batch: 8 });
+      else await synthesizeOffline(recording, defaultSkeleton, clip);
+      expect(asked, name).toEqual(expected.numbers);
+    }
+    expect(Object.keys(synthesis.noise_numbers).sort()).toEqual(['offline', 'offline_fixed', 'online', 'online_fixed']);
   });
 
   it('offline windows, blended, match Python', async () => {

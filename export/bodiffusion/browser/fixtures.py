@@ -8,8 +8,9 @@ sampler.json (+ tiny-denoiser.onnx/.json): DDIM through a small random-weight de
 noise, the respaced timesteps, and the values of the frame noise generator (model/noise.py).
 synthesis.json (+ tiny-regression.onnx/.json): offline and online sliding-window synthesis of the
 features clip's tracking (online also through the 1€ filter, both also with the head and wrists
-put at their tracking), and the 1€ filter alone, with its settings and its defaults (which the
-page's DEFAULT_ONE_EURO must equal).
+put at their tracking), the frame numbers each mode gives its windows' noise, for a model that reads
+its noise (fixed_noise) and one that does not, and the 1€ filter alone, with its settings and its
+defaults (which the page's DEFAULT_ONE_EURO must equal).
 feet.json: the foot stage (synthesis/feet.py) on the features clip's walk, slid, lowered into the
 floor and crouched, with contact probabilities that plant and lift each foot, at uneven display
 steps; its settings and floors (which web/lib/kinematics/feet.ts must equal).
@@ -185,7 +186,35 @@ def synthesis_vectors(out: Path, skeleton: Skeleton, track_rot: np.ndarray, trac
                                          ("online_one_euro_reach", "online", FIXTURE_ONE_EURO, True)):
         local, root = synthesize(predictor, skeleton, track_rot, track_pos, mode, smoothing=smoothing, reach=reach)
         modes[name] = {"local_rot": _round(local), "root_pos": _round(root)}
-    return {"model": onnx_path.name, "modes": modes, "one_euro": one_euro_vectors(np.random.default_rng(7))}
+    return {"model": onnx_path.name, "modes": modes, "noise_numbers": noise_number_vectors(predictor, skeleton, track_rot, track_pos),
+            "one_euro": one_euro_vectors(np.random.default_rng(7))}
+
+
+class _NumberRecorder:
+    """A predictor that keeps the frame numbers it is asked for (its windows' noise) and answers as `inner`."""
+
+    def __init__(self, inner, fixed_noise: bool):
+        self.inner, self.window, self.fps, self.fixed_noise = inner, inner.window, inner.fps, fixed_noise
+        self.numbers: list[np.ndarray] = []
+
+    def predict(self, cond: np.ndarray, frames: np.ndarray) -> np.ndarray:
+        self.numbers.append(np.asarray(frames))
+        return self.inner.predict(cond, frames)
+
+
+def noise_number_vectors(predictor, skeleton: Skeleton, track_rot: np.ndarray, track_pos: np.ndarray) -> dict:
+    """The frame numbers synthesize gives each window's noise, every window's in turn, offline on the
+    whole clip and online on its first 30 frames, for a model that reads its noise (`fixed`) and one that
+    does not: synthesis.ts must number them alike."""
+    from ..synthesis.inference import synthesize
+
+    cases = {}
+    for fixed in (False, True):
+        for mode, frames in (("offline", len(track_rot)), ("online", 30)):
+            recorder = _NumberRecorder(predictor, fixed)
+            synthesize(recorder, skeleton, track_rot[:frames], track_pos[:frames], mode)
+            cases[mode + ("_fixed" if fixed else "")] = {"frames": frames, "numbers": np.concatenate(recorder.numbers).ravel().tolist()}
+    return cases
 
 
 def one_euro_vectors(rng: np.random.Generator) -> dict:

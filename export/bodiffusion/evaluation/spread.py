@@ -18,7 +18,7 @@ from ..core.skeleton import NUM_JOINTS, Skeleton
 from ..data.dataset import WindowCache
 from ..model.pose_losses import PoseLosses
 from ..model.train import Batches
-from ..synthesis.inference import DiffusionPredictor, Predictor, numbered
+from ..synthesis.inference import DiffusionPredictor, Predictor, default_noise, noise_numbers
 
 LOWER_BODY = (1, 2, 4, 5, 7, 8, 10, 11)  # hips, knees, ankles, feet
 
@@ -44,12 +44,14 @@ def spread_report(shown: Predictor, spread: DiffusionPredictor, cache: WindowCac
     index = np.sort(np.random.default_rng(seed).choice(len(cache), min(windows, len(cache)), replace=False))
     cond, target = (t.numpy() for t in Batches(cache, skeleton, 0).sample(len(index), index))
     starts = cache.starts[index]
-    frames = numbered(starts, cache.window)
+    # Each model's noise numbered as the page's live windows number it (one draw for every window where
+    # its sidecar says fixed_noise).
+    frames_of = lambda model: noise_numbers(default_noise("online", model.fixed_noise), starts, cache.window)  # noqa: E731
     losses = PoseLosses(skeleton, cache.fps)
     truth = _last_frame_positions(target, losses)
-    error = np.linalg.norm(_last_frame_positions(shown.predict(cond, frames), losses) - truth, axis=-1)  # (N, 22)
+    error = np.linalg.norm(_last_frame_positions(shown.predict(cond, frames_of(shown)), losses) - truth, axis=-1)  # (N, 22)
     # Independent samples, each its own seed (the caller's predictor is left as it was).
-    drawn = np.stack([_last_frame_positions(replace(spread, seed=seed + s, samples=1).predict(cond, frames), losses)
+    drawn = np.stack([_last_frame_positions(replace(spread, seed=seed + s, samples=1).predict(cond, frames_of(spread)), losses)
                       for s in range(samples)])
     per_joint = np.linalg.norm(drawn.std(axis=0), axis=-1)  # (N, 22)
     per_window_spread, per_window_error = per_joint.mean(1), error.mean(1)

@@ -131,6 +131,14 @@ class GaussianDiffusion:
     def _posterior_mean(self, x0, x_t, t):
         return self._at(self._post_c0, t, x_t) * x0 + self._at(self._post_ct, t, x_t) * x_t
 
+    def x0_loss_weight(self, t: torch.Tensor, gamma: float) -> torch.Tensor:
+        """1 + min(SNR_t, γ) for each t (B,): EDM's λ(σ) = 1 / (1 − ᾱ_t) = SNR_t + 1 on an x̂0 loss, its SNR
+        capped at γ as Min-SNR-γ does (Hang et al. 2023). Unweighted, an x̂0 error at small t is a small
+        number beside the top step's, so the network's reading of x_t there is hardly trained; the cap
+        keeps t ≈ 0, where x_t is the answer, from taking over, and the top step keeps weight 1."""
+        ac = torch.as_tensor(self.alphas_cumprod, dtype=torch.float32, device=t.device)[t]
+        return 1 + (ac / (1 - ac)).clamp_max(gamma)
+
     def clip_x0(self, x0: torch.Tensor) -> torch.Tensor:
         """The sampler's x̂0 (standardised), clipped as this prediction needs (CLIP_DEVIATIONS)."""
         clip = CLIP_DEVIATIONS[self.prediction]
@@ -204,7 +212,7 @@ class GaussianDiffusion:
         kl = _normal_kl(true_mean, self._at(self._log_post_var, t, x_t), model_mean, logvar).mean(dim=dims)
         nll = (0.5 * (math.log(2 * math.pi) + logvar + (x0 - model_mean) ** 2 * torch.exp(-logvar))).mean(dim=dims)
         vb = torch.where(t == 0, nll, kl)
-        return {"mse": mse, "vb": vb, "loss": mse + self.vlb_weight * vb, "x0": raw_x0_hat}
+        return {"mse": mse, "vb": vb, "loss": mse + self.vlb_weight * vb, "x0": raw_x0_hat, "t": t}
 
     @torch.no_grad()
     def ddim_sample(self, model: Denoiser, cond: torch.Tensor, steps: int, eta: float = 0.0,

@@ -62,6 +62,7 @@ class TrainConfig:
     position_weight: float = 0.0  # losses on x̂0 (x̂0-models) or the regression's motion: joint positions, m²
     velocity_weight: float = 0.0  # and their velocities, (m/s)²
     unroll_steps: int | None = None  # half of each batch as that many DDIM steps feed the network
+    snr_gamma: float | None = None  # x̂0-models: each window's loss × 1 + min(SNR_t, γ) (GaussianDiffusion.x0_loss_weight)
     extra: dict = field(default_factory=dict)
 
     @classmethod
@@ -317,6 +318,8 @@ def train(config: TrainConfig) -> Path:
             print(f"started from the regression {config.init}")
     pose_losses = PoseLosses(skeleton, batches.cache.fps)
     x0_model = config.kind == "diffusion" and diffusion.predicts_x0
+    if config.snr_gamma is not None and not x0_model:
+        raise ValueError("snr_gamma weights an x̂0 loss (prediction: x0 or edm)")
     if config.unroll_steps and not x0_model:
         raise ValueError("unrolled training is for x̂0-models (prediction: x0 or edm)")
     if (config.position_weight or config.velocity_weight) and config.kind == "diffusion" and not x0_model:
@@ -332,7 +335,11 @@ def train(config: TrainConfig) -> Path:
 
     def diffusion_losses(module, cond, target, t=None, unroll=None):
         losses = diffusion.training_losses(module, target, cond, t, unroll)
-        return with_pose_losses(losses, losses.pop("x0"), target)
+        t = losses.pop("t")
+        losses = with_pose_losses(losses, losses.pop("x0"), target)
+        if config.snr_gamma is not None:
+            losses["loss"] = losses["loss"] * diffusion.x0_loss_weight(t, config.snr_gamma)
+        return losses
 
     def loss_of(module, cond, target, generator_seed=None):
         if config.kind == "regression":

@@ -272,6 +272,19 @@ def default_noise(mode: str, fixed: bool = False) -> str:
     return "per-frame" if mode == "online" else "per-window"
 
 
+def noise_numbers(noise: str, firsts: np.ndarray, window: int) -> np.ndarray:
+    """The frame numbers (N, W) that windows whose first frames are numbered `firsts` (N,) take their noise
+    from under a scheme of NOISE_SCHEMES: per-frame their own frames', per-window k · W … for window k,
+    fixed 0 … W − 1 in every one, constant 0 throughout."""
+    if noise not in NOISE_SCHEMES:
+        raise ValueError(f"noise must be one of {', '.join(NOISE_SCHEMES)}, not {noise!r}")
+    firsts = np.asarray(firsts, np.int64)
+    if noise == "constant":
+        return np.zeros((len(firsts), window), np.int64)
+    return numbered({"per-frame": firsts, "per-window": np.arange(len(firsts)) * window,
+                     "fixed": np.zeros(len(firsts), np.int64)}[noise], window)
+
+
 def synthesize(predictor: Predictor, skeleton: Skeleton, track_rot: np.ndarray, track_pos: np.ndarray,
                mode: str = "offline", noise: str | None = None,
                smoothing: OneEuro | None = None, reach: bool = False, feet: FootSettings | None = None,
@@ -282,8 +295,6 @@ def synthesize(predictor: Predictor, skeleton: Skeleton, track_rot: np.ndarray, 
     foot stage (feet.py), frame by frame, with the contact probabilities `contact` (F, 4)
     (`contact_estimates`; None: the floor alone)."""
     noise = noise or default_noise(mode, predictor.fixed_noise)
-    if noise not in NOISE_SCHEMES:
-        raise ValueError(f"noise must be one of {', '.join(NOISE_SCHEMES)}, not {noise!r}")
     if smoothing is not None and mode != "online":
         raise ValueError("smoothing is for online synthesis (offline windows are blended already)")
     w, frames = predictor.window, track_rot.shape[0]
@@ -298,8 +309,7 @@ def synthesize(predictor: Predictor, skeleton: Skeleton, track_rot: np.ndarray, 
     else:
         raise ValueError(f"mode must be offline or online, not {mode!r}")
     # Frames are numbered from the first tracking frame (the padding gets −W … −1).
-    numbers = np.zeros((len(ends), w), np.int64) if noise == "constant" else numbered(
-        {"per-frame": ends - w + 1 - pad, "per-window": np.arange(len(ends)) * w, "fixed": np.zeros(len(ends), np.int64)}[noise], w)
+    numbers = noise_numbers(noise, ends - w + 1 - pad, w)
     cond, rot_c = _window_conditions(rot, pos, predictor.fps, ends, w)
     world = _to_world_6d(predictor.predict(cond, numbers), rot_c)
     if mode == "online":
