@@ -122,6 +122,29 @@ def test_resuming_on_changed_data_restandardises(cache, tmp_path, capsys):
     assert "EMA restarted" not in capsys.readouterr().out
 
 
+def test_the_final_fit_trains_on_train_and_val_standardised_as_on_train(cache, tmp_path, capsys):
+    from bodiffusion.core.skeleton import Skeleton
+    from bodiffusion.data.dataset import WindowCache
+    sk = Skeleton.load()
+    train_split, val_split = (WindowCache(Path(cache) / f"{s}.npz", sk) for s in ("train", "val"))
+    both = WindowCache.joined([train_split, val_split])
+    assert len(both) == len(train_split) + len(val_split) and both.sources == train_split.sources + val_split.sources
+    k = np.array([0, len(val_split) - 1])
+    for got, want in zip(both.poses(len(train_split) + k), val_split.poses(k)):  # val's windows, its own frames
+        np.testing.assert_array_equal(got, want)
+    clip = np.searchsorted(both.clip_start, both.starts[len(train_split) + k], side="right") - 1
+    assert [both.names[c] for c in clip] == [val_split.names[c] for c in
+                                             np.searchsorted(val_split.clip_start, val_split.starts[k], side="right") - 1]
+    out = tmp_path / "final"
+    train(config(cache, out, max_steps=2))
+    before = read_checkpoint(out / "checkpoint.safetensors")[1]
+    capsys.readouterr()
+    train(config(cache, out, max_steps=4, final_fit=True))  # resumes: the training split's statistics still
+    after = read_checkpoint(out / "checkpoint.safetensors")[1]
+    assert "EMA restarted" not in capsys.readouterr().out
+    assert after["data_mean"] == before["data_mean"] and after["train"]["final_fit"] and after["step"] == 4
+
+
 def test_a_mismatched_config_does_not_resume(cache, tmp_path):
     train(config(cache, tmp_path, max_steps=2))
     with pytest.raises(ValueError, match="not this config's model"):

@@ -132,6 +132,22 @@ class WindowCache:
             raise ValueError(f"{path} was built for another skeleton.json; rebuild it with `bodiffusion data build`")
         self.window, self.fps = meta["window"], meta["fps"]
 
+    @classmethod
+    def joined(cls, caches: list["WindowCache"]) -> "WindowCache":
+        """The splits of one cache as one: their clips one after another (the final fit trains on train + val)."""
+        first = caches[0]
+        if any((c.window, c.fps) != (first.window, first.fps) for c in caches):
+            raise ValueError("only splits of one cache join: their windows or frame rates differ")
+        joined = cls.__new__(cls)
+        offsets = np.cumsum([0] + [len(c.quat) for c in caches[:-1]])
+        joined.quat, joined.root = (np.concatenate([getattr(c, k) for c in caches]) for k in ("quat", "root"))
+        joined.starts = np.concatenate([c.starts + o for c, o in zip(caches, offsets)])
+        joined.clip_start = np.concatenate([c.clip_start[:-1] + o for c, o in zip(caches, offsets)] + [[len(joined.quat)]])
+        joined.names, joined.sources = [n for c in caches for n in c.names], [s for c in caches for s in c.sources]
+        joined.window_sources = np.concatenate([c.window_sources for c in caches])
+        joined._draw_cdf, joined.window, joined.fps = {}, first.window, first.fps
+        return joined
+
     def __len__(self) -> int:
         return len(self.starts)
 

@@ -57,6 +57,9 @@ class TrainConfig:
     proportions: bool = False  # pose each random window on a body of random proportions (data/proportions.py)
     tracking_noise: bool = False  # read half the random windows as a headset's (grip and jitter: data/tracking_noise.py)
     source_balance: float = 0.0  # draw windows with weight (windows of their source)^-x (WindowCache.draw)
+    # Train on train + val: the final fit, once the recipe is chosen on validation (its val loss is then no
+    # measure). The standardisation stays the training split's, so that it resumes a model fitted on train.
+    final_fit: bool = False
     prediction: str = "epsilon"  # what the diffusion network predicts: "epsilon" (the paper) or "x0"
     init: str | None = None  # a regression checkpoint to start a fresh x̂0-model from (`start_from_regression`)
     position_weight: float = 0.0  # losses on x̂0 (x̂0-models) or the regression's motion: joint positions, m²
@@ -296,16 +299,16 @@ def train(config: TrainConfig) -> Path:
     net = torch.nn.parallel.DistributedDataParallel(model) if distributed else model
 
     skeleton = Skeleton.load()
-    batches = Batches(WindowCache(Path(config.cache) / "train.npz", skeleton), skeleton, config.seed + 1000 * rank + step,
-                      config.mirror, config.time_warp, config.proportions, config.source_balance,
-                      config.tracking_noise)
-    val_cache = WindowCache(Path(config.cache) / "val.npz", skeleton)
+    train_cache, val_cache = (WindowCache(Path(config.cache) / f"{split}.npz", skeleton) for split in ("train", "val"))
+    batches = Batches(WindowCache.joined([train_cache, val_cache]) if config.final_fit else train_cache, skeleton,
+                      config.seed + 1000 * rank + step, config.mirror, config.time_warp, config.proportions,
+                      config.source_balance, config.tracking_noise)
     val_index = np.random.default_rng(12345).integers(0, len(val_cache), 512)
     val_batch = Batches(val_cache, skeleton, 0).sample(0, val_index)
     stats = {}
     if config.kind == "diffusion":
         # Recomputed at every start (a fixed draw): different from the checkpoint's, the cache changed.
-        stats = dict(zip(("data_mean", "data_std"), motion_statistics(batches.cache, skeleton)))
+        stats = dict(zip(("data_mean", "data_std"), motion_statistics(train_cache, skeleton)))
         if resumed and not _same_statistics(stats, resumed):
             ema.load_state_dict(model.state_dict())  # an average over the old data space is no use
             if rank == 0:
