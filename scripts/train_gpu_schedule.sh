@@ -27,6 +27,7 @@ CACHE=${CACHE:-cache/data}
 # run | config | the checkpoint it continues ('-': the config's own start) | what it serves
 SCHEDULE="
 edm-more               configs/web-edm.json                       checkpoints/web-edm/checkpoint.safetensors        the levers' control: the shipped recipe, longer (issue 25: its denoising curve, per source)
+edm-snr                configs/web-edm-snr.json                   checkpoints/web-edm/checkpoint.safetensors        issue 25: the curve, its loss × 1 + min(SNR_t, 5) (70 CPU minutes: t = 100 2.51 cm against edm-more's 2.71)
 edm-proportions        configs/web-edm-proportions.json           checkpoints/web-edm/checkpoint.safetensors        issue 24: bodies of other proportions
 edm-tracking-noise     configs/web-edm-tracking-noise.json        checkpoints/web-edm/checkpoint.safetensors        issue 24: a headset's tracking
 regression-more        configs/web-regression-fk.json             checkpoints/web-regression-fk/checkpoint.safetensors  issue 25: the fair regression given the same extra time
