@@ -46,12 +46,13 @@ def spread_report(shown: Predictor, spread: DiffusionPredictor, cache: WindowCac
     starts = cache.starts[index]
     # Each model's noise numbered as the page's live windows number it (one draw for every window where
     # its sidecar says fixed_noise).
-    frames_of = lambda model: noise_numbers(default_noise("online", model.fixed_noise), starts, cache.window)  # noqa: E731
+    shown_frames, spread_frames = (noise_numbers(default_noise("online", m.fixed_noise), starts, cache.window)
+                                   for m in (shown, spread))
     losses = PoseLosses(skeleton, cache.fps)
     truth = _last_frame_positions(target, losses)
-    error = np.linalg.norm(_last_frame_positions(shown.predict(cond, frames_of(shown)), losses) - truth, axis=-1)  # (N, 22)
+    error = np.linalg.norm(_last_frame_positions(shown.predict(cond, shown_frames), losses) - truth, axis=-1)  # (N, 22)
     # Independent samples, each its own seed (the caller's predictor is left as it was).
-    drawn = np.stack([_last_frame_positions(replace(spread, seed=seed + s, samples=1).predict(cond, frames_of(spread)), losses)
+    drawn = np.stack([_last_frame_positions(replace(spread, seed=seed + s, samples=1).predict(cond, spread_frames), losses)
                       for s in range(samples)])
     per_joint = np.linalg.norm(drawn.std(axis=0), axis=-1)  # (N, 22)
     per_window_spread, per_window_error = per_joint.mean(1), error.mean(1)

@@ -136,7 +136,7 @@ class GaussianDiffusion:
         capped at γ as Min-SNR-γ does (Hang et al. 2023). Unweighted, an x̂0 error at small t is a small
         number beside the top step's, so the network's reading of x_t there is hardly trained; the cap
         keeps t ≈ 0, where x_t is the answer, from taking over, and the top step keeps weight 1."""
-        ac = torch.as_tensor(self.alphas_cumprod, dtype=torch.float32, device=t.device)[t]
+        ac = self._sqrt_ac.to(t.device)[t] ** 2
         return 1 + (ac / (1 - ac)).clamp_max(gamma)
 
     def clip_x0(self, x0: torch.Tensor) -> torch.Tensor:
