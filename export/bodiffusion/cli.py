@@ -247,7 +247,9 @@ def cmd_contact_train(args) -> int:
     from .model.train_contact import train_contact
     if args.threads:
         torch.set_num_threads(args.threads)
-    print(f"wrote {train_contact(args.cache, args.out, args.minutes, source_balance=args.source_balance)}")
+    ckpt = train_contact(args.cache, args.out, args.minutes, source_balance=args.source_balance, max_steps=args.max_steps,
+                         final_fit=args.final_fit, fit_performers=args.fit_performers)
+    print(f"wrote {ckpt}")
     return 0
 
 
@@ -349,6 +351,10 @@ def build_parser() -> argparse.ArgumentParser:
     ctt.add_argument("--out", default="runs/contact")
     ctt.add_argument("--minutes", type=float, required=True, help="wall time of this run")
     ctt.add_argument("--threads", type=int)
+    ctt.add_argument("--max-steps", type=int, help="stop at this step, if the minutes have not run out before")
+    ctt.add_argument("--final-fit", action="store_true", help="train on train + val (once the recipe is chosen)")
+    ctt.add_argument("--fit-performers", type=lambda s: s.split(","), metavar="SOURCE/SUBJECT,…",
+                     help="these validation performers join train; validation reads the rest (the final fit's proxy)")
     ctt.add_argument("--source-balance", type=float, default=0.0,
                      help="draw windows with weight (windows of their source)^-X: 0 as recorded, 1 sources equally")
     ctt.set_defaults(func=cmd_contact_train)

@@ -145,6 +145,57 @@ def test_the_final_fit_trains_on_train_and_val_standardised_as_on_train(cache, t
     assert after["data_mean"] == before["data_mean"] and after["train"]["final_fit"] and after["step"] == 4
 
 
+@pytest.fixture(scope="module")
+def two_performer_cache(tmp_path_factory):
+    """The synthetic folder with a second validation performer (CMU subject 61) beside subject 02."""
+    from synthetic import bvh_text, random_motion, write_bvh
+    from test_dataset_cli import SKELETON as SOURCE_SKELETON
+    tmp = tmp_path_factory.mktemp("performers")
+    mocap = folder(tmp)
+    local, root = random_motion(240, seed=9)
+    write_bvh(mocap / "cmu/61/61_01.bvh.gz", bvh_text(SOURCE_SKELETON, local, root, fps=60.0))
+    assert main(["data", "build", "--mocap", str(mocap), "--out", str(tmp / "cache"), "--workers", "1"]) == 0
+    return tmp / "cache"
+
+
+def test_validation_performers_join_training_and_the_rest_still_judges(two_performer_cache, tmp_path):
+    from bodiffusion.core.skeleton import Skeleton
+    from bodiffusion.data.dataset import WindowCache, fitting_splits
+    sk = Skeleton.load()
+    train_split, val_split = (WindowCache(Path(two_performer_cache) / f"{s}.npz", sk) for s in ("train", "val"))
+    assert sorted(set(val_split.performers)) == ["cmu/02", "cmu/61"]
+    fit, judged = fitting_splits(train_split, val_split, fit_performers=["cmu/61"])
+    assert judged.performers == ["cmu/02"] and fit.performers == train_split.performers + ["cmu/61"]
+    only_61 = val_split.of_performers({"cmu/61"})
+    assert len(fit) == len(train_split) + len(only_61) and len(judged) + len(only_61) == len(val_split)
+    first_61 = int(np.searchsorted(np.searchsorted(val_split.clip_start, val_split.starts, side="right") - 1,
+                                   val_split.performers.index("cmu/61")))
+    for got, want in zip(fit.poses(np.array([len(train_split), len(fit) - 1])),
+                         val_split.poses(np.array([first_61, first_61 + len(only_61) - 1]))):
+        np.testing.assert_array_equal(got, want)  # its windows, on its own frames
+    for bad, match in ((dict(fit_performers=["cmu/99"]), "not validation performers"),
+                       (dict(fit_performers=["cmu/02", "cmu/61"]), "nothing left to judge"),
+                       (dict(final_fit=True, fit_performers=["cmu/61"]), "would add nothing")):
+        with pytest.raises(ValueError, match=match):
+            fitting_splits(train_split, val_split, **bad)
+    train(config(two_performer_cache, tmp_path / "proxy", max_steps=2, fit_performers=["cmu/61"]))
+    assert read_checkpoint(tmp_path / "proxy/checkpoint.safetensors")[1]["train"]["fit_performers"] == ["cmu/61"]
+
+
+def test_the_contact_estimator_trains_to_its_steps_resumes_and_scores_each_performer(two_performer_cache, tmp_path):
+    from bodiffusion.model.train_contact import train_contact
+    out = tmp_path / "contact"
+    train_contact(two_performer_cache, out, minutes=5, batch_size=8, checkpoint_every=2, max_steps=3,
+                  fit_performers=["cmu/61"])
+    meta = json.loads((out / "meta.json").read_text())
+    assert meta["step"] == 3 and meta["fit_performers"] == ["cmu/61"]
+    assert 0 <= meta["fcacc_cmu/02"] <= 100 and "fcacc_cmu/61" not in meta  # judged on the performer left out only
+    train_contact(two_performer_cache, out, minutes=5, batch_size=8, checkpoint_every=2, max_steps=4)
+    meta = json.loads((out / "meta.json").read_text())
+    assert meta["step"] == 4 and {"fcacc_cmu/02", "fcacc_cmu/61"} <= set(meta)  # resumed, the whole split judges
+    assert len((out / "log.jsonl").read_text().splitlines()) == 3  # steps 2, 3 and 4
+
+
 def test_a_mismatched_config_does_not_resume(cache, tmp_path):
     train(config(cache, tmp_path, max_steps=2))
     with pytest.raises(ValueError, match="not this config's model"):

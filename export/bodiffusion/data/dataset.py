@@ -115,6 +115,28 @@ def build_cache(mocap: str | Path, out: str | Path, skeleton: Skeleton, fps: flo
     return summary
 
 
+def fitting_splits(train: "WindowCache", val: "WindowCache", final_fit: bool = False,
+                   fit_performers: list[str] | None = None) -> tuple["WindowCache", "WindowCache"]:
+    """(what a model trains on, what its validation reads) of a cache's two splits: train and val; with
+    `final_fit`, train + val and val (no measure then); with `fit_performers` (validation performers,
+    "source/subject"), train + their clips and the rest of val: the final fit's proxy, which says
+    whether more performers help the ones still unseen."""
+    if final_fit and fit_performers:
+        raise ValueError("final_fit trains on the whole validation split: fit_performers would add nothing")
+    if final_fit:
+        return WindowCache.joined([train, val]), val
+    if not fit_performers:
+        return train, val
+    unknown = set(fit_performers) - set(val.performers)
+    if unknown:
+        raise ValueError(f"fit_performers {sorted(unknown)} are not validation performers "
+                         f"(those are {sorted(set(val.performers))})")
+    judged = val.of_performers(set(fit_performers), keep=False)
+    if not len(judged):
+        raise ValueError("fit_performers name every validation performer: nothing left to judge (that is final_fit)")
+    return WindowCache.joined([train, val.of_performers(set(fit_performers))]), judged
+
+
 class WindowCache:
     """One split of a built cache: cut windows and their (condition, target) pairs."""
 
@@ -123,6 +145,7 @@ class WindowCache:
             self.quat, self.root = data["quat"], data["root"]
             self.starts, self.clip_start = data["starts"], data["clip_start"]
             self.names, self.sources = list(data["names"]), list(data["sources"])
+            self.subjects = list(data["subjects"])
         self.window_sources = np.array(self.sources)[np.searchsorted(self.clip_start, self.starts, side="right") - 1]
         self._draw_cdf: dict[float, np.ndarray] = {}  # per source_balance, made at its first draw
         meta = json.loads((Path(path).parent / "meta.json").read_text())
@@ -144,9 +167,30 @@ class WindowCache:
         joined.starts = np.concatenate([c.starts + o for c, o in zip(caches, offsets)])
         joined.clip_start = np.concatenate([c.clip_start[:-1] + o for c, o in zip(caches, offsets)] + [[len(joined.quat)]])
         joined.names, joined.sources = [n for c in caches for n in c.names], [s for c in caches for s in c.sources]
+        joined.subjects = [s for c in caches for s in c.subjects]
         joined.window_sources = np.concatenate([c.window_sources for c in caches])
         joined._draw_cdf, joined.window, joined.fps = {}, first.window, first.fps
         return joined
+
+    @property
+    def performers(self) -> list[str]:
+        """Each clip's "source/subject" (Bandai's subject is its dataset: it names no actors)."""
+        return [f"{a}/{b}" for a, b in zip(self.sources, self.subjects)]
+
+    def of_performers(self, performers: set[str], keep: bool = True) -> "WindowCache":
+        """The clips of these performers only (keep) or all but theirs, with their windows."""
+        clips = [c for c, p in enumerate(self.performers) if (p in performers) == keep]
+        part = self.__class__.__new__(self.__class__)
+        frames = [np.arange(self.clip_start[c], self.clip_start[c + 1]) for c in clips]
+        part.quat, part.root = (getattr(self, k)[np.concatenate(frames or [np.zeros(0, int)])] for k in ("quat", "root"))
+        part.clip_start = np.concatenate([[0], np.cumsum([len(f) for f in frames], dtype=np.int64)])
+        clip_of_window = np.searchsorted(self.clip_start, self.starts, side="right") - 1
+        starts = [self.starts[clip_of_window == c] - self.clip_start[c] + part.clip_start[i] for i, c in enumerate(clips)]
+        part.starts = np.concatenate(starts or [np.zeros(0, np.int64)])
+        part.names, part.sources, part.subjects = ([getattr(self, k)[c] for c in clips] for k in ("names", "sources", "subjects"))
+        part.window_sources = np.array(part.sources)[np.searchsorted(part.clip_start, part.starts, side="right") - 1]
+        part._draw_cdf, part.window, part.fps = {}, self.window, self.fps
+        return part
 
     def __len__(self) -> int:
         return len(self.starts)

@@ -21,7 +21,7 @@ from tqdm import tqdm
 
 from ..core.features import tracked_from_pose, window_sample
 from ..core.skeleton import Skeleton
-from ..data.dataset import WindowCache
+from ..data.dataset import WindowCache, fitting_splits
 from ..data.proportions import calibrated_tracking, proportioned, random_scales
 from ..data.tracking_noise import noisy_tracking
 from .diffusion import GaussianDiffusion
@@ -60,6 +60,9 @@ class TrainConfig:
     # Train on train + val: the final fit, once the recipe is chosen on validation (its val loss is then no
     # measure). The standardisation stays the training split's, so that it resumes a model fitted on train.
     final_fit: bool = False
+    # Or only these validation performers ("cmu/61") join train, and validation reads the rest: the final
+    # fit's proxy, at equal steps against training on train alone (data.dataset.fitting_splits).
+    fit_performers: list[str] | None = None
     prediction: str = "epsilon"  # what the diffusion network predicts: "epsilon" (the paper) or "x0"
     init: str | None = None  # a regression checkpoint to start a fresh x̂0-model from (`start_from_regression`)
     position_weight: float = 0.0  # losses on x̂0 (x̂0-models) or the regression's motion: joint positions, m²
@@ -300,7 +303,8 @@ def train(config: TrainConfig) -> Path:
 
     skeleton = Skeleton.load()
     train_cache, val_cache = (WindowCache(Path(config.cache) / f"{split}.npz", skeleton) for split in ("train", "val"))
-    batches = Batches(WindowCache.joined([train_cache, val_cache]) if config.final_fit else train_cache, skeleton,
+    fit_cache, val_cache = fitting_splits(train_cache, val_cache, config.final_fit, config.fit_performers)
+    batches = Batches(fit_cache, skeleton,
                       config.seed + 1000 * rank + step, config.mirror, config.time_warp, config.proportions,
                       config.source_balance, config.tracking_noise)
     val_index = np.random.default_rng(12345).integers(0, len(val_cache), 512)

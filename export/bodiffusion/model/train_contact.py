@@ -19,7 +19,7 @@ from tqdm import tqdm
 
 from ..core.features import window_sample
 from ..core.skeleton import Skeleton
-from ..data.dataset import WindowCache
+from ..data.dataset import WindowCache, fitting_splits
 from ..data.proportions import calibrated_tracking, proportioned, random_scales
 from .contact import ContactNet, contact_counts, contact_labels, contact_scores
 
@@ -58,7 +58,8 @@ class ContactBatches:
 
 def validate(model: ContactNet, batches: ContactBatches, windows: int = 8192) -> dict:
     """Contact scores on a fixed, evenly spread draw of the split's windows (the same every call),
-    pooled and per source (`fcacc_<source>`: the new performers are where the estimate fails)."""
+    pooled, per source (`fcacc_<source>`: the new performers are where the estimate fails) and per
+    performer (`fcacc_<source>/<subject>`)."""
     index = np.linspace(0, len(batches.cache) - 1, min(windows, len(batches.cache))).astype(int)
     logits, truth = [], []
     with torch.no_grad():
@@ -67,10 +68,14 @@ def validate(model: ContactNet, batches: ContactBatches, windows: int = 8192) ->
             logits.append(model(cond))
             truth.append(planted)
     estimate, truth = torch.cat(logits).numpy() > 0, torch.cat(truth).numpy() > 0.5
-    sources = batches.cache.window_sources[index]
+    cache = batches.cache
+    sources = cache.window_sources[index]
+    performers = np.array(cache.performers)[np.searchsorted(cache.clip_start, cache.starts[index], side="right") - 1]
     return {**contact_scores(contact_counts(estimate, truth)),
             **{f"fcacc_{s}": contact_scores(contact_counts(estimate[sources == s], truth[sources == s]))["contact_fcacc"]
-               for s in np.unique(sources)}}
+               for s in np.unique(sources)},
+            **{f"fcacc_{p}": contact_scores(contact_counts(estimate[performers == p], truth[performers == p]))["contact_fcacc"]
+               for p in np.unique(performers)}}
 
 
 def _statistics(batches: ContactBatches) -> tuple[torch.Tensor, torch.Tensor]:
@@ -80,12 +85,17 @@ def _statistics(batches: ContactBatches) -> tuple[torch.Tensor, torch.Tensor]:
 
 
 def train_contact(cache: str | Path, out: str | Path, minutes: float, batch_size: int = 256, lr: float = 1e-3,
-                  seed: int = 0, checkpoint_every: int = 200, source_balance: float = 0.0) -> Path:
+                  seed: int = 0, checkpoint_every: int = 200, source_balance: float = 0.0, max_steps: int | None = None,
+                  final_fit: bool = False, fit_performers: list[str] | None = None) -> Path:
+    """Trains for `minutes` of this run or up to `max_steps`, whichever ends first; `final_fit` and
+    `fit_performers` as the body models' (data.dataset.fitting_splits)."""
     skeleton = Skeleton.load()
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    batches = ContactBatches(WindowCache(f"{cache}/train.npz", skeleton), skeleton, seed, source_balance=source_balance)
-    val = ContactBatches(WindowCache(f"{cache}/val.npz", skeleton), skeleton, seed, augment=False)
+    fit, judged = fitting_splits(WindowCache(f"{cache}/train.npz", skeleton), WindowCache(f"{cache}/val.npz", skeleton),
+                                 final_fit, fit_performers)
+    batches = ContactBatches(fit, skeleton, seed, source_balance=source_balance)
+    val = ContactBatches(judged, skeleton, seed, augment=False)
     model = ContactNet()
     ckpt, log = out / "checkpoint.safetensors", out / "log.jsonl"
     opt = torch.optim.AdamW(model.parameters(), lr=lr, weight_decay=1e-2)
@@ -108,7 +118,7 @@ def train_contact(cache: str | Path, out: str | Path, minutes: float, batch_size
     start = time.monotonic()
     end = start + minutes * 60
     bar = tqdm(desc="contact", unit="step", initial=step)
-    while time.monotonic() < end:
+    while time.monotonic() < end and (max_steps is None or step < max_steps):
         cond, planted = batches.sample(batch_size)
         loss = nn_loss(model(cond), planted)
         opt.zero_grad()
@@ -119,18 +129,19 @@ def train_contact(cache: str | Path, out: str | Path, minutes: float, batch_size
                 e.lerp_(p, 1e-2 if step < 1000 else 2e-3)
         step += 1
         bar.update(1)
-        if step % checkpoint_every == 0 or time.monotonic() >= end:
+        if step % checkpoint_every == 0 or time.monotonic() >= end or step == max_steps:
             scores = validate(ema, val)
             with log.open("a") as f:
                 f.write(json.dumps({"step": step, "loss": float(loss.detach()), **{f"val_{k}": v for k, v in scores.items()}}) + "\n")
-            bar.set_postfix(loss=f"{float(loss):.3f}", val_fcacc=f"{scores['contact_fcacc']:.1f}")
+            bar.set_postfix(loss=f"{float(loss.detach()):.3f}", val_fcacc=f"{scores['contact_fcacc']:.1f}")
             save_file({f"ema.{k}": v.contiguous() for k, v in ema.state_dict().items()}, ckpt)
             save_file({f"{i}.{k}": v for i, s in opt.state_dict()["state"].items() for k, v in s.items()},
                       out / "optimizer.safetensors")
             (out / "meta.json").write_text(json.dumps({"kind": "contact", "step": step, "window": val.cache.window,
                                                        "hours": hours + (time.monotonic() - start) / 3600,
                                                        "fps": val.cache.fps,
-                                                       "source_balance": source_balance, **scores}, indent=1))
+                                                       "source_balance": source_balance, "final_fit": final_fit,
+                                                       "fit_performers": fit_performers, **scores}, indent=1))
     return ckpt
 
 
