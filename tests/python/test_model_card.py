@@ -26,7 +26,7 @@ def test_card_tables_come_from_the_reports_and_sidecars(tmp_path):
         {**ik, "model": "models/bodiffusion.onnx", "steps": 10, "samples": 4, "noise": "per-window", "reach": True}))
     (tmp_path / "models/bodiffusion.json").write_text(json.dumps(
         {"kind": "diffusion", "model": {"depth": 3, "hidden": 256, "heads": 4}, "parameters": 4.2e6,
-         "trained_steps": 1234, "trained_hours": 1.5, "weights": "model"}))
+         "trained_steps": 1234, "trained_hours": 1.5, "weights": "model", "trained_on": "train + val (final fit)"}))
     card = tmp_path / "models/MODEL_CARD.md"
     card.write_text("# card\n<!-- training:start -->\nold\n<!-- training:end -->\n"
                     "<!-- results:start -->\nold\n<!-- results:end -->\n<!-- recipes:start -->\nold\n<!-- recipes:end -->\n"
@@ -99,7 +99,8 @@ def test_card_tables_come_from_the_reports_and_sidecars(tmp_path):
     o = report["overall"]
     assert "| BoDiffusion, the paper's recipe (ε), 50 DDIM steps |" in text
     assert f"| x0-fk | {o['mpjpe_cm']:.2f} | {o['jitter']:.2f} |" in text  # the screened recipe, offline first
-    assert "| bodiffusion.onnx | diffusion | 3 × 256 (4) | 4.20 M | 1234 | 1.50 | model |" in text
+    assert "| bodiffusion.onnx | diffusion | 3 × 256 (4) | 4.20 M | 1234 | 1.50 | model | train + val (final fit) |" in text
+    assert "| spread.int8.onnx | diffusion | 3 × 256 (4) | 4.00 M | 99 | 9.20 | ema | train |" in text  # sidecars before the field
     assert "| spread.int8.onnx | diffusion | 3 × 256 (4) | 4.00 M | 99 | 9.20 | ema |" in text
     assert "| spread.int8.onnx, 5 steps | bodiffusion.int8.onnx | 64 × 4 | 5.89 (9.20 / 4.00) | 0.69 | – | 0.56 | 8.66 / 4.78 |" in text
     mpjpe = f"{report['overall']['mpjpe_cm']:.2f}"

@@ -179,7 +179,9 @@ def test_validation_performers_join_training_and_the_rest_still_judges(two_perfo
         with pytest.raises(ValueError, match=match):
             fitting_splits(train_split, val_split, **bad)
     train(config(two_performer_cache, tmp_path / "proxy", max_steps=2, fit_performers=["cmu/61"]))
-    assert read_checkpoint(tmp_path / "proxy/checkpoint.safetensors")[1]["train"]["fit_performers"] == ["cmu/61"]
+    meta = read_checkpoint(tmp_path / "proxy/checkpoint.safetensors")[1]
+    from bodiffusion.browser.export_onnx import sidecar
+    assert meta["train"]["fit_performers"] == ["cmu/61"] and sidecar(meta, "proxy")["trained_on"] == "train + cmu/61"
 
 
 def test_the_contact_estimator_trains_to_its_steps_resumes_and_scores_each_performer(two_performer_cache, tmp_path):
@@ -194,6 +196,12 @@ def test_the_contact_estimator_trains_to_its_steps_resumes_and_scores_each_perfo
     meta = json.loads((out / "meta.json").read_text())
     assert meta["step"] == 4 and {"fcacc_cmu/02", "fcacc_cmu/61"} <= set(meta)  # resumed, the whole split judges
     assert len((out / "log.jsonl").read_text().splitlines()) == 3  # steps 2, 3 and 4
+    from bodiffusion.browser.export_onnx import export_contact
+    side = json.loads(export_contact(out / "checkpoint.safetensors", tmp_path / "models")[1].read_text())
+    assert side["trained_on"] == "train" and side["trained_steps"] == 4 and side["validation"]["contact_fcacc"] >= 0
+    train_contact(two_performer_cache, out, minutes=5, batch_size=8, max_steps=5, final_fit=True)
+    side = json.loads(export_contact(out / "checkpoint.safetensors", tmp_path / "models")[1].read_text())
+    assert side["trained_on"] == "train + val (final fit)" and side["validation"] == {}  # no measure of it now
 
 
 def test_a_mismatched_config_does_not_resume(cache, tmp_path):

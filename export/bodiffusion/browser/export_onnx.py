@@ -126,6 +126,14 @@ def verify(model: torch.nn.Module, onnx_path: Path, kind: str, window: int) -> f
     return worst
 
 
+def trained_on(final_fit: bool = False, fit_performers: list[str] | None = None) -> str:
+    """What a model was fitted to, for its sidecar and the card: after a final fit the validation split
+    is no measure of it."""
+    if final_fit:
+        return "train + val (final fit)"
+    return "train + " + ", ".join(fit_performers) if fit_performers else "train"
+
+
 def sidecar(meta: dict, name: str) -> dict:
     skeleton = Skeleton.load()
     out = {
@@ -137,6 +145,7 @@ def sidecar(meta: dict, name: str) -> dict:
         "trained_steps": meta["step"],
         "trained_hours": round(meta["hours"], 3),
         "weights": meta.get("weights", "ema"),
+        "trained_on": trained_on(meta.get("train", {}).get("final_fit", False), meta.get("train", {}).get("fit_performers")),
         "fps": meta["fps"],
         "window": meta["window"],
         "offline_stride": OFFLINE_STRIDE,
@@ -171,6 +180,7 @@ def export_contact(checkpoint: str | Path, out_dir: str | Path, name: str = "con
     meta = json.loads((Path(checkpoint).parent / "meta.json").read_text())
     probabilities = torch.nn.Sequential(model, torch.nn.Sigmoid()).eval()
     out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
     onnx_path, json_path = out_dir / f"{name}.onnx", out_dir / f"{name}.json"
     example = torch.from_numpy(random_inputs("regression", 2, meta["window"])["cond"])
     with tempfile.TemporaryDirectory() as tmp:
@@ -183,11 +193,15 @@ def export_contact(checkpoint: str | Path, out_dir: str | Path, name: str = "con
     json_path.write_text(json.dumps({
         "format": SIDECAR_FORMAT, "name": name, "kind": "contact", "fps": meta["fps"], "window": meta["window"],
         "parameters": sum(p.numel() for p in model.parameters()), "trained_steps": meta["step"],
-        "trained_hours": round(meta["hours"], 3), "inputs": ["cond"], "condition_dim": CONDITION_DIM,
+        "trained_hours": round(meta["hours"], 3),
+        "trained_on": trained_on(meta.get("final_fit", False), meta.get("fit_performers")),
+        "inputs": ["cond"], "condition_dim": CONDITION_DIM,
         "output": {"name": "contact", "joints": [JOINT_NAMES[j] for j in (7, 8, 10, 11)],
                    "meaning": "probability that the joint is planted at the window's last frame"},
         "planted": {"speed_below_m_s": CONTACT_SPEED_M_S, "height_below_m": CONTACT_HEIGHT_M.tolist()},
-        "validation": {k: round(meta[k], 2) for k in ("contact_fcacc", "contact_f1") if k in meta},
+        # Of the validation windows it did not train on (none after a final fit).
+        "validation": {} if meta.get("final_fit") else
+        {k: round(meta[k], 2) for k in ("contact_fcacc", "contact_f1") if k in meta},
     }, indent=1))
     for body in (out_dir / f"{m}.json" for m in body_models):
         if body.exists():

@@ -243,20 +243,21 @@ def _shipped_onnx(sidecar_path: Path, sidecar: dict) -> str:
 
 
 def training_section(models_dir: Path) -> str:
-    lines = [TRAINING[0], "", "| file | kind | blocks × hidden (heads) | parameters | steps | hours | weights |",
-             "|---|---|---|---|---|---|---|"]
+    lines = [TRAINING[0], "", "| file | kind | blocks × hidden (heads) | parameters | steps | hours | weights | data |",
+             "|---|---|---|---|---|---|---|---|"]
     for path in sorted(models_dir.glob("*.json")):
         side = json.loads(path.read_text())
         if "trained_steps" not in side:
             continue
         if side["kind"] == "contact":
             lines.append(f"| {path.with_suffix('.onnx').name} | contact estimator | temporal convolutions | "
-                         f"{side['parameters'] / 1e6:.2f} M | {side['trained_steps']} | {side['trained_hours']:.2f} | ema |")
+                         f"{side['parameters'] / 1e6:.2f} M | {side['trained_steps']} | {side['trained_hours']:.2f} | ema | "
+                         f"{side.get('trained_on', 'train')} |")
             continue
         m = side["model"]
         lines.append(f"| {_shipped_onnx(path, side)} | {side['kind']} | {m['depth']} × {m['hidden']} ({m['heads']}) | "
                      f"{side['parameters'] / 1e6:.2f} M | {side['trained_steps']} | {side['trained_hours']:.2f} | "
-                     f"{side.get('weights', 'ema')} |")
+                     f"{side.get('weights', 'ema')} | {side.get('trained_on', 'train')} |")
     return "\n".join(lines + ["", TRAINING[1]])
 
 
