@@ -19,7 +19,16 @@ ev() { .venv/bin/bodiffusion evaluate --mocap "$MOCAP" --split val --threads 1 "
 off() { ev --mode offline ${OFFLINE_CLIPS:+--max-clips "$OFFLINE_CLIPS"} "$@"; }
 on() { ev --mode online --max-clips "$ONLINE_CLIPS" --clip-seconds "$ONLINE_SECONDS" "$@"; }
 onall() { ev --mode online "$@"; }  # the live path on every validation frame: the live-budget comparison
-D=public/models/bodiffusion.onnx R=public/models/regression.onnx
+# The validation split measures only models that never trained on it. The shipped graphs are final fits (their
+# sidecars say "trained_on": "train + val (final fit)"): the card's rows are of the checkpoints before them,
+# exported to a folder of their own and named here (docs/model.md, *The final fit*): MODELS=that/folder.
+MODELS=${MODELS:-public/models}
+D=$MODELS/bodiffusion.onnx R=$MODELS/regression.onnx
+for side in "${D%.onnx}.json" "${R%.onnx}.json"; do
+  if grep -q '"trained_on": "train + val' "$side"; then
+    echo "$side is a final fit: it trained on the validation split, which cannot measure it; set MODELS" >&2; exit 1
+  fi
+done
 # The page's live budget for BoDiffusion (its sidecar's default steps L and samples K a window, which LIVE
 # passes) beside the 5 and 10 steps, one sample, of the paper-style rows.
 read -r L K < <(.venv/bin/python -c "import json; d = json.load(open('${D%.onnx}.json'))['diffusion']; print(d['default_steps'], d.get('default_samples', 1))")
