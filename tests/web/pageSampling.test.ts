@@ -1,5 +1,5 @@
 import { describe, expect, it } from 'vitest';
-import { initialSampling, WASM_FORWARDS, wasmThreads } from '../../web/lib/model/pageSampling';
+import { initialSampling, samplingLabel, WASM_FORWARDS, wasmThreads } from '../../web/lib/model/pageSampling';
 
 const none = { steps: null, samples: null };
 
@@ -21,6 +21,13 @@ describe('the sampling the page starts at', () => {
     expect(initialSampling({ steps: 5, samples: 4 }, 'wasm', { steps: 5, samples: 4 })).toEqual({ steps: 5, samples: 4, note: '' });
     expect(initialSampling({ steps: 1, samples: 2 }, 'wasm', { steps: 10, samples: null })).toMatchObject({ steps: 10, samples: 1 });
     expect(initialSampling({ steps: 1, samples: 2 }, 'wasm', { steps: null, samples: 8 })).toMatchObject({ steps: 1, samples: 8 });
+  });
+
+  it('names the model\'s own defaults where the user chose another sampling', () => {
+    expect(samplingLabel({ steps: 1, samples: 2 }, { steps: 1, samples: 2 })).toBe('1 step × 2 samples');
+    expect(samplingLabel({ steps: 5, samples: 1 }, { steps: 1, samples: 2 })).toBe('5 steps × 1 sample (the model\'s default: 1 step × 2 samples)');
+    expect(samplingLabel({ steps: 1, samples: 1 }, { steps: 1, samples: 2 })).toMatch(/default: 1 step × 2 samples/);
+    expect(samplingLabel({ steps: 2, samples: 1 }, null)).toBe('2 steps × 1 sample');  // before the model is loaded
   });
 
   it('takes up to four of the machine\'s cores for WASM', () => {

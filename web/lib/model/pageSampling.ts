@@ -24,3 +24,12 @@ export function initialSampling(defaults: Sampling, backend: Backend,
   return { steps, samples, note: fewer ? `${samples === 1 ? 'One sample' : `${samples} samples`} per window on WASM (the model's default, `
     + `${defaults.samples}, costs ${steps * defaults.samples} forwards a window).` : '' };
 }
+
+/** The HUD's words for a diffusion model's sampling, and the model's own defaults beside it where the user
+ * chose other: more steps are not always better (the shipped edm-model's body is worse at 5 than at 1,
+ * its card's *Does diffusion earn its steps?*), so the page says what the model was made to run at. */
+export function samplingLabel(sampling: Sampling, defaults: Sampling | null): string {
+  const words = (s: Sampling) => `${s.steps} step${s.steps === 1 ? '' : 's'} × ${s.samples} sample${s.samples === 1 ? '' : 's'}`;
+  const own = !defaults || (defaults.steps === sampling.steps && defaults.samples === sampling.samples);
+  return own ? words(sampling) : `${words(sampling)} (the model's default: ${words(defaults)})`;
+}

@@ -9,7 +9,7 @@ import { GlbAvatar } from '../../lib/avatar/GlbAvatar';
 import type { Engine } from '../../lib/Engine';
 import { FullBody } from '../../lib/FullBody';
 import { defaultSkeleton as skeleton } from '../../lib/kinematics/skeleton';
-import { initialSampling } from '../../lib/model/pageSampling';
+import { initialSampling, samplingLabel } from '../../lib/model/pageSampling';
 import { PoseGuard } from '../../lib/model/poseGuard';
 import type { ModelFiles, ModelName, Sampling } from '../../lib/worker/protocol';
 import { writeBvh } from '../export/bvh';
@@ -71,6 +71,7 @@ export class PageState implements PanelActions {
   /** The HUD's backend line: which runs, and why. */
   backendLabel = 'loading…';
   private samplingChosen = false;  // the sampler's settings start as the query's or the shipped model's
+  private modelSampling: Sampling | null = null;  // the shipped model's defaults, once it is loaded
   private workerLost: string | null = null;
   private sourceBeforeXr: SourceName;
 
@@ -108,7 +109,7 @@ export class PageState implements PanelActions {
   modelLabel(): string {
     const s = this.settings;
     const streamed = s.source !== 'recording' || s.mode === 'streaming';
-    return (s.model === 'diffusion' ? `BoDiffusion, ${s.steps} step${s.steps === 1 ? '' : 's'} × ${s.samples} sample${s.samples === 1 ? '' : 's'}` : 'regression baseline')
+    return (s.model === 'diffusion' ? `BoDiffusion, ${samplingLabel(this.sampling(), this.modelSampling)}` : 'regression baseline')
       + (streamed && s.smoothing ? ', 1€ filter' : '') + (s.reach ? ', IK' : '');
   }
 
@@ -125,6 +126,7 @@ export class PageState implements PanelActions {
       const ready = await engine.start(this.settings.backend, shippedModels(this.options.int8));
       if (!this.samplingChosen) {  // the first start only: a backend switch keeps what the user has
         this.samplingChosen = true;
+        this.modelSampling = ready.defaultSampling;
         const { note, ...initial } = initialSampling(ready.defaultSampling, ready.backend, this.options.asked);
         Object.assign(this.settings, initial);
         const { problems } = this.options;
