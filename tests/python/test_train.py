@@ -258,6 +258,35 @@ def test_an_x0_model_starts_as_the_regression_and_trains_with_pose_losses(cache,
         train(config(cache, tmp_path / "eps3", snr_gamma=5.0, max_steps=1))
 
 
+def test_the_foot_loss_is_the_world_speed_of_the_truly_planted_feet(cache, tmp_path):
+    """The foot contact loss reads a window's feet in the world (the condition's head plus the feet about
+    it) where the labels of its true motion say planted; training adds it, weighted, to the loss."""
+    from bodiffusion.core.skeleton import FOOT_JOINTS, Skeleton
+    from bodiffusion.data.dataset import WindowCache
+    from bodiffusion.model.contact import CONTACT_SPEED_M_S, contact_labels
+    from bodiffusion.model.pose_losses import PoseLosses
+    from bodiffusion.model.train import Batches
+    sk = Skeleton.load()
+    windows = WindowCache(Path(cache) / "train.npz", sk)
+    index = np.arange(0, len(windows), max(1, len(windows) // 16))[:16]
+    cond, target, planted = Batches(windows, sk, 5).sample_planted(0, index)
+    rot, root = windows.poses(index)
+    np.testing.assert_array_equal(planted.numpy(), contact_labels(sk, rot, root, windows.fps))
+    _, pos = sk.forward_kinematics(rot, root)
+    speed = np.linalg.norm(np.diff(pos[:, 1:, FOOT_JOINTS], axis=1), axis=-1) * windows.fps  # the window's frames 1 … W - 1
+    losses = PoseLosses(sk, windows.fps)
+    np.testing.assert_allclose(losses.planted_foot_speed(target, cond, torch.ones_like(planted)).numpy(),
+                               (speed ** 2).mean(axis=(1, 2)), rtol=1e-3, atol=1e-6)
+    own = losses.planted_foot_speed(target, cond, planted)  # the truth's planted feet are slower than the labels' speed
+    assert planted.sum() > 0 and torch.all(own < CONTACT_SPEED_M_S ** 2)
+    out = tmp_path / "foot"
+    train(replace(config(cache, out, kind="regression", foot_weight=1.0, max_steps=2), log_every=1))
+    rows = [json.loads(line) for line in (out / "log.jsonl").read_text().splitlines() if '"loss"' in line]
+    assert len(rows) == 2 and all(r["foot"] > 0 and r["loss"] > r["foot"] for r in rows)
+    with pytest.raises(ValueError, match="are for x̂0-models"):
+        train(config(cache, tmp_path / "eps", foot_weight=1.0, max_steps=1))
+
+
 def test_torchrun_two_processes_on_gloo(cache, tmp_path):
     cfg = config(cache, tmp_path / "ddp", max_steps=4)
     path = tmp_path / "ddp.json"

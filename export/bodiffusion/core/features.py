@@ -16,6 +16,7 @@ from .skeleton import TRACKED, Skeleton
 
 FEATURES_PER_JOINT = 18
 CONDITION_DIM = FEATURES_PER_JOINT * len(TRACKED)
+HEAD_VELOCITY = slice(9, 12)  # the head's linear velocity in the condition (the head's features come first)
 
 
 def heading(head_rot: np.ndarray) -> np.ndarray:

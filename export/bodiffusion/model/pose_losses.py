@@ -4,13 +4,15 @@ where an MSE on 6D rotations weighs every joint alike (a hip error moves the foo
 wrist error moves anything).
 
 Positions are taken relative to the head: the method hangs the pelvis under the tracked head, so
-a body's error in the world is its error about the head.
+a body's error in the world is its error about the head. The foot contact loss (MDM's) is in the
+world: a planted foot's speed is the tracked head's plus its own about the head.
 """
 from __future__ import annotations
 
 import torch
 
-from ..core.skeleton import NUM_JOINTS, PARENTS, TRACKED, Skeleton
+from ..core.features import HEAD_VELOCITY
+from ..core.skeleton import FOOT_JOINTS, NUM_JOINTS, PARENTS, TRACKED, Skeleton
 
 HEAD = TRACKED[0]
 
@@ -49,3 +51,11 @@ class PoseLosses:
         dims = tuple(range(1, p.dim()))
         vel = (torch.diff(p, dim=1) - torch.diff(q, dim=1)) * self.fps
         return {"pos": ((p - q) ** 2).mean(dim=dims), "vel": (vel ** 2).mean(dim=dims)}
+
+    def planted_foot_speed(self, predicted: torch.Tensor, cond: torch.Tensor, planted: torch.Tensor) -> torch.Tensor:
+        """Per-sample mean over frames and FOOT_JOINTS of the predicted joint's squared world speed
+        ((m/s)²) where the true one is planted (`planted` (B, W, 4), model/contact.py's labels), else 0:
+        a foot the truth holds still that the prediction slides is what the foot stage cannot undo."""
+        feet = self.head_relative_positions(predicted)[..., FOOT_JOINTS, :]
+        speed = torch.diff(feet, dim=1) * self.fps + cond[:, 1:, None, HEAD_VELOCITY]
+        return (planted[:, 1:] * (speed ** 2).sum(-1)).mean(dim=(1, 2))

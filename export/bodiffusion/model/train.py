@@ -24,6 +24,7 @@ from ..core.skeleton import Skeleton
 from ..data.dataset import WindowCache, fitting_splits
 from ..data.proportions import calibrated_tracking, proportioned, random_scales
 from ..data.tracking_noise import noisy_tracking
+from .contact import contact_labels
 from .diffusion import GaussianDiffusion
 from .dit import MODEL_CONFIGS, OUT_CHANNELS, POSE_DIM, BoDiffusionDiT, ModelConfig, parameter_count
 from .pose_losses import PoseLosses
@@ -67,6 +68,7 @@ class TrainConfig:
     init: str | None = None  # a regression checkpoint to start a fresh x̂0-model from (`start_from_regression`)
     position_weight: float = 0.0  # losses on x̂0 (x̂0-models) or the regression's motion: joint positions, m²
     velocity_weight: float = 0.0  # and their velocities, (m/s)²
+    foot_weight: float = 0.0  # and the world speed of its feet where the true ones are planted, (m/s)² (MDM's foot contact loss)
     unroll_steps: int | None = None  # half of each batch as that many DDIM steps feed the network
     snr_gamma: float | None = None  # x̂0-models: each window's loss × 1 + min(SNR_t, γ) (GaussianDiffusion.x0_loss_weight)
     extra: dict = field(default_factory=dict)
@@ -113,6 +115,16 @@ class Batches:
         self.rng = np.random.default_rng(seed)
 
     def sample(self, size: int, index: np.ndarray | None = None) -> tuple[torch.Tensor, torch.Tensor]:
+        """`size` random windows (or the windows `index`, never augmented): condition (N, W, 54) and
+        target (N, W, 132)."""
+        return self._sample(size, index, planted=False)
+
+    def sample_planted(self, size: int, index: np.ndarray | None = None) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+        """`sample`, and which FOOT_JOINTS of each window's true motion are planted (N, W, 4; 0 or 1):
+        model/contact.py's labels, for the foot contact loss."""
+        return self._sample(size, index, planted=True)
+
+    def _sample(self, size: int, index: np.ndarray | None, planted: bool) -> tuple[torch.Tensor, ...]:
         random = index is None
         speed = None
         if random:
@@ -130,8 +142,11 @@ class Batches:
         if random and self.tracking_noise:
             tracking = noisy_tracking(self.rng, *(tracking or tracked_from_pose(self.skeleton, rot, root)))
         cond, target = window_sample(self.skeleton, rot, root, self.cache.fps, tracking)
-        return (torch.from_numpy(cond.astype(np.float32)),
-                torch.from_numpy(target.reshape(*target.shape[:-2], -1).astype(np.float32)))
+        out = (torch.from_numpy(cond.astype(np.float32)),
+               torch.from_numpy(target.reshape(*target.shape[:-2], -1).astype(np.float32)))
+        if planted:
+            out += (torch.from_numpy(contact_labels(self.skeleton, rot, root, self.cache.fps).astype(np.float32)),)
+        return out
 
 
 def motion_statistics(cache: WindowCache, skeleton: Skeleton, windows: int = 16384) -> tuple[list, list]:
@@ -308,7 +323,7 @@ def train(config: TrainConfig) -> Path:
                       config.seed + 1000 * rank + step, config.mirror, config.time_warp, config.proportions,
                       config.source_balance, config.tracking_noise)
     val_index = np.random.default_rng(12345).integers(0, len(val_cache), 512)
-    val_batch = Batches(val_cache, skeleton, 0).sample(0, val_index)
+    val_batch = [b.to(device) for b in Batches(val_cache, skeleton, 0).sample_planted(0, val_index)]
     stats = {}
     if config.kind == "diffusion":
         # Recomputed at every start (a fixed draw): different from the checkpoint's, the cache changed.
@@ -329,40 +344,44 @@ def train(config: TrainConfig) -> Path:
         raise ValueError("snr_gamma weights an x̂0 loss (prediction: x0 or edm)")
     if config.unroll_steps and not x0_model:
         raise ValueError("unrolled training is for x̂0-models (prediction: x0 or edm)")
-    if (config.position_weight or config.velocity_weight) and config.kind == "diffusion" and not x0_model:
-        raise ValueError("position and velocity losses are for x̂0-models (prediction: x0 or edm) and the regression")
+    geometric = config.position_weight or config.velocity_weight or config.foot_weight
+    if geometric and config.kind == "diffusion" and not x0_model:
+        raise ValueError("position, velocity and foot losses are for x̂0-models (prediction: x0 or edm) and the regression")
 
-    def with_pose_losses(losses, motion, target):
+    def with_pose_losses(losses, motion, target, cond, planted):
         """`losses` plus the weighted geometric losses of the predicted motion (when configured)."""
         if config.position_weight or config.velocity_weight:
             geo = pose_losses(motion, target)
             losses.update(geo)
             losses["loss"] = losses["loss"] + config.position_weight * geo["pos"] + config.velocity_weight * geo["vel"]
+        if config.foot_weight:
+            losses["foot"] = pose_losses.planted_foot_speed(motion, cond, planted)
+            losses["loss"] = losses["loss"] + config.foot_weight * losses["foot"]
         return losses
 
-    def diffusion_losses(module, cond, target, t=None, unroll=None):
+    def diffusion_losses(module, cond, target, planted, t=None, unroll=None):
         losses = diffusion.training_losses(module, target, cond, t, unroll)
         t = losses.pop("t")
-        losses = with_pose_losses(losses, losses.pop("x0"), target)
+        losses = with_pose_losses(losses, losses.pop("x0"), target, cond, planted)
         if config.snr_gamma is not None:
             losses["loss"] = losses["loss"] * diffusion.x0_loss_weight(t, config.snr_gamma)
         return losses
 
-    def loss_of(module, cond, target, generator_seed=None):
+    def loss_of(module, cond, target, planted, generator_seed=None):
         if config.kind == "regression":
             motion = module(cond)
-            return with_pose_losses({"loss": regression_loss(motion, target)}, motion, target)
+            return with_pose_losses({"loss": regression_loss(motion, target)}, motion, target, cond, planted)
         if generator_seed is None:
             if not config.unroll_steps:
-                return diffusion_losses(module, cond, target)
+                return diffusion_losses(module, cond, target, planted)
             half = cond.shape[0] // 2  # one half at uniform t, the other as the few-step sampler feeds it
-            parts = diffusion_losses(module, cond[:half], target[:half]), \
-                diffusion_losses(module, cond[half:], target[half:], unroll=config.unroll_steps)
+            parts = diffusion_losses(module, cond[:half], target[:half], planted[:half]), \
+                diffusion_losses(module, cond[half:], target[half:], planted[half:], unroll=config.unroll_steps)
             return {k: torch.cat([parts[0][k], parts[1][k]]) for k in parts[0]}
         saved = torch.get_rng_state()  # the same t and noise at every validation, training RNG untouched
         torch.manual_seed(generator_seed)
         t = torch.randint(0, diffusion.num_timesteps, (cond.shape[0],))
-        losses = diffusion_losses(module, cond, target, t.to(device))
+        losses = diffusion_losses(module, cond, target, planted, t.to(device))
         torch.set_rng_state(saved)
         return losses
 
@@ -376,8 +395,7 @@ def train(config: TrainConfig) -> Path:
     bar = tqdm(total=config.max_steps, initial=step, disable=rank != 0, desc=f"train {config.kind}", unit="step")
     log = log_path.open("a") if rank == 0 else None
     while step < config.max_steps and hours_done + (time.time() - start) / 3600 < stop_hours:
-        cond, target = batches.sample(config.batch_size // world)
-        losses = loss_of(net, cond.to(device), target.to(device))
+        losses = loss_of(net, *(b.to(device) for b in batches.sample_planted(config.batch_size // world)))
         loss = losses["loss"].mean()
         opt.zero_grad(set_to_none=True)
         loss.backward()
@@ -395,7 +413,7 @@ def train(config: TrainConfig) -> Path:
             bar.set_postfix(loss=f"{row['loss']:.4f}")
         if rank == 0 and step % config.val_every == 0:
             with torch.no_grad():
-                val = loss_of(ema, val_batch[0].to(device), val_batch[1].to(device), generator_seed=0)
+                val = loss_of(ema, *val_batch, generator_seed=0)
             log.write(json.dumps({"step": step, "hours": round(hours, 4), "val_loss": float(val["loss"].mean())}) + "\n")
             log.flush()
         if rank == 0 and step % config.checkpoint_every == 0:
