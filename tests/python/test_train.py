@@ -283,6 +283,12 @@ def test_the_foot_loss_is_the_world_speed_of_the_truly_planted_feet(cache, tmp_p
     train(replace(config(cache, out, kind="regression", foot_weight=1.0, max_steps=2), log_every=1))
     rows = [json.loads(line) for line in (out / "log.jsonl").read_text().splitlines() if '"loss"' in line]
     assert len(rows) == 2 and all(r["foot"] > 0 and r["loss"] > r["foot"] for r in rows)
+    # A diffusion model's windows take it from `foot_from_t` on: none past the last timestep.
+    for from_t, out in ((0, tmp_path / "x0-all"), (1000, tmp_path / "x0-none")):
+        train(replace(config(cache, out, prediction="x0", vlb_weight=0.0, foot_weight=1.0, foot_from_t=from_t,
+                             max_steps=2), log_every=1))
+        feet = [json.loads(line)["foot"] for line in (out / "log.jsonl").read_text().splitlines() if '"loss"' in line]
+        assert len(feet) == 2 and (all(f > 0 for f in feet) if from_t == 0 else all(f == 0 for f in feet))
     with pytest.raises(ValueError, match="are for x̂0-models"):
         train(config(cache, tmp_path / "eps", foot_weight=1.0, max_steps=1))
 

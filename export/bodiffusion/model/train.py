@@ -69,6 +69,9 @@ class TrainConfig:
     position_weight: float = 0.0  # losses on x̂0 (x̂0-models) or the regression's motion: joint positions, m²
     velocity_weight: float = 0.0  # and their velocities, (m/s)²
     foot_weight: float = 0.0  # and the world speed of its feet where the true ones are planted, (m/s)² (MDM's foot contact loss)
+    # … on the windows at t ≥ this only (diffusion): the page's one step shows x̂0 at the top step, while at
+    # middle t x̂0 still carries x_t's noise, whose frame-to-frame speed would swamp the loss (30–100 × the top step's)
+    foot_from_t: int = 0
     unroll_steps: int | None = None  # half of each batch as that many DDIM steps feed the network
     snr_gamma: float | None = None  # x̂0-models: each window's loss × 1 + min(SNR_t, γ) (GaussianDiffusion.x0_loss_weight)
     extra: dict = field(default_factory=dict)
@@ -362,6 +365,7 @@ def train(config: TrainConfig) -> Path:
     def diffusion_losses(module, cond, target, planted, t=None, unroll=None):
         losses = diffusion.training_losses(module, target, cond, t, unroll)
         t = losses.pop("t")
+        planted = planted * (t >= config.foot_from_t).reshape(-1, 1, 1)
         losses = with_pose_losses(losses, losses.pop("x0"), target, cond, planted)
         if config.snr_gamma is not None:
             losses["loss"] = losses["loss"] * diffusion.x0_loss_weight(t, config.snr_gamma)
