@@ -266,17 +266,20 @@ describe('demo page on WASM, int8 weights (the default there)', () => {
     const { page, log } = await openPage(browser, `${preview.url}?backend=wasm&feet=free`);
     await waitFor(page, () => api()?.ready(), 'the offline synthesis');
     expect(await page.evaluate(() => api().backend())).toMatch(/^wasm .*diffusion: int8 weights/);
-    // Chromium's int8 products are not bit-equal to Node's (measured per frame: median 0.011, max
-    // 0.037), where its float32 ones are: another draw of the quantisation's own noise, which moves
-    // Node's poses from float32 by a median 0.014, max 0.077. So the page must stay within that noise
-    // of Node's int8 poses; a wrong model or kernel would be far outside it.
+    // Chromium's int8 products are not always bit-equal to Node's (the shipped final fit, measured per
+    // frame: median 0, 90th percentile 0.008, and one window of 86 at 0.050): another draw of the
+    // quantisation's own noise, which moves Node's poses from float32 by a median 0.008, max 0.023 — on
+    // that window the two int8 bodies err from the float32 one in opposite directions. So the page must
+    // be within that noise of Node's int8 body on the median frame, and of the float32 body on every
+    // frame; a wrong model or kernel would be far outside both.
     const poses = await page.evaluate(() => api().offlinePoses());
     const perFrame = (ref: PoseFrame[], other: unknown[]) =>
       ref.map((p, f) => worstPoseDiff([other[f]] as Parameters<typeof worstPoseDiff>[0], [p])).sort((x, y) => x - y);
     const median = (d: number[]) => d[Math.floor(d.length / 2)];
     const page8 = perFrame(referenceInt8, poses), noise = perFrame(referenceOnWasm, referenceInt8);
+    const fromFloat = perFrame(referenceOnWasm, poses);
     expect(median(page8)).toBeLessThan(1.5 * median(noise));
-    expect(page8[page8.length - 1]).toBeLessThan(1.5 * noise[noise.length - 1]);
+    expect(fromFloat[fromFloat.length - 1]).toBeLessThan(1.5 * noise[noise.length - 1]);
     expect(log.errors).toEqual([]);
     await page.close();
   });
