@@ -326,7 +326,14 @@ def train(config: TrainConfig) -> Path:
                       config.seed + 1000 * rank + step, config.mirror, config.time_warp, config.proportions,
                       config.source_balance, config.tracking_noise)
     val_index = np.random.default_rng(12345).integers(0, len(val_cache), 512)
-    val_batch = [b.to(device) for b in Batches(val_cache, skeleton, 0).sample_planted(0, val_index)]
+
+    def batch_of(source: Batches, size: int, index: np.ndarray | None = None) -> list:
+        """Condition, target and planted labels on the device; the labels (forward kinematics of every
+        window) only where the foot loss reads them, else None."""
+        if config.foot_weight:
+            return [b.to(device) for b in source.sample_planted(size, index)]
+        return [b.to(device) for b in source.sample(size, index)] + [None]
+    val_batch = batch_of(Batches(val_cache, skeleton, 0), 0, val_index)
     stats = {}
     if config.kind == "diffusion":
         # Recomputed at every start (a fixed draw): different from the checkpoint's, the cache changed.
@@ -365,7 +372,8 @@ def train(config: TrainConfig) -> Path:
     def diffusion_losses(module, cond, target, planted, t=None, unroll=None):
         losses = diffusion.training_losses(module, target, cond, t, unroll)
         t = losses.pop("t")
-        planted = planted * (t >= config.foot_from_t).reshape(-1, 1, 1)
+        if planted is not None:
+            planted = planted * (t >= config.foot_from_t).reshape(-1, 1, 1)
         losses = with_pose_losses(losses, losses.pop("x0"), target, cond, planted)
         if config.snr_gamma is not None:
             losses["loss"] = losses["loss"] * diffusion.x0_loss_weight(t, config.snr_gamma)
@@ -379,8 +387,9 @@ def train(config: TrainConfig) -> Path:
             if not config.unroll_steps:
                 return diffusion_losses(module, cond, target, planted)
             half = cond.shape[0] // 2  # one half at uniform t, the other as the few-step sampler feeds it
-            parts = diffusion_losses(module, cond[:half], target[:half], planted[:half]), \
-                diffusion_losses(module, cond[half:], target[half:], planted[half:], unroll=config.unroll_steps)
+            first, second = (None, None) if planted is None else (planted[:half], planted[half:])
+            parts = diffusion_losses(module, cond[:half], target[:half], first), \
+                diffusion_losses(module, cond[half:], target[half:], second, unroll=config.unroll_steps)
             return {k: torch.cat([parts[0][k], parts[1][k]]) for k in parts[0]}
         saved = torch.get_rng_state()  # the same t and noise at every validation, training RNG untouched
         torch.manual_seed(generator_seed)
@@ -399,7 +408,7 @@ def train(config: TrainConfig) -> Path:
     bar = tqdm(total=config.max_steps, initial=step, disable=rank != 0, desc=f"train {config.kind}", unit="step")
     log = log_path.open("a") if rank == 0 else None
     while step < config.max_steps and hours_done + (time.time() - start) / 3600 < stop_hours:
-        losses = loss_of(net, *(b.to(device) for b in batches.sample_planted(config.batch_size // world)))
+        losses = loss_of(net, *batch_of(batches, config.batch_size // world))
         loss = losses["loss"].mean()
         opt.zero_grad(set_to_none=True)
         loss.backward()
