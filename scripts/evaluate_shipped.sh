@@ -41,59 +41,65 @@ base() { [ "$OTHERS" = 1 ] || return 0; "$@"; }
 dn() { .venv/bin/bodiffusion denoising --threads 1 --model "$1" --json "$OUT/denoising/$(basename "${1%.onnx}").json" > /dev/null 2>&1; }
 # The shown body at the page's live budget (LIVE, below), the spread model's samples at the steps given.
 sp() { .venv/bin/bodiffusion spread --threads 1 --model "$1" --shown-steps "$L" --shown-samples "$K" --spread-model "$2" --steps "$3" --json "$OUT/spread/$4.json" > /dev/null 2>&1; }
-mkdir -p "$OUT/denoising" "$OUT/spread"
-(  # the offline rows, then the online subset's (the page's variants)
-  base off --model standing --json "$OUT/standing_offline.json"
-  base off --model $R --json "$OUT/regression_offline.json"
-  off --model $D $LIVE --json "$OUT/diffusion_offline_$L.json"
-  for s in 5 10; do off --model $D --steps "$s" --samples 1 --json "$OUT/diffusion_offline_$s.json"; done
-  off --model $D --steps 5 --samples 4 --json "$OUT/diffusion_offline_5_mean4.json"
-  # As the page shows it: the head and wrists put at their tracking (--reach).
-  base off --model $R --reach --json "$OUT/regression_offline_reach.json"
-  off --model $D --steps 5 --reach --json "$OUT/diffusion_offline_5_reach.json"
-  base on --model standing --json "$OUT/standing_online.json"
-  base on --model $R --json "$OUT/regression_online.json"
-  on --model $D $LIVE --json "$OUT/diffusion_online_$L.json"
-  for s in 5 10; do on --model $D --steps "$s" --samples 1 --json "$OUT/diffusion_online_$s.json"; done
-  # As the live page runs: the 1€ filter, then IK to the tracking.
-  base on --model $R --smoothing one-euro --json "$OUT/regression_online_one_euro.json"
-  on --model $D --steps 5 --smoothing one-euro --json "$OUT/diffusion_online_5_one_euro.json"
-  base on --model $R --smoothing one-euro --reach --json "$OUT/regression_online_one_euro_reach.json"
-  on --model $D --steps 5 --smoothing one-euro --reach --json "$OUT/diffusion_online_5_one_euro_reach.json"
-) &
-(  # the live path on every validation frame
-  base onall --model standing --json "$OUT/standing_online_all.json"
-  base onall --model $R --json "$OUT/regression_online_all.json"
-  onall --model $D $LIVE --json "$OUT/diffusion_online_all_$L.json"
-) &
-wait
-# As the page shows the body (the weights it loads on WASM or WebGPU, 1€, the arms' IK, the foot stage), with
-# the feet free and locked; then the bodies of other proportions (offline, 8 clips per source).
-mkdir -p "$OUT/shown" "$OUT/proportions"
-(
-  onall --model $D $LIVE --shown --feet free --json "$OUT/shown/bodiffusion_feet_free.json"
-  onall --model $D $LIVE --shown --json "$OUT/shown/bodiffusion_feet_locked.json"
-  # The stage on the ground truth's own labels: what a perfect contact estimate would give it.
-  onall --model $D $LIVE --shown --contact truth --json "$OUT/shown/bodiffusion_feet_true_contact.json"
-  off --model $D $LIVE --max-clips 8 --proportions --json "$OUT/proportions/bodiffusion.json"
-  dn $D; dn ${D%.onnx}.int8.onnx
-  base dn public/models/spread.int8.onnx
-) &
-(
-  # On WebGPU the page runs the float32 graph: its own body (int8's activations are quantised).
-  onall --model $D $LIVE --shown --backend webgpu --feet free --json "$OUT/shown/bodiffusion_webgpu_feet_free.json"
-  onall --model $D $LIVE --shown --backend webgpu --json "$OUT/shown/bodiffusion_webgpu_feet_locked.json"
-  sp ${D%.onnx}.int8.onnx $D 5 bodiffusion-float32
-  sp ${D%.onnx}.int8.onnx ${D%.onnx}.int8.onnx 5 bodiffusion-int8
-  sp ${D%.onnx}.int8.onnx ${D%.onnx}.int8.onnx "$L" bodiffusion-int8-$L-steps
-  sp ${D%.onnx}.int8.onnx public/models/spread.int8.onnx 5 epsilon-paper  # the spread view: its samples around the shown body
-  base onall --model $R --shown --feet free --json "$OUT/shown/regression_feet_free.json"
-  base onall --model $R --shown --json "$OUT/shown/regression_feet_locked.json"
-  base off --model $R --max-clips 8 --proportions --json "$OUT/proportions/regression.json"
-  # The spread view's ε-model (the paper's recipe) as if it were the shown model: issue 25's third row.
-  base onall --model public/models/spread.int8.onnx --steps 5 --shown --json "$OUT/shown/spread_feet_locked.json"
-  base sp public/models/spread.int8.onnx public/models/spread.int8.onnx 5 epsilon-own
-  onall --model $D --steps 5 --samples "$K" --shown --json "$OUT/shown/bodiffusion_5_steps_feet_locked.json"
-) &
-wait
+# FIXED=0 also skips the rows that read neither shipped model (the standing body's, the spread view's ε-model's
+# own), where both changed but not those.
+FIXED=${FIXED:-1}
+fixed() { [ "$FIXED" = 1 ] || return 0; base "$@"; }
+mkdir -p "$OUT/denoising" "$OUT/spread" "$OUT/shown" "$OUT/proportions"
+# Every row goes into one queue that two processes work through, the longest (whole split, as shown) first.
+rows=()
+row() { rows+=("$*"); }
+# As the page shows the body (the weights it loads on WASM or WebGPU, 1€, the arms' IK, the foot stage), the
+# feet locked, and from the same run the feet free (the body before the stage) and the stage on the ground
+# truth's own labels (what a perfect contact estimate would give it). On WebGPU the page runs the float32 graph:
+# its own body (int8's activations are quantised).
+row onall --model $D $LIVE --shown --json "$OUT/shown/bodiffusion_feet_locked.json" \
+  --json-free "$OUT/shown/bodiffusion_feet_free.json" --json-true-contact "$OUT/shown/bodiffusion_feet_true_contact.json"
+row onall --model $D $LIVE --shown --backend webgpu --json "$OUT/shown/bodiffusion_webgpu_feet_locked.json" \
+  --json-free "$OUT/shown/bodiffusion_webgpu_feet_free.json"
+row onall --model $D --steps 5 --samples "$K" --shown --json "$OUT/shown/bodiffusion_5_steps_feet_locked.json"
+row base onall --model $R --shown --json "$OUT/shown/regression_feet_locked.json" \
+  --json-free "$OUT/shown/regression_feet_free.json"
+# The spread view's ε-model (the paper's recipe) as if it were the shown model: issue 25's third row.
+row fixed onall --model public/models/spread.int8.onnx --steps 5 --shown --json "$OUT/shown/spread_feet_locked.json"
+# The live path on every validation frame: the live-budget comparison.
+row onall --model $D $LIVE --json "$OUT/diffusion_online_all_$L.json"
+row base onall --model $R --json "$OUT/regression_online_all.json"
+row fixed onall --model standing --json "$OUT/standing_online_all.json"
+# The offline rows; as the page shows it: the head and wrists put at their tracking (--reach).
+row off --model $D $LIVE --json "$OUT/diffusion_offline_$L.json"
+for s in 5 10; do row off --model $D --steps "$s" --samples 1 --json "$OUT/diffusion_offline_$s.json"; done
+row off --model $D --steps 5 --samples 4 --json "$OUT/diffusion_offline_5_mean4.json"
+row off --model $D --steps 5 --reach --json "$OUT/diffusion_offline_5_reach.json"
+row base off --model $R --json "$OUT/regression_offline.json"
+row base off --model $R --reach --json "$OUT/regression_offline_reach.json"
+row fixed off --model standing --json "$OUT/standing_offline.json"
+# The spread of the shown model's own samples, and the spread view's (the ε-model's samples around the shown body).
+row sp ${D%.onnx}.int8.onnx $D 5 bodiffusion-float32
+row sp ${D%.onnx}.int8.onnx ${D%.onnx}.int8.onnx 5 bodiffusion-int8
+row sp ${D%.onnx}.int8.onnx ${D%.onnx}.int8.onnx "$L" bodiffusion-int8-$L-steps
+row sp ${D%.onnx}.int8.onnx public/models/spread.int8.onnx 5 epsilon-paper
+row fixed sp public/models/spread.int8.onnx public/models/spread.int8.onnx 5 epsilon-own
+# Bodies of other proportions (offline, 8 clips per source).
+row off --model $D $LIVE --max-clips 8 --proportions --json "$OUT/proportions/bodiffusion.json"
+row base off --model $R --max-clips 8 --proportions --json "$OUT/proportions/regression.json"
+row dn $D
+row dn ${D%.onnx}.int8.onnx
+row fixed dn public/models/spread.int8.onnx
+# The online subset's rows (the page's variants: the 1€ filter, then IK to the tracking).
+row on --model $D $LIVE --json "$OUT/diffusion_online_$L.json"
+for s in 5 10; do row on --model $D --steps "$s" --samples 1 --json "$OUT/diffusion_online_$s.json"; done
+row on --model $D --steps 5 --smoothing one-euro --json "$OUT/diffusion_online_5_one_euro.json"
+row on --model $D --steps 5 --smoothing one-euro --reach --json "$OUT/diffusion_online_5_one_euro_reach.json"
+row base on --model $R --json "$OUT/regression_online.json"
+row base on --model $R --smoothing one-euro --json "$OUT/regression_online_one_euro.json"
+row base on --model $R --smoothing one-euro --reach --json "$OUT/regression_online_one_euro_reach.json"
+row fixed on --model standing --json "$OUT/standing_online.json"
+failed=0
+for r in "${rows[@]}"; do
+  while [ "$(jobs -rp | wc -l)" -ge 2 ]; do wait -n || failed=1; done
+  (eval "$r" || { echo "failed: $r" >&2; exit 1; }) &
+done
+while [ "$(jobs -rp | wc -l)" -gt 0 ]; do wait -n || failed=1; done
+[ "$failed" = 0 ] || { echo "some rows failed: the card is not regenerated" >&2; exit 1; }
 .venv/bin/bodiffusion card --evals "$OUT" --card public/models/MODEL_CARD.md

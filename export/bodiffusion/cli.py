@@ -138,11 +138,13 @@ def cmd_slim(args) -> int:
 
 
 def cmd_evaluate(args) -> int:
+    from pathlib import Path
+
     import torch
 
-    from .evaluation.evaluate import evaluate, print_report, shown_model, write_json
+    from .evaluation.evaluate import evaluate_stages, print_report, shown_model, write_json
     from .model.contact import TRUE_CONTACT
-    from .synthesis.feet import FootSettings
+    from .synthesis.feet import FootSettings, foot_settings_sweep
     from .synthesis.inference import ContactEstimator, load_predictor
     from .synthesis.smoothing import OneEuro
     if args.threads:
@@ -155,23 +157,39 @@ def cmd_evaluate(args) -> int:
     feet = FootSettings() if args.feet == "locked" else None
     contact = None if feet is None or args.contact == "none" else \
         TRUE_CONTACT if args.contact == TRUE_CONTACT else ContactEstimator.load(args.contact)
+    # The same run's body before the foot stage, the stage on the true labels, and the stage with other
+    # settings (--foot-sweep): reports of their own, each placing the feet of that one run's body.
+    named = args.contact if contact else None  # the reports' `contact_model`
+    stages = {"": (feet, contact), "free": (None, None), TRUE_CONTACT: (feet, TRUE_CONTACT)}
+    labels = {"": named, "free": None, TRUE_CONTACT: TRUE_CONTACT}
+    also = {name: path for name, path in (("free", args.json_free), (TRUE_CONTACT, args.json_true_contact)) if path}
+    if args.foot_sweep:
+        for name, settings in foot_settings_sweep(args.foot_sweep).items():
+            stages[f"sweep {name}"], labels[f"sweep {name}"] = (settings, contact), named
+            also[f"sweep {name}"] = str(Path(args.json).with_suffix(f".{name}.json"))
+    if also and (feet is None or args.proportions):
+        raise SystemExit("--json-free, --json-true-contact and --foot-sweep report the foot stage's run: with "
+                         "--feet locked (or --shown) and without --proportions")
     predictor = load_predictor(args.model, args.steps, args.eta, args.seed, args.samples)
     skeleton = Skeleton.load(args.skeleton)
 
-    def evaluate_on(body=None):
-        return evaluate(predictor, args.mocap, skeleton, args.mode, args.split, args.clip_seconds,
-                        args.save_positions, args.max_clips, args.noise,
-                        OneEuro() if args.smoothing == "one-euro" else None, args.reach, feet, contact, body)
+    def evaluate_on(body=None, names=("",)):  # one run of the model, a report for each foot stage named
+        return evaluate_stages(predictor, args.mocap, skeleton, args.mode, args.split, args.clip_seconds,
+                               args.save_positions, args.max_clips, args.noise,
+                               OneEuro() if args.smoothing == "one-euro" else None, args.reach,
+                               {name: stages[name] for name in names}, body)
     if args.proportions:
         from .evaluation.proportions import print_proportions, proportions_report
-        report = proportions_report(evaluate_on, skeleton)
+        report = proportions_report(lambda body: evaluate_on(body)[""], skeleton)
         print_proportions(report)
     else:
-        report = evaluate_on()
+        reports = evaluate_on(names=("", *also))
+        report = reports[""]
         print_report(report)
-    report.update(model=args.model, shown=args.shown, backend=args.backend if args.shown else None,
-                  contact_model=args.contact if contact else None)
-    write_json(report, args.json)
+    for out, name, path in ((report, "", args.json), *((reports[name], name, p) for name, p in also.items())):
+        out.update(model=args.model, shown=args.shown, backend=args.backend if args.shown else None,
+                   contact_model=labels[name])
+        write_json(out, path)
     return 0
 
 
@@ -339,6 +357,14 @@ def build_parser() -> argparse.ArgumentParser:
     ev.add_argument("--clip-seconds", dest="clip_seconds", type=float, help="use only the first S seconds of each clip")
     ev.add_argument("--max-clips", dest="max_clips", type=int, help="at most N clips per source, evenly spread")
     ev.add_argument("--json", required=True)
+    ev.add_argument("--json-free", dest="json_free",
+                    help="with the foot stage: also the same run's body before it (the feet free), to this report")
+    ev.add_argument("--json-true-contact", dest="json_true_contact",
+                    help="with the foot stage: also the stage on the ground truth's own labels (--contact truth) "
+                         "on the same run's body, to this report")
+    ev.add_argument("--foot-sweep", dest="foot_sweep", metavar="SWEEP.json",
+                    help="with the foot stage: also the stage with each of these settings on the same run's body, "
+                         "{name: {FootSettings field: value}}, each report beside --json as JSON-stem.name.json")
     ev.add_argument("--save-positions", dest="save_positions", help="npz of predicted and true joint positions")
     ev.add_argument("--skeleton", default=str(SKELETON_JSON))
     ev.add_argument("--threads", type=int)

@@ -294,6 +294,39 @@ def test_evaluate_with_the_true_contact_plants_on_the_ground_truths_own_labels(t
     assert truth["overall"]["foot_skate_cm_s"] <= reports["none"]["overall"]["foot_skate_cm_s"] + 1e-9
 
 
+def test_one_run_reports_the_feet_free_and_the_true_contact_as_runs_of_their_own_do(tmp_path):
+    """`--json-free`, `--json-true-contact`: the foot stage comes after everything else, so the body before it and
+    the stage on the true labels are the same run's: their reports are exactly those of runs of their own."""
+    common = ["evaluate", "--model", "standing", "--mocap", str(folder(tmp_path)), "--mode", "online"]
+    path = {name: tmp_path / f"{name}.json" for name in ("locked", "free", "truth", "free alone", "truth alone")}
+    assert main([*common, "--feet", "locked", "--json", str(path["locked"]), "--json-free", str(path["free"]),
+                 "--json-true-contact", str(path["truth"])]) == 0
+    assert main([*common, "--json", str(path["free alone"])]) == 0
+    assert main([*common, "--feet", "locked", "--contact", "truth", "--json", str(path["truth alone"])]) == 0
+    report = {name: json.loads(p.read_text()) for name, p in path.items()}
+    assert report["free"] == report["free alone"] and report["truth"] == report["truth alone"]
+    assert report["free"]["feet"] is None and report["truth"]["contact_model"] == "truth"
+    assert report["locked"]["contact_model"] == "public/models/contact.onnx"
+    assert report["locked"]["overall"]["foot_skate_cm_s"] != report["free"]["overall"]["foot_skate_cm_s"]
+    with pytest.raises(SystemExit, match="with --feet locked"):
+        main([*common, "--json", str(tmp_path / "x.json"), "--json-free", str(tmp_path / "y.json")])
+
+
+def test_a_foot_sweep_places_the_same_runs_feet_with_each_setting(tmp_path, capsys):
+    """`--foot-sweep`: each named setting's report beside --json; the defaults give the locked body's report,
+    another setting another body; a field the stage does not have is named in the error."""
+    common = ["evaluate", "--model", "standing", "--mocap", str(folder(tmp_path)), "--mode", "online", "--feet", "locked"]
+    sweep = tmp_path / "sweep.json"
+    sweep.write_text(json.dumps({"default": {}, "held": {"follow_s": 0.0, "leash_m": 5.0}}))
+    assert main([*common, "--json", str(tmp_path / "shown.json"), "--foot-sweep", str(sweep)]) == 0
+    shown, default, held = (json.loads((tmp_path / f).read_text()) for f in ("shown.json", "shown.default.json", "shown.held.json"))
+    assert default == shown and held["feet"]["leash_m"] == 5.0 and held["contact_model"] == shown["contact_model"]
+    assert held["overall"]["foot_skate_cm_s"] < shown["overall"]["foot_skate_cm_s"]
+    sweep.write_text(json.dumps({"wide": {"leash": 0.3}}))
+    assert main([*common, "--json", str(tmp_path / "x.json"), "--foot-sweep", str(sweep)]) != 0
+    assert "wide: no foot setting ['leash']" in capsys.readouterr().err and not (tmp_path / "x.json").exists()
+
+
 def test_proportions_say_what_the_true_motion_itself_scores_under_their_protocol(tmp_path):
     """On a body of other proportions the comparison is with our skeleton walking the calibrated path,
     while every prediction's pelvis hangs under the calibrated head: where the torso or legs differ

@@ -28,7 +28,10 @@ tests/fixtures/feet.json pins both.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+import json
+import re
+from dataclasses import dataclass, fields, replace
+from pathlib import Path
 
 import numpy as np
 
@@ -85,6 +88,23 @@ class FootSettings:
                 and self.leash_m > 0 and self.follow_s >= 0):
             raise ValueError(f"foot stage: need 0 ≤ release_below ≤ plant_above ≤ 1, non-negative times and a "
                              f"positive leash, got {self}")
+
+
+def foot_settings_sweep(path: str | Path) -> dict[str, FootSettings]:
+    """A sweep file, {name: {FootSettings field: value}} → each name's settings: the defaults with those
+    fields changed (`evaluate --foot-sweep`)."""
+    sweep = json.loads(Path(path).read_text())
+    if not isinstance(sweep, dict) or not all(isinstance(v, dict) for v in sweep.values()):
+        raise ValueError(f"{path}: a foot sweep is {{name: {{field: value}}}}")
+    known = {f.name for f in fields(FootSettings)}
+    out = {}
+    for name, changes in sweep.items():
+        if not re.fullmatch(r"[\w-]+", name):
+            raise ValueError(f"{path}: sweep name {name!r} goes into a file name: letters, digits, _ and - only")
+        if set(changes) - known:
+            raise ValueError(f"{path}: {name}: no foot setting {sorted(set(changes) - known)} (known: {sorted(known)})")
+        out[name] = replace(FootSettings(), **changes)
+    return out
 
 
 def _ramp(weight: float, goal: float, dt: float, seconds: float) -> float:

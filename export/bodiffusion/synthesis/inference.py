@@ -33,7 +33,6 @@ from ..core.skeleton import NUM_JOINTS, Skeleton
 from ..model.diffusion import GaussianDiffusion
 from ..model.dit import POSE_DIM
 from ..model.noise import frame_noise
-from .feet import FootSettings, place_feet
 from .reach import reach_tracking
 from .smoothing import OneEuro, smooth_sequence
 
@@ -287,13 +286,11 @@ def noise_numbers(noise: str, firsts: np.ndarray, window: int) -> np.ndarray:
 
 def synthesize(predictor: Predictor, skeleton: Skeleton, track_rot: np.ndarray, track_pos: np.ndarray,
                mode: str = "offline", noise: str | None = None,
-               smoothing: OneEuro | None = None, reach: bool = False, feet: FootSettings | None = None,
-               contact: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+               smoothing: OneEuro | None = None, reach: bool = False) -> tuple[np.ndarray, np.ndarray]:
     """Tracking (F, 3, 3, 3) rotations and (F, 3, 3) positions → local rotations (F, 22, 3, 3), root (F, 3).
     `noise`: one of NOISE_SCHEMES; by default the model's or its mode's own (`default_noise`). `smoothing` (online only): the 1€ filter on the poses, as the live page has it.
-    `reach`: the head and wrists put at their tracking (reach.py), as the page has it. `feet`: then the
-    foot stage (feet.py), frame by frame, with the contact probabilities `contact` (F, 4)
-    (`contact_estimates`; None: the floor alone)."""
+    `reach`: the head and wrists put at their tracking (reach.py), as the page has it. The page's foot stage
+    comes after this (feet.py's `place_feet`, on `contact_estimates`)."""
     noise = noise or default_noise(mode, predictor.fixed_noise)
     if smoothing is not None and mode != "online":
         raise ValueError("smoothing is for online synthesis (offline windows are blended already)")
@@ -327,6 +324,4 @@ def synthesize(predictor: Predictor, skeleton: Skeleton, track_rot: np.ndarray, 
     root = track_pos[:, 0] + skeleton.head_to_pelvis(glob)
     if reach:
         local = reach_tracking(skeleton, local, root, track_rot, track_pos)
-    if feet is not None:
-        local = place_feet(skeleton, local, root, contact, predictor.fps, feet)
     return local, root
