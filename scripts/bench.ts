@@ -6,8 +6,8 @@
  * per second of compute ÷ 30. Streaming runs what the built page runs on WASM on this machine
  * (web/lib/model/pageSampling.ts): its threads and its steps and samples. Where the sidecar names a
  * WASM variant (int8 weights), it is measured beside the float32 model, alternating, two rounds.
- * Then the spread view's update (web/src/app/SpreadView.ts): K samples of the spread model at the
- * newest frame of a window, on WASM; and the foot-contact estimator's (the sidecar's contact_model): one
+ * Then the spread view's update (web/src/app/SpreadView.ts): K samples of the model the page loads on WASM,
+ * at the view's DDIM steps, at the newest frame of a window; and the foot-contact estimator's (the sidecar's contact_model): one
  * online window, and a whole clip's frames batched as offline. Medians over repeats, both runtimes in one run. First, what the
  * page adds per display frame on its own thread: the foot stage (web/lib/kinematics/feet.ts) and the
  * arms' IK (reach.ts), per call over a real clip's poses (tests/fixtures/features.json; the foot stage
@@ -25,6 +25,7 @@ import { defaultSkeleton } from '../web/lib/kinematics/skeleton';
 import { checkContactSidecar, checkSidecar, ContactModel, DiffusionModel } from '../web/lib/model/models';
 import { initialSampling, wasmThreads } from '../web/lib/model/pageSampling';
 import { contactsPerFrame, latestContact, sampleLatest, synthesizeLatest } from '../web/lib/model/synthesis';
+import { SPREAD_STEPS } from '../web/src/app/settings';
 import { parseRecording } from '../web/src/recording/recording';
 
 const STEPS = [5, 10, 20, 50];
@@ -134,17 +135,18 @@ for (let round = 0; round < 2; round++) {
 }
 const web = rounds[1].float32;
 const node = await run('node', ortWeb, await ortNode.InferenceSession.create(bytes, { intraOpNumThreads: threads }) as unknown as ortWeb.InferenceSession);
-// The spread view's update: what the worker runs for it (int8 on both backends: its sidecar's variant).
-const spreadSidecar = checkSidecar(JSON.parse(readFileSync('public/models/spread.json', 'utf8')));
-const spreadModel = new DiffusionModel(await ortWeb.InferenceSession.create(readFileSync(`public/models/${spreadSidecar.wasm_variant}`),
-  { executionProviders: ['wasm'] }), ortWeb.Tensor, spreadSidecar);
-const spreadWindow = recording.tracking.slice(0, spreadSidecar.window + 1);
+// The spread view's update: what the worker runs for it on WASM (the shown model, its int8 variant where it has one).
+const spreadFile = sidecar.wasm_variant ?? 'bodiffusion.onnx';
+const spreadModel = new DiffusionModel(await ortWeb.InferenceSession.create(wasmBytes ?? bytes, { executionProviders: ['wasm'] }),
+  ortWeb.Tensor, sidecar);
+spreadModel.steps = SPREAD_STEPS;
+const spreadWindow = recording.tracking.slice(0, sidecar.window + 1);
 const spreadMs: Record<string, number> = {};
 for (const k of [2, 4, 8]) {
   spreadModel.samples = k;
   spreadMs[k] = await medianMs(() => sampleLatest(spreadModel, defaultSkeleton, spreadWindow), 7);
 }
-console.log(`spread view update (${spreadSidecar.wasm_variant}, ${spreadModel.steps} steps): ${Object.entries(spreadMs).map(([k, ms]) => `${k} samples ${ms.toFixed(0)} ms`).join(', ')}`);
+console.log(`spread view update (${spreadFile}, ${SPREAD_STEPS} steps): ${Object.entries(spreadMs).map(([k, ms]) => `${k} samples ${ms.toFixed(0)} ms`).join(', ')}`);
 // The foot-contact estimator the worker runs beside the model: per online request, and per frame of an offline clip.
 let contactMs: { file: string; online_ms: number; offline_ms_per_frame: number } | null = null;
 if (sidecar.contact_model) {
@@ -163,7 +165,7 @@ const out = { default_steps: defaults.steps, default_samples: defaults.samples,
   model: sidecar.model, wasm: web, node,
   ...(wasmBytes && { wasm_variant: { file: sidecar.wasm_variant, bytes: wasmBytes.length, float32_bytes: bytes.length, ...rounds[1].page!,
     forward_speedup_per_round: ratio('ms_per_forward') } }),
-  spread_update_ms: { file: spreadSidecar.wasm_variant, steps: spreadModel.steps, by_samples: spreadMs },
+  spread_update_ms: { file: spreadFile, steps: SPREAD_STEPS, by_samples: spreadMs },
   display_stage_us: display, contact_model: contactMs };
 if (wasmBytes) console.log(`int8 forward speed-up over float32 on WASM, per round: ${out.wasm_variant!.forward_speedup_per_round.map((x) => `${x.toFixed(2)}×`).join(', ')}`);
 if (jsonOut) writeFileSync(jsonOut, JSON.stringify(out, null, 1));

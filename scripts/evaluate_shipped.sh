@@ -33,7 +33,7 @@ done
 # passes) beside the 5 and 10 steps, one sample, of the paper-style rows.
 read -r L K < <(.venv/bin/python -c "import json; d = json.load(open('${D%.onnx}.json'))['diffusion']; print(d['default_steps'], d.get('default_samples', 1))")
 LIVE="--steps $L --samples $K"
-# OTHERS=0 skips the rows that BoDiffusion is not in (the regression's, the standing body's, the spread view's
+# OTHERS=0 skips the rows that BoDiffusion is not in (the regression's, the standing body's, the paper-recipe
 # ε-model's own), where only BoDiffusion changed.
 OTHERS=${OTHERS:-1}
 base() { [ "$OTHERS" = 1 ] || return 0; "$@"; }
@@ -41,7 +41,7 @@ base() { [ "$OTHERS" = 1 ] || return 0; "$@"; }
 dn() { .venv/bin/bodiffusion denoising --threads 1 --model "$1" --json "$OUT/denoising/$(basename "${1%.onnx}").json" > /dev/null 2>&1; }
 # The shown body at the page's live budget (LIVE, below), the spread model's samples at the steps given.
 sp() { .venv/bin/bodiffusion spread --threads 1 --model "$1" --shown-steps "$L" --shown-samples "$K" --spread-model "$2" --steps "$3" --json "$OUT/spread/$4.json" > /dev/null 2>&1; }
-# FIXED=0 also skips the rows that read neither shipped model (the standing body's, the spread view's ε-model's
+# FIXED=0 also skips the rows that read neither shipped model (the standing body's, the paper-recipe ε-model's
 # own), where both changed but not those.
 FIXED=${FIXED:-1}
 fixed() { [ "$FIXED" = 1 ] || return 0; base "$@"; }
@@ -60,8 +60,8 @@ row onall --model $D $LIVE --shown --backend webgpu --json "$OUT/shown/bodiffusi
 row onall --model $D --steps 5 --samples "$K" --shown --json "$OUT/shown/bodiffusion_5_steps_feet_locked.json"
 row base onall --model $R --shown --json "$OUT/shown/regression_feet_locked.json" \
   --json-free "$OUT/shown/regression_feet_free.json"
-# The spread view's ε-model (the paper's recipe) as if it were the shown model: issue 25's third row.
-row fixed onall --model public/models/spread.int8.onnx --steps 5 --shown --json "$OUT/shown/spread_feet_locked.json"
+# The paper-recipe ε-model (checkpoints/web-epsilon, no longer shipped) as if it were the shown model: issue 25's third row.
+row fixed onall --model checkpoints/web-epsilon/spread.int8.onnx --steps 5 --shown --json "$OUT/shown/spread_feet_locked.json"
 # The live path on every validation frame: the live-budget comparison.
 row onall --model $D $LIVE --json "$OUT/diffusion_online_all_$L.json"
 row base onall --model $R --json "$OUT/regression_online_all.json"
@@ -74,18 +74,19 @@ row off --model $D --steps 5 --reach --json "$OUT/diffusion_offline_5_reach.json
 row base off --model $R --json "$OUT/regression_offline.json"
 row base off --model $R --reach --json "$OUT/regression_offline_reach.json"
 row fixed off --model standing --json "$OUT/standing_offline.json"
-# The spread of the shown model's own samples, and the spread view's (the ε-model's samples around the shown body).
+# The spread of the shown model's own samples (the spread view draws its int8 graph's at 5 steps on WASM, float32 on
+# WebGPU), and the ε-model's samples around the shown body (what the view drew before).
 row sp ${D%.onnx}.int8.onnx $D 5 bodiffusion-float32
 row sp ${D%.onnx}.int8.onnx ${D%.onnx}.int8.onnx 5 bodiffusion-int8
 row sp ${D%.onnx}.int8.onnx ${D%.onnx}.int8.onnx "$L" bodiffusion-int8-$L-steps
-row sp ${D%.onnx}.int8.onnx public/models/spread.int8.onnx 5 epsilon-paper
-row fixed sp public/models/spread.int8.onnx public/models/spread.int8.onnx 5 epsilon-own
+row sp ${D%.onnx}.int8.onnx checkpoints/web-epsilon/spread.int8.onnx 5 epsilon-paper
+row fixed sp checkpoints/web-epsilon/spread.int8.onnx checkpoints/web-epsilon/spread.int8.onnx 5 epsilon-own
 # Bodies of other proportions (offline, 8 clips per source).
 row off --model $D $LIVE --max-clips 8 --proportions --json "$OUT/proportions/bodiffusion.json"
 row base off --model $R --max-clips 8 --proportions --json "$OUT/proportions/regression.json"
 row dn $D
 row dn ${D%.onnx}.int8.onnx
-row fixed dn public/models/spread.int8.onnx
+row fixed dn checkpoints/web-epsilon/spread.int8.onnx
 # The online subset's rows (the page's variants: the 1€ filter, then IK to the tracking).
 row on --model $D $LIVE --json "$OUT/diffusion_online_$L.json"
 for s in 5 10; do row on --model $D --steps "$s" --samples 1 --json "$OUT/diffusion_online_$s.json"; done

@@ -1,4 +1,4 @@
-// The spread view: K samples of the paper-recipe ε-model drawn around the shown body, their spread and cost in the HUD.
+// The spread view: K samples of BoDiffusion (the shown model) drawn around the shown body, their spread and cost in the HUD.
 import { describe, expect, it } from 'vitest';
 import { NUM_JOINTS } from '../../web/lib/kinematics/skeleton';
 import { openPage, waitFor } from './harness';
@@ -17,8 +17,8 @@ describe('the spread view', () => {
       && document.querySelector('#hud pre')!.textContent, 'the HUD\'s spread line', 120_000);
     expect(hud).toMatch(/spread\s+legs \d+\.\d cm, upper body \d+\.\d cm/);
     expect(hud).toMatch(/\n\s+4 samples, at most every 1\.0 s, \d+ ms each \(\d+ ms \/ denoiser call\)\n/);
-    expect(hud).toMatch(/from the paper-recipe ε model, not the shown one/);
-    expect(fetched).toContain('spread.int8.onnx');
+    expect(hud).toMatch(/BoDiffusion's own, 5 DDIM steps$/);
+    expect(fetched).toEqual(['bodiffusion.int8.onnx', 'contact.onnx']);  // the shown model's own samples: no other model
     const spread = await page.evaluate(() => api().spread());
     expect(spread.drawn).toBe(4);
     expect(spread.samples).toBe(4);
@@ -39,6 +39,21 @@ describe('the spread view', () => {
     await page.close();
   });
 
+  it('with the regression shown, draws BoDiffusion\'s samples and says they are not the shown model\'s', async () => {
+    const { page, log } = await openPage(site.browser, `${site.url}?backend=wasm&model=regression&spread=2`);
+    const fetched: string[] = [];
+    page.on('request', (r) => { if (r.url().endsWith('.onnx')) fetched.push(r.url().split('/').pop()!); });
+    const hud = await waitFor(page, () => api()?.ready() && /spread\s+legs \d/.test(document.querySelector('#hud pre')!.textContent!)
+      && document.querySelector('#hud pre')!.textContent, 'the HUD\'s spread line', 120_000);
+    expect(hud).toMatch(/model\s+regression baseline/);
+    expect(hud).toMatch(/BoDiffusion's own, 5 DDIM steps, not the shown regression$/);
+    expect(await page.evaluate(() => api().spread().drawn)).toBe(2);
+    expect(fetched).toContain('regression.onnx');
+    expect(fetched).toContain('bodiffusion.int8.onnx');
+    expect(log.errors).toEqual([]);
+    await page.close();
+  });
+
   it('samples the live path\'s newest window too (a recording replayed as a live stream)', async () => {
     const { page, log } = await openPage(site.browser, `${site.url}?backend=wasm&source=stream&spread=4`);
     await waitFor(page, () => api()?.live()?.pose && api().spread().updates >= 2, 'two spread updates of the live stream', 120_000);
@@ -52,7 +67,7 @@ describe('the spread view', () => {
     await page.close();
   });
 
-  it('says clearly what is wrong with a bad ?spread=, stays off and does not download its model', async () => {
+  it('says clearly what is wrong with a bad ?spread= and stays off', async () => {
     for (const bad of ['lots', '1']) {
       const { page, log } = await openPage(site.browser, `${site.url}?backend=wasm&spread=${bad}`);
       const fetched: string[] = [];

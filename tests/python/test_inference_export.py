@@ -351,7 +351,8 @@ def test_the_shipped_sidecars_sample_as_the_export_would():
     """The page's steps, samples and noise per window are the export's for the model's prediction (an
     x̂0-model 2 steps × 1 sample, the ε-model 5 × 4), so that a re-export changes none."""
     from bodiffusion.browser.export_onnx import DEFAULT_SAMPLES, DEFAULT_STEPS
-    for name in ("bodiffusion", "spread"):
-        d = json.loads((Path(__file__).parents[2] / f"public/models/{name}.json").read_text())["diffusion"]
+    root = Path(__file__).parents[2]
+    for name in ("public/models/bodiffusion.json", "checkpoints/web-epsilon/spread.json"):  # (the ε-model: the card's)
+        d = json.loads((root / name).read_text())["diffusion"]
         assert (d["default_steps"], d["default_samples"]) == (DEFAULT_STEPS[d["prediction"]], DEFAULT_SAMPLES[d["prediction"]]), name
         assert d.get("fixed_noise", False) == FIXED_NOISE[d["prediction"]], name

@@ -169,8 +169,8 @@ def test_the_diffusion_section_holds_each_model_to_its_goals(tmp_path):
     text = diffusion_section(tmp_path, live_budgets(tmp_path))
     assert "| BoDiffusion (ours), 2 DDIM steps (bodiffusion.int8.onnx) | 2 | 4.90 / 4.90 / 4.90 / 5.00 | 0.20 (0.74) | 4.90 |" in text
     assert "| regression baseline (regression.onnx) | 1 | – (no noisy input) | – | 4.94 |" in text
-    assert "| ε-model (the spread view's), 5 DDIM steps (spread.int8.onnx) | 5 | 0.17 / 0.89 / 0.95 / 42.00 | 0.20 (0.45) |" in text
+    assert "| ε-model (the paper's recipe), 5 DDIM steps (spread.int8.onnx) | 5 | 0.17 / 0.89 / 0.95 / 42.00 | 0.20 (0.45) |" in text
     assert "- BoDiffusion (ours), 2 DDIM steps: x̂0 within 4.90 cm at t ≤ 100 (NOT met, at most 1); its samples' ρ 0.74 (met" in text
     assert "against the regression's: MPJPE 4.90 and 4.94 (met, at or below), skating 5.70 and 5.60 cm/s (NOT met, at or below)" in text
-    assert "- ε-model (the spread view's), 5 DDIM steps: x̂0 within 0.95 cm at t ≤ 100 (met, at most 1); its samples' ρ 0.45 (NOT met" in text
+    assert "- ε-model (the paper's recipe), 5 DDIM steps: x̂0 within 0.95 cm at t ≤ 100 (met, at most 1); its samples' ρ 0.45 (NOT met" in text
     assert "- the winner on MPJPE: BoDiffusion (ours), 2 DDIM steps (4.90 cm), NOT at equal or better skating and jitter" in text

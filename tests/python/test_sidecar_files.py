@@ -23,7 +23,6 @@ def test_the_list_follows_the_variant_and_the_contact_model(tmp_path):
 
 
 def test_the_shipped_sidecars_list_the_shipped_files():
-    # spread.json lists none: its float32 graph is not shipped (the page loads its int8 graph on both backends).
     for name in ("bodiffusion", "regression"):
         side = json.loads((MODELS / f"{name}.json").read_text())
         assert side["files"] == files_by_backend(side, MODELS), name

@@ -83,9 +83,9 @@ export class Engine {
     return this.request({ type: 'online', id: 0, model, sampling, tracking: packTracking(recent), frames: recent.length, newest, smooth, reach, contacts });
   }
 
-  /** Each of `samples` samples' pose of the newest frame (the spread view's): no 1€ filter, no IK. */
-  samples(model: ModelName, samples: number, recent: TrackingFrame[], newest: number) {
-    return this.request({ type: 'samples', id: 0, model, samples, tracking: packTracking(recent), frames: recent.length, newest });
+  /** Each of `sampling.samples` samples' pose of the newest frame at `sampling.steps` (the spread view's): no 1€ filter, no IK. */
+  samples(model: ModelName, sampling: Sampling, recent: TrackingFrame[], newest: number) {
+    return this.request({ type: 'samples', id: 0, model, sampling, tracking: packTracking(recent), frames: recent.length, newest });
   }
 
   /** Stops the worker for good: its requests are rejected, nothing is said. */

@@ -42,7 +42,7 @@ COLUMNS = [("mpjre_deg", "MPJRE°"), ("mpjre_geodesic_deg", "geodesic°"), ("mpj
 
 
 NAMES = {"bodiffusion": "BoDiffusion (ours)", "regression": "regression baseline", "standing": "trivial: standing body",
-         "spread": "ε-model (the spread view's)"}
+         "spread": "ε-model (the paper's recipe)"}
 PAPER_RECIPE = "BoDiffusion, the paper's recipe (ε)"  # reports in eval/epsilon: the model shipped before the x̂0 one
 
 
@@ -282,7 +282,7 @@ def _shown_reports(shown_dir: Path) -> dict[tuple[str, str, str, int | None], di
 
 def live_budgets(models_dir: Path) -> dict[str, tuple[int, int]]:
     """(DDIM steps, samples a window) the page runs each shipped diffusion model at: its sidecar's defaults
-    in `models_dir`; without one there, the export's for BoDiffusion as an x̂0-model and the spread view's ε-model."""
+    in `models_dir`; without one there, the export's for BoDiffusion as an x̂0-model and the paper-recipe ε-model."""
     budgets = {"bodiffusion": (DEFAULT_STEPS["x0"], DEFAULT_SAMPLES["x0"]),
                "spread": (DEFAULT_STEPS["epsilon"], DEFAULT_SAMPLES["epsilon"])}
     for name in budgets:
@@ -411,7 +411,7 @@ def diffusion_section(eval_dir: Path, budgets: dict) -> str:
     curves = {Path(r["model"]).name: r["mpjpe_cm_at_t"] for r in _reports(eval_dir / "denoising")}
     spreads = {(Path(r["model"]).name, r["steps"]): r for r in _reports(eval_dir / "spread") if r["model"] == r["spread_model"]}
     times = next(iter(curves.values())).keys() if curves else []
-    lines = [DIFFUSION[0], "", "Each shipped model at the page's live budget: the graph the page runs on WASM; x̂0's MPJPE (cm, "
+    lines = [DIFFUSION[0], "", "Each model at the page's live budget (the ε-model: the paper's recipe, no longer shipped): the graph the page runs on WASM; x̂0's MPJPE (cm, "
              "head-relative, 256 validation windows) given the true motion noised to t; its own samples (4 per window, "
              "1 024 validation windows, the last frame) — their spread (cm, lower body) and Spearman's ρ per window "
              "between that spread and its body's error; its body online as the page shows it (the whole validation "

@@ -224,7 +224,7 @@ function smoother(model: ModelName, smooth: boolean, fps: number): OneEuroPoseFi
 async function samples(entry: LoadedModel, req: Extract<Request, { type: 'samples' }>) {
   const { model } = entry;
   if (!(model instanceof DiffusionModel)) throw new Error(`model ${req.model} is not a diffusion model: it has no samples`);
-  model.samples = req.samples;
+  Object.assign(model, req.sampling);
   const start = performance.now();
   const poses = await sampleLatest(model, defaultSkeleton, unpackTracking(req.tracking, req.frames), req.newest);
   const ms = performance.now() - start;

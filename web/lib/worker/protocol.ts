@@ -20,8 +20,7 @@ export class StartError extends Error {
 }
 
 export const ALIVE_EVERY_MS = 1000;
-/** 'spread': the paper-recipe ε-model whose samples the spread view draws (public/models/spread.json). */
-export type ModelName = 'diffusion' | 'regression' | 'spread';
+export type ModelName = 'diffusion' | 'regression';
 
 /** `int8: false`: on WASM too, the float32 model rather than the sidecar's int8 `wasm_variant`. */
 export interface ModelFiles { onnx: string; json: string; int8?: boolean }
@@ -42,8 +41,8 @@ export type Request =
    */
   | { type: 'online'; id: number; model: ModelName; sampling: Sampling; tracking: Float32Array; frames: number; newest: number; smooth: boolean; reach: boolean;
     contacts: boolean }
-  /** As 'online', but each of `samples` samples' pose (the model's own steps), neither smoothed nor on the tracking. */
-  | { type: 'samples'; id: number; model: ModelName; samples: number; tracking: Float32Array; frames: number; newest: number };
+  /** As 'online', but each of `sampling.samples` samples' pose (at `sampling.steps`), neither smoothed nor on the tracking. */
+  | { type: 'samples'; id: number; model: ModelName; sampling: Sampling; tracking: Float32Array; frames: number; newest: number };
 
 /** `msContacts`: what the contact estimates took on top (the whole request's), where they came. */
 export interface Timing { msPerForward: number; msPerWindow: number; windows: number; msContacts?: number }

@@ -48,8 +48,6 @@ function shippedModels(int8: boolean): Record<ModelName, ModelFiles> {
   return {
     diffusion: { onnx: url('models/bodiffusion.onnx'), json: url('models/bodiffusion.json'), int8 },
     regression: { onnx: url('models/regression.onnx'), json: url('models/regression.json'), int8 },
-    // int8 only, on either backend (its sidecar's wasm_variant names the same file).
-    spread: { onnx: url('models/spread.int8.onnx'), json: url('models/spread.json') },
   };
 }
 

@@ -58,7 +58,7 @@ export class Panel {
     gui.add(settings, 'ghost', { beside: 'beside', overlaid: 'overlaid', hidden: 'hidden' }).name('ground truth');
     gui.add(settings, 'errorColours').name('error colours');
     const spreads = Array.from({ length: SPREAD_SAMPLES.max - SPREAD_SAMPLES.min + 1 }, (_, i) => SPREAD_SAMPLES.min + i);
-    gui.add(settings, 'spread', { off: 0, ...Object.fromEntries(spreads.map((k) => [`${k} samples (ε model)`, k])) }).name('spread').listen();
+    gui.add(settings, 'spread', { off: 0, ...Object.fromEntries(spreads.map((k) => [`${k} samples (BoDiffusion's)`, k])) }).name('spread').listen();
     gui.add(settings, 'quality', { high: 'high', 'low (weak GPU)': 'low' }).name('render quality').onChange((q: Quality) => page.setQuality(q));
     gui.add({ bvh: () => page.downloadBvh() }, 'bvh').name('export BVH');
     gui.add({ record: () => page.toggleSessionRecording() }, 'record').name('record live session (again: save)');

@@ -1,9 +1,9 @@
 /**
  * The spread view: what diffusion can show and regression cannot. At most once a second (one request
- * at a time) it asks the worker for K samples of the source's current tracking window from the
- * paper-recipe ε-model (the shipped model's own samples are millimetres apart, too close to draw; this
- * one's spread ranks where the shown body errs, public/models/eval/spread/epsilon-paper.json), draws them
- * as faint bodies around the shown one,
+ * at a time) it asks the worker for K samples of the source's current tracking window from BoDiffusion,
+ * the shown model, at SPREAD_STEPS DDIM steps (their spread ranks where the shown body errs better than the
+ * paper-recipe ε-model's that the view drew before: public/models/eval/spread/bodiffusion-int8.json against
+ * epsilon-paper.json), draws them as faint bodies around the shown one,
  * and gives the HUD their per-joint spread and what they cost.
  */
 import type { Engine } from '../../lib/Engine';
@@ -14,12 +14,12 @@ import type { PoseFrame } from '../../lib/model/synthesis';
 import type { ModelName, Timing } from '../../lib/worker/protocol';
 import type { FaintBodies } from '../avatar/FaintBodies';
 import type { Source, SourceFrame } from '../sources/Source';
-import type { Settings } from './settings';
+import { type Settings, SPREAD_STEPS } from './settings';
 import { jointSpread, spreadByPart } from './spreadMetrics';
 import type { StatusLine } from './StatusLine';
 import { Throttle } from './Throttle';
 
-const MODEL: ModelName = 'spread';
+const MODEL: ModelName = 'diffusion';  // the regression has no samples: with it shown, BoDiffusion's spread
 export const SPREAD_EVERY_MS = 1000;
 
 /** What the spread view reads of the page. */
@@ -75,7 +75,7 @@ export class SpreadView {
 
   private async request(source: Source, recent: TrackingFrame[], newest: number, k: number): Promise<void> {
     try {
-      const { poses, timing } = await this.engine.samples(MODEL, k, recent, newest);
+      const { poses, timing } = await this.engine.samples(MODEL, { steps: SPREAD_STEPS, samples: k }, recent, newest);
       if (!this.page.settings.spread) return;  // turned off meanwhile
       const perJoint = jointSpread(skeleton, poses);
       if (!this.latest) this.page.status.sayNotice();  // its model's first load said "Loading…" there
@@ -93,12 +93,12 @@ export class SpreadView {
   private hudLines(k: number): string[] {
     const every = `at most every ${(SPREAD_EVERY_MS / 1000).toFixed(1)} s`;
     const l = this.latest;
-    if (!l) return [`${k} samples, ${every}: waiting for the paper-recipe ε model…`];
+    if (!l) return [`${k} samples, ${every}: waiting for BoDiffusion…`];
     const { legs, upper } = spreadByPart(l.perJoint);
     return [
       `legs ${(100 * legs).toFixed(1)} cm, upper body ${(100 * upper).toFixed(1)} cm (faint bodies)`,
       `${l.poses.length} samples, ${every}, ${l.timing.msPerWindow.toFixed(0)} ms each (${l.timing.msPerForward.toFixed(0)} ms / denoiser call)`,
-      'from the paper-recipe ε model, not the shown one',
+      `BoDiffusion's own, ${SPREAD_STEPS} DDIM steps${this.page.settings.model === MODEL ? '' : ', not the shown regression'}`,
     ];
   }
 }

@@ -30,7 +30,7 @@ export interface Settings {
   time: number;
   ghost: 'beside' | 'overlaid' | 'hidden';
   errorColours: boolean;
-  /** The spread view: this many samples of the paper-recipe ε-model drawn around the body (0: off). */
+  /** The spread view: this many samples of BoDiffusion drawn around the body (0: off). */
   spread: number;
   backend: Backend | 'auto';
   view: ViewMode;
@@ -39,6 +39,9 @@ export interface Settings {
 
 /** The spread view's samples: two at least (one has no spread); as many as `samples averaged` at most. */
 export const SPREAD_SAMPLES = { min: 2, max: 8 };
+/** Their DDIM steps: at the page's one step BoDiffusion's own samples are half a centimetre apart (too close to
+ * draw), at five they spread 2 cm and still rank where the shown body errs (the model card's *Spread*). */
+export const SPREAD_STEPS = 5;
 
 export interface PageOptions {
   settings: Settings;

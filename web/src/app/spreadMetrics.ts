@@ -2,7 +2,7 @@
  * How far a diffusion model's samples of one frame disagree, per joint: the norm of the per-coordinate
  * standard deviation of the joints' positions (cm in the HUD), as export/bodiffusion/evaluation/spread.py
  * measures it (there of head-relative positions; every sample's head is at the tracked head here, so
- * the same), so that the HUD's numbers compare with public/models/eval/spread/epsilon-paper.json.
+ * the same), so that the HUD's numbers compare with public/models/eval/spread/bodiffusion-int8.json.
  */
 import type { Vec3 } from '../../lib/kinematics/rotations';
 import type { Skeleton } from '../../lib/kinematics/skeleton';
