@@ -83,6 +83,7 @@ def evaluate_stages(predictor: Predictor, mocap: str | Path, skeleton: Skeleton,
             hung_root = track_pos[:, 0] + skeleton.head_to_pelvis(glob)
             floor[0] += float(np.linalg.norm(hung_root - gt_root, axis=-1).sum()) * gt_rot.shape[1]
             floor[1] += gt_rot.shape[0] * gt_rot.shape[1]
+            hung_gt = skeleton.forward_kinematics(gt_rot, hung_root)[1]  # the true motion hung, every stage's reference
         free_rot, pred_root = synthesize(predictor, skeleton, track_rot, track_pos, mode, noise, smoothing, reach)
         probs_of = {}  # each contact's probabilities (F, 4), once a clip however many stages read them
         for contact in {id(c): c for _, c in stages.values() if c is not None}.values():
@@ -95,8 +96,8 @@ def evaluate_stages(predictor: Predictor, mocap: str | Path, skeleton: Skeleton,
             if not (np.all(np.isfinite(pred_rot)) and np.all(np.isfinite(pred_root))):
                 raise RuntimeError(f"{entry.path}: the model produced a non-finite pose")
             if body is not None:
-                hung[name] += float(np.linalg.norm(skeleton.forward_kinematics(pred_rot, pred_root)[1]
-                                                 - skeleton.forward_kinematics(gt_rot, hung_root)[1], axis=-1).sum())
+                hung[name] += float(np.linalg.norm(skeleton.forward_kinematics(pred_rot, pred_root)[1] - hung_gt,
+                                                   axis=-1).sum())
             planted = None if probs is None else probs > feet.plant_above
             scored = clip_sums(skeleton, pred_rot, pred_root, gt_rot, gt_root, predictor.fps, planted)
             sums[name].setdefault(entry.source, []).append(scored)

@@ -224,7 +224,6 @@ function smoother(model: ModelName, smooth: boolean, fps: number): OneEuroPoseFi
 async function samples(entry: LoadedModel, req: Extract<Request, { type: 'samples' }>) {
   const { model } = entry;
   if (!(model instanceof DiffusionModel)) throw new Error(`model ${req.model} is not a diffusion model: it has no samples`);
-  Object.assign(model, req.sampling);
   const start = performance.now();
   const poses = await sampleLatest(model, defaultSkeleton, unpackTracking(req.tracking, req.frames), req.newest);
   const ms = performance.now() - start;
@@ -237,10 +236,11 @@ async function handle(req: Request): Promise<void> {
     return;
   }
   const entry = await loaded(req.model);
+  // Every request says its sampling: the shown pose's and the spread view's share one model.
+  if (entry.model instanceof DiffusionModel) Object.assign(entry.model, req.sampling);
   let result: { poses: PoseFrame[]; contacts: Contact[] | null; timing: Timing };
   if (req.type === 'samples') result = { ...await samples(entry, req), contacts: null };
   else {
-    if (entry.model instanceof DiffusionModel) Object.assign(entry.model, req.sampling);
     const tracking = unpackTracking(req.tracking, req.frames);
     const { wrapped, timing } = timed(entry.model, req.sampling.steps);
     // Offline the contacts always come, so that the page can turn its foot stage on without a new synthesis.
