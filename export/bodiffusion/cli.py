@@ -266,7 +266,7 @@ def cmd_contact_train(args) -> int:
     if args.threads:
         torch.set_num_threads(args.threads)
     ckpt = train_contact(args.cache, args.out, args.minutes, source_balance=args.source_balance, max_steps=args.max_steps,
-                         final_fit=args.final_fit, fit_performers=args.fit_performers)
+                         final_fit=args.final_fit, fit_performers=args.fit_performers, clip_starts=args.clip_starts)
     print(f"wrote {ckpt}")
     return 0
 
@@ -383,6 +383,8 @@ def build_parser() -> argparse.ArgumentParser:
                      help="these validation performers join train; validation reads the rest (the final fit's proxy)")
     ctt.add_argument("--source-balance", type=float, default=0.0,
                      help="draw windows with weight (windows of their source)^-X: 0 as recorded, 1 sources equally")
+    ctt.add_argument("--clip-starts", action="store_true",
+                     help="train on windows front-padded as a clip's first frames are online, too (data/clip_start.py)")
     ctt.set_defaults(func=cmd_contact_train)
     cte = ct.add_parser("export", help="a contact checkpoint → ONNX + sidecar, named in the body models' sidecars")
     cte.add_argument("--checkpoint", required=True)

@@ -398,3 +398,32 @@ def test_every_shipped_config_loads_and_starts_from_what_is_there():
         c.model_config()
         assert c.kind in ("diffusion", "regression") and c.prediction in PREDICTIONS, path.name
         assert c.init is None or (root / c.init).exists(), path.name
+
+
+def test_clip_starts_front_pad_about_a_quarter_of_the_random_windows_of_both_trainers(cache):
+    """With `clip_starts`, a random batch holds the same windows as without, about a quarter of them with
+    their first frames held (condition and target alike: data/clip_start.py); the newest frame stays its own;
+    evaluation windows (given indices) are never padded. The contact estimator's batches alike."""
+    from bodiffusion.data.dataset import WindowCache
+    from bodiffusion.core.skeleton import Skeleton
+    from bodiffusion.model.train import Batches
+    from bodiffusion.model.train_contact import ContactBatches
+    sk = Skeleton.load()
+    windows = WindowCache(Path(cache) / "train.npz", sk)
+    plain, started = Batches(windows, sk, 5), Batches(windows, sk, 5, clip_starts=True)
+    cond, target = plain.sample(256)
+    s_cond, s_target = started.sample(256)
+    padded = ~np.isclose(s_cond.numpy(), cond.numpy(), atol=1e-6).all(axis=(1, 2))
+    assert 0.15 < padded.mean() < 0.35
+    np.testing.assert_allclose(s_target.numpy()[~padded], target.numpy()[~padded], atol=1e-6)
+    np.testing.assert_allclose(s_target.numpy()[:, -1], target.numpy()[:, -1], atol=1e-6)
+    # (one held frame is the one before the window, read only for velocities: the target's own frames move from two)
+    held = ~np.isclose(s_target.numpy(), target.numpy(), atol=1e-6).all(axis=(1, 2))
+    assert held[padded].mean() > 0.8 and not held[~padded].any()
+    np.testing.assert_allclose(s_target.numpy()[held, 0], s_target.numpy()[held, 1], atol=1e-6)
+    fixed = np.arange(8)
+    assert np.array_equal(started.sample(0, fixed)[1].numpy(), plain.sample(0, fixed)[1].numpy())
+    c_plain, c_started = ContactBatches(windows, sk, 5), ContactBatches(windows, sk, 5, clip_starts=True)
+    held_first = lambda c: np.isclose(c[:, 0], c[:, 1], atol=1e-6).all(axis=-1)  # noqa: E731 (the same frame twice)
+    assert not held_first(c_plain.sample(256)[0].numpy()).any()
+    assert 0.15 < held_first(c_started.sample(256)[0].numpy()).mean() < 0.35

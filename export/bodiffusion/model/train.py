@@ -21,6 +21,7 @@ from tqdm import tqdm
 
 from ..core.features import tracked_from_pose, window_sample
 from ..core.skeleton import Skeleton
+from ..data.clip_start import as_clip_starts
 from ..data.dataset import WindowCache, fitting_splits
 from ..data.proportions import calibrated_tracking, proportioned, random_scales
 from ..data.tracking_noise import noisy_tracking
@@ -57,6 +58,7 @@ class TrainConfig:
     time_warp: float | None = None  # play each random window at a speed drawn log-uniformly in [1/x, x]
     proportions: bool = False  # pose each random window on a body of random proportions (data/proportions.py)
     tracking_noise: bool = False  # read half the random windows as a headset's (grip and jitter: data/tracking_noise.py)
+    clip_starts: bool = False  # cut a quarter of the random windows as a clip's first frames are shown (data/clip_start.py)
     source_balance: float = 0.0  # draw windows with weight (windows of their source)^-x (WindowCache.draw)
     # Train on train + val: the final fit, once the recipe is chosen on validation (its val loss is then no
     # measure). The standardisation stays the training split's, so that it resumes a model fitted on train.
@@ -107,14 +109,16 @@ class Batches:
     `proportions`, each is posed on a body of random proportions, the condition from that body's
     calibrated tracking and the target unchanged (people have their own arms and legs); with
     `tracking_noise`, half of them are read as a headset and controllers would (each hand's grip, every
-    frame's jitter), the target unchanged; with `source_balance`, the sources' shares are evened out
-    (`WindowCache.draw`)."""
+    frame's jitter), the target unchanged; with `clip_starts`, a quarter of them are front-padded as
+    online inference pads a clip's first frames, motion and tracking alike (data/clip_start.py); with
+    `source_balance`, the sources' shares are evened out (`WindowCache.draw`)."""
 
     def __init__(self, cache: WindowCache, skeleton: Skeleton, seed: int, mirror: bool = False,
                  time_warp: float | None = None, proportions: bool = False, source_balance: float = 0.0,
-                 tracking_noise: bool = False):
+                 tracking_noise: bool = False, clip_starts: bool = False):
         self.cache, self.skeleton, self.mirror, self.time_warp = cache, skeleton, mirror, time_warp
         self.proportions, self.source_balance, self.tracking_noise = proportions, source_balance, tracking_noise
+        self.clip_starts = clip_starts
         self.rng = np.random.default_rng(seed)
 
     def sample(self, size: int, index: np.ndarray | None = None) -> tuple[torch.Tensor, torch.Tensor]:
@@ -138,6 +142,8 @@ class Batches:
         if random and self.mirror:
             flip = self.rng.random(len(index)) < 0.5
             rot[flip], root[flip] = self.skeleton.mirror(rot[flip], root[flip])
+        if random and self.clip_starts:
+            rot, root = as_clip_starts(self.rng, rot, root)
         tracking = None
         if random and self.proportions:
             body = proportioned(self.skeleton, random_scales(self.rng, len(index)))
@@ -324,7 +330,7 @@ def train(config: TrainConfig) -> Path:
     fit_cache, val_cache = fitting_splits(train_cache, val_cache, config.final_fit, config.fit_performers)
     batches = Batches(fit_cache, skeleton,
                       config.seed + 1000 * rank + step, config.mirror, config.time_warp, config.proportions,
-                      config.source_balance, config.tracking_noise)
+                      config.source_balance, config.tracking_noise, config.clip_starts)
     val_index = np.random.default_rng(12345).integers(0, len(val_cache), 512)
 
     def batch_of(source: Batches, size: int, index: np.ndarray | None = None) -> list:

@@ -1,9 +1,10 @@
 """`bodiffusion contact train`: the foot-contact estimator (contact.py) on the window cache.
 
-Random windows of the train split, augmented (mirrored, time-warped, on bodies of other proportions),
-labelled at their last frame from the true motion; AdamW, binary cross-entropy, an EMA of the weights, a JSONL
-log, a safetensors checkpoint (EMA weights and the optimiser's state, so that it resumes) and the
-validation split's contact accuracy at every checkpoint.
+Random windows of the train split, augmented (mirrored, time-warped, on bodies of other proportions; with
+`clip_starts`, some cut as a clip's first frames are shown), labelled at their last frame from the true
+motion; AdamW, binary cross-entropy, an EMA of the weights, a JSONL log, a safetensors checkpoint (EMA
+weights and the optimiser's state, so that it resumes) and the validation split's contact accuracy at
+every checkpoint.
 """
 from __future__ import annotations
 
@@ -19,6 +20,7 @@ from tqdm import tqdm
 
 from ..core.features import window_sample
 from ..core.skeleton import Skeleton
+from ..data.clip_start import as_clip_starts
 from ..data.dataset import WindowCache, fitting_splits
 from ..data.proportions import calibrated_tracking, proportioned, random_scales
 from .contact import ContactNet, contact_counts, contact_labels, contact_scores
@@ -28,13 +30,15 @@ class ContactBatches:
     """(condition (N, W, 54), planted (N, 4) at the last frame) of windows of the cache. Random windows
     are augmented as the body models' (model/train.py): mirrored half the time, played at a speed in
     [1/TIME_WARP, TIME_WARP] and posed on a body of random proportions (the labels from that body's
-    own feet: a longer leg steps further), its source drawn as `source_balance` says (`WindowCache.draw`)."""
+    own feet: a longer leg steps further), its source drawn as `source_balance` says (`WindowCache.draw`);
+    with `clip_starts`, some are front-padded as a clip's first frames are online (data/clip_start.py)."""
 
     TIME_WARP = 1.25
 
     def __init__(self, cache: WindowCache, skeleton: Skeleton, seed: int, augment: bool = True,
-                 source_balance: float = 0.0):
+                 source_balance: float = 0.0, clip_starts: bool = False):
         self.cache, self.skeleton, self.augment, self.source_balance = cache, skeleton, augment, source_balance
+        self.clip_starts = clip_starts
         self.rng = np.random.default_rng(seed)
 
     def sample(self, size: int, index: np.ndarray | None = None) -> tuple[torch.Tensor, torch.Tensor]:
@@ -47,6 +51,8 @@ class ContactBatches:
         if augment:
             flip = self.rng.random(len(index)) < 0.5
             rot[flip], root[flip] = self.skeleton.mirror(rot[flip], root[flip])
+            if self.clip_starts:
+                rot, root = as_clip_starts(self.rng, rot, root)
             body = proportioned(self.skeleton, random_scales(self.rng, len(index)))
             track_rot, track_pos, root = calibrated_tracking(self.skeleton, body, rot, root)
             tracking = track_rot, track_pos
@@ -86,7 +92,7 @@ def _statistics(batches: ContactBatches) -> tuple[torch.Tensor, torch.Tensor]:
 
 def train_contact(cache: str | Path, out: str | Path, minutes: float, batch_size: int = 256, lr: float = 1e-3,
                   seed: int = 0, checkpoint_every: int = 200, source_balance: float = 0.0, max_steps: int | None = None,
-                  final_fit: bool = False, fit_performers: list[str] | None = None) -> Path:
+                  final_fit: bool = False, fit_performers: list[str] | None = None, clip_starts: bool = False) -> Path:
     """Trains for `minutes` of this run or up to `max_steps`, whichever ends first; `final_fit` and
     `fit_performers` as the body models' (data.dataset.fitting_splits)."""
     skeleton = Skeleton.load()
@@ -94,7 +100,7 @@ def train_contact(cache: str | Path, out: str | Path, minutes: float, batch_size
     out.mkdir(parents=True, exist_ok=True)
     fit, judged = fitting_splits(WindowCache(f"{cache}/train.npz", skeleton), WindowCache(f"{cache}/val.npz", skeleton),
                                  final_fit, fit_performers)
-    batches = ContactBatches(fit, skeleton, seed, source_balance=source_balance)
+    batches = ContactBatches(fit, skeleton, seed, source_balance=source_balance, clip_starts=clip_starts)
     val = ContactBatches(judged, skeleton, seed, augment=False)
     model = ContactNet()
     ckpt, log = out / "checkpoint.safetensors", out / "log.jsonl"
@@ -140,7 +146,8 @@ def train_contact(cache: str | Path, out: str | Path, minutes: float, batch_size
             (out / "meta.json").write_text(json.dumps({"kind": "contact", "step": step, "window": val.cache.window,
                                                        "hours": hours + (time.monotonic() - start) / 3600,
                                                        "fps": val.cache.fps,
-                                                       "source_balance": source_balance, "final_fit": final_fit,
+                                                       "source_balance": source_balance, "clip_starts": clip_starts,
+                                                       "final_fit": final_fit,
                                                        "fit_performers": fit_performers, **scores}, indent=1))
     return ckpt
 
