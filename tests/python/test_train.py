@@ -34,6 +34,13 @@ def config(cache, out, **kw):
                        checkpoint_every=4, threads=1, **kw)
 
 
+def test_a_run_folder_for_a_checkpoint_is_a_clear_error(tmp_path):
+    with pytest.raises(FileNotFoundError, match="not a checkpoint file.*checkpoint.safetensors"):
+        load_weights(tmp_path)
+    with pytest.raises(FileNotFoundError, match="not a checkpoint file"):
+        read_checkpoint(tmp_path / "missing.safetensors")
+
+
 @pytest.mark.parametrize("kind", ["diffusion", "regression"])
 def test_trains_logs_checkpoints_and_resumes(cache, tmp_path, kind):
     out = tmp_path / kind

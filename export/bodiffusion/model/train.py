@@ -224,6 +224,9 @@ def slim_checkpoint(path: str | Path, out: str | Path, float16: bool = False) ->
 
 def read_checkpoint(path: str | Path) -> tuple[dict[str, torch.Tensor], dict]:
     from safetensors import safe_open
+    if not Path(path).is_file():  # safetensors' own error for a folder is "No such device (os error 19)"
+        hint = f" (the run's weights: {Path(path) / 'checkpoint.safetensors'})" if Path(path).is_dir() else ""
+        raise FileNotFoundError(f"{path}: not a checkpoint file{hint}")
     with safe_open(str(path), framework="pt") as f:
         meta = json.loads(f.metadata()["meta"])
     return load_file(str(path)), meta
