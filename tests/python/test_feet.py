@@ -48,6 +48,20 @@ def test_a_planted_foot_holds_while_the_body_slides_and_lets_go_without_a_jump()
     assert np.allclose(out[:, untouched], local[:, untouched])
 
 
+def test_a_long_plant_creeps_to_the_pose_s_own_height_so_that_the_knee_is_not_left_bent():
+    frames = int(60 * FPS)  # a minute standing, a foot planted throughout
+    local, root = standing(frames, 0.975 + 0.03)
+    bend = np.deg2rad(10.0)  # the left knee a little bent, as a standing leg is (a straight one is at the IK's limit)
+    local[:, 4] = [[1, 0, 0], [0, np.cos(bend), -np.sin(bend)], [0, np.sin(bend), np.cos(bend)]]
+    root[1:, 1] -= 0.02  # then the pelvis 2 cm lower, the leg as it was: the pose's own ankle 2 cm lower
+    planted = np.tile([1.0, 0.0, 1.0, 0.0], (frames, 1))
+    p, own = positions(place_feet(SKELETON, local, root, planted, FPS), root), positions(local, root)
+    assert p[2, 7, 1] == pytest.approx(own[0, 7, 1], abs=0.002)  # held where it was put down at first
+    assert np.linalg.norm(p[2, 4] - own[2, 4]) > 0.05  # so the knee bends to keep it there
+    assert p[-1, 7, 1] == pytest.approx(own[-1, 7, 1], abs=5e-4)  # then its height follows the pose's own
+    assert 0.06 < own[-1, 7, 1] < 0.11 and np.linalg.norm(p[-1, 4] - own[-1, 4]) < 0.005  # and the knee is the pose's again
+
+
 def test_a_planted_foot_keeps_its_turn_so_that_its_toe_does_not_pivot():
     frames = 30
     local, root = standing(frames)

@@ -63,6 +63,20 @@ describe('the foot stage', () => {
     for (const toe of held) expect(flat(toe, held[0])).toBeLessThan(0.005);  // the planted one stays
   });
 
+  it('creeps a long plant to the pose\'s own height, so that the knee is not left bent', () => {
+    const frames = 60 * FPS;  // a minute standing, the left foot planted throughout
+    const { local, root } = standing(frames, 0.975 + 0.03);
+    local.forEach((l) => { l[4] = axisRotation('X', (10 * Math.PI) / 180); });  // the left knee a little bent, as a standing leg is
+    root.forEach((r, f) => { if (f > 0) r[1] -= 0.02; });  // then the pelvis 2 cm lower, the leg as it was
+    const out = placeFeet(local, root, local.map(() => [1, 0, 1, 0]));
+    const p = out.map((l, f) => positions(l, root[f]));
+    const own = local.map((l, f) => positions(l, root[f]));
+    expect(Math.abs(p[2][7][1] - own[0][7][1])).toBeLessThan(0.002);  // held where it was put down at first
+    expect(distance(p[2][4], own[2][4])).toBeGreaterThan(0.05);  // so the knee bends to keep it there
+    expect(Math.abs(p[frames - 1][7][1] - own[frames - 1][7][1])).toBeLessThan(5e-4);  // then its height follows the pose's own
+    expect(distance(p[frames - 1][4], own[frames - 1][4])).toBeLessThan(0.005);  // and the knee is the pose's again
+  });
+
   it('holds a planted foot while the body slides, and lets go without a jump', () => {
     const frames = 60;
     const { local, root } = standing(frames);

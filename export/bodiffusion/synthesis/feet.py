@@ -10,7 +10,8 @@ rate and evaluation at the model's 30 Hz. Per leg:
   `plant_above`, the ankle's anchor is where the ankle was last shown, horizontally, and at a
   planted height (between ANKLE_FLOOR and ANKLE_PLANTED); below `release_below` it lets go;
   meanwhile the anchor creeps towards the pose's own ankle over `follow_s` (the model's foot is
-  often right about where the foot is, wrong in that it slides there) and is pulled along where the
+  often right about where the foot is, wrong in that it slides there; its height alike, within the
+  planted band) and is pulled along where the
   pose's own ankle is more than `leash_m` from it (the estimate held a foot the model has moved, or
   planted it in the wrong place); the foot's world rotation is held with it (creeping alike), so
   that the toe does not pivot about a planted ankle;
@@ -74,7 +75,12 @@ class FootSettings:
     the leash pulling the anchor along (no leash: CMU 2.30 → 1.72 ×, HDM05 2.81 → 1.81 ×, at +16 % and
     +30 % MPJPE); planting also where the pose's own ankle is under 12 cm and slower than 0.4 m/s
     horizontally took CMU to 2.08 × at +0.5 % MPJPE and HDM05 hardly at all (2.74 ×); planting only while
-    the head is over 1 m lowered HDM05's MPJPE by 6 % and raised its skating to 4.2 ×."""
+    the head is over 1 m lowered HDM05's MPJPE by 6 % and raised its skating to 4.2 ×. The creep moves the
+    anchor's height too (2026-12-24): held at the height it was put down at, a plant of minutes (ReActIdle's
+    standing) bent the knees of near-straight legs by centimetres as the pelvis moved by millimetres
+    (40 validation clips a source, as shown, on the ground truth's own labels: its knees 5.1 → 7.7 cm off,
+    MPJPE 2.14 cm with the feet free → 2.36; creeping, 2.12; on the estimate 2.37 → 2.13), the other sources
+    within 0.02 cm and none skating more; a faster creep of the height alone (1 s) gained 0.03 cm more there."""
 
     plant_above: float = 0.5  # contact probability that plants a free foot
     release_below: float = 0.15  # … under which a planted one lets go
@@ -164,7 +170,10 @@ class FootLock:
             if self.planted[leg]:
                 if s.follow_s > 0:
                     creep = 1 - np.exp(-dt / s.follow_s)
-                    self.anchor[leg][[0, 2]] += creep * (pos[ankle][[0, 2]] - self.anchor[leg][[0, 2]])
+                    # Its height too, within the planted band: a near-straight leg held at a height the pelvis
+                    # has since left bends its knee by centimetres for each millimetre (standing, for minutes).
+                    own = np.array([pos[ankle][0], min(max(pos[ankle][1], ANKLE_FLOOR), ANKLE_PLANTED), pos[ankle][2]])
+                    self.anchor[leg] += creep * (own - self.anchor[leg])
                     self.anchor_turn[leg] = quat_slerp(self.anchor_turn[leg], own_turn, creep)
                 # On its leash (horizontally), then within the leg's reach, never under the floor.
                 self.anchor[leg] = _within(_within(self.anchor[leg], pos[ankle], s.leash_m, [0, 2]), pos[hip], longest, [0, 1, 2])

@@ -104,9 +104,10 @@ export class FootLock {
       }
       const ownTurn = matrixToQuat(glob[ankle]);
       if (state.planted) {
-        if (s.followS > 0) {  // the anchor creeps towards the pose's own ankle
+        if (s.followS > 0) {  // the anchor creeps towards the pose's own ankle, its height within the planted band
           const creep = 1 - Math.exp(-dt / s.followS);
-          for (const i of [0, 2]) this.anchor[leg][i] += creep * (pos[ankle][i] - this.anchor[leg][i]);
+          const own: Vec3 = [pos[ankle][0], clamp(pos[ankle][1], ANKLE_FLOOR, ANKLE_PLANTED), pos[ankle][2]];
+          for (const i of [0, 1, 2]) this.anchor[leg][i] += creep * (own[i] - this.anchor[leg][i]);
           this.anchorTurn[leg] = quatSlerp(this.anchorTurn[leg], ownTurn, creep);
         }
         // On its leash (horizontally), then within the leg's reach, never under the floor.
