@@ -266,7 +266,8 @@ def cmd_contact_train(args) -> int:
     if args.threads:
         torch.set_num_threads(args.threads)
     ckpt = train_contact(args.cache, args.out, args.minutes, source_balance=args.source_balance, max_steps=args.max_steps,
-                         final_fit=args.final_fit, fit_performers=args.fit_performers, clip_starts=args.clip_starts)
+                         final_fit=args.final_fit, fit_performers=args.fit_performers, clip_starts=args.clip_starts,
+                         history=args.history, tracking_noise=args.tracking_noise)
     print(f"wrote {ckpt}")
     return 0
 
@@ -385,6 +386,10 @@ def build_parser() -> argparse.ArgumentParser:
                      help="draw windows with weight (windows of their source)^-X: 0 as recorded, 1 sources equally")
     ctt.add_argument("--clip-starts", action="store_true",
                      help="train on windows front-padded as a clip's first frames are online, too (data/clip_start.py)")
+    ctt.add_argument("--history", type=int, default=0, metavar="FRAMES",
+                     help="frames of tracking it reads before the body models' window (its receptive field grows to span them)")
+    ctt.add_argument("--tracking-noise", action="store_true",
+                     help="half the random windows read as a headset's: each hand's grip and every frame's jitter (data/tracking_noise.py)")
     ctt.set_defaults(func=cmd_contact_train)
     cte = ct.add_parser("export", help="a contact checkpoint → ONNX + sidecar, named in the body models' sidecars")
     cte.add_argument("--checkpoint", required=True)

@@ -211,6 +211,52 @@ def test_the_contact_estimator_trains_to_its_steps_resumes_and_scores_each_perfo
     assert side["trained_on"] == "train + val (final fit)" and side["validation"] == {}  # no measure of it now
 
 
+def test_a_contact_window_with_history_is_what_online_inference_reads_at_its_frame(cache):
+    from bodiffusion.core.features import tracked_from_pose
+    from bodiffusion.core.rotations import quat_to_matrix
+    from bodiffusion.core.skeleton import Skeleton
+    from bodiffusion.data.dataset import WindowCache
+    from bodiffusion.model.train_contact import ContactBatches
+    from bodiffusion.synthesis.inference import _front_padded, _window_conditions
+    sk = Skeleton.load()
+    windows = WindowCache(Path(cache) / "val.npz", sk)
+    history = 30
+    batches = ContactBatches(windows, sk, 0, augment=False, history=history)
+    w = windows.window + history
+    assert batches.window == w
+    clip = np.searchsorted(windows.clip_start, windows.starts, side="right") - 1
+    # The first window of a clip (its history all before the clip: held) and one well inside it.
+    for index in (0, int(np.flatnonzero(windows.starts - windows.clip_start[clip] > history)[0])):
+        cond, _ = batches.sample(0, np.array([index]))
+        assert cond.shape == (1, w, 54)
+        first, end = windows.clip_start[clip[index]], windows.clip_start[clip[index] + 1]
+        track_rot, track_pos = tracked_from_pose(sk, quat_to_matrix(windows.quat[first:end].astype(np.float64)),
+                                                 windows.root[first:end].astype(np.float64))
+        rot, pos, pad = _front_padded(track_rot, track_pos, w)
+        label_frame = windows.starts[index] + windows.window - first  # the window's last frame, in its clip
+        online, _ = _window_conditions(rot, pos, windows.fps, np.array([label_frame + pad]), w)
+        np.testing.assert_allclose(cond[0].numpy(), online[0], atol=1e-5)
+
+
+def test_a_contact_estimator_with_history_reads_all_of_it_and_resumes_only_so(cache, tmp_path):
+    from bodiffusion.model.contact import ContactNet, dilations_for
+    from bodiffusion.model.train_contact import load_contact, train_contact
+    assert dilations_for(41) == (1, 2, 4, 8, 16) and dilations_for(121) == (1, 2, 4, 8, 16, 32)
+    out = tmp_path / "contact"
+    train_contact(cache, out, minutes=5, batch_size=8, checkpoint_every=2, max_steps=2, history=80)
+    model, meta = load_contact(out / "checkpoint.safetensors")
+    assert meta["window"] == 121 and model.dilations == (1, 2, 4, 8, 16, 32)
+    cond = torch.randn(1, 121, 54)
+    changed = cond.clone()
+    changed[:, 0] += 1.0  # the window's first frame
+    with torch.no_grad():
+        assert not torch.allclose(model(cond), model(changed))  # the shipped estimator reads its last 31 frames only
+        short = ContactNet().eval()
+        assert torch.allclose(short(cond), short(changed))
+    with pytest.raises(ValueError, match="windows of 121 frames.*same --history"):
+        train_contact(cache, out, minutes=5, batch_size=8, max_steps=4)
+
+
 def test_a_mismatched_config_does_not_resume(cache, tmp_path):
     train(config(cache, tmp_path, max_steps=2))
     with pytest.raises(ValueError, match="not this config's model"):

@@ -176,8 +176,7 @@ def export_contact(checkpoint: str | Path, out_dir: str | Path, name: str = "con
     from ..model.contact import CONTACT_HEIGHT_M, CONTACT_SPEED_M_S
     from ..model.train_contact import load_contact
 
-    model = load_contact(checkpoint)
-    meta = json.loads((Path(checkpoint).parent / "meta.json").read_text())
+    model, meta = load_contact(checkpoint)
     probabilities = torch.nn.Sequential(model, torch.nn.Sigmoid()).eval()
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)

@@ -207,21 +207,24 @@ class WindowCache:
             self._draw_cdf[source_balance] = cdf / cdf[-1]
         return np.searchsorted(self._draw_cdf[source_balance], rng.random(size), side="right")
 
-    def poses(self, index: np.ndarray, speed: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
-        """Local rotations (N, W + 1, 22, 3, 3) and root (N, W + 1, 3) of the windows at `index`.
-        With `speed` (N,), window n is its motion played `speed[n]` times as fast (slerp between
-        the cached frames), moved back within its clip where the faster window would run past the
-        end, and slowed down only as far as a clip too short for it requires."""
+    def poses(self, index: np.ndarray, speed: np.ndarray | None = None,
+              history: int = 0) -> tuple[np.ndarray, np.ndarray]:
+        """Local rotations (N, H + W + 1, 22, 3, 3) and root (N, H + W + 1, 3) of the windows at `index`,
+        with `history` (H) frames more before each, the clip's first frame held where they reach before
+        it, as online inference front-pads a clip's start. With `speed` (N,), window n is its motion
+        played `speed[n]` times as fast (slerp between the cached frames), moved back within its clip
+        where the faster window would run past the end, and slowed down only as far as a clip too
+        short for it requires."""
         starts = self.starts[index]
-        steps = np.arange(self.window + 1)
-        if speed is None:
-            frames = starts[:, None] + steps
-            return quat_to_matrix(self.quat[frames].astype(np.float64)), self.root[frames].astype(np.float64)
+        steps = np.arange(-history, self.window + 1)
         clip = np.searchsorted(self.clip_start, starts, side="right") - 1
         first, last = self.clip_start[clip], self.clip_start[clip + 1] - 1
+        if speed is None:
+            frames = np.maximum(starts[:, None] + steps, first[:, None])
+            return quat_to_matrix(self.quat[frames].astype(np.float64)), self.root[frames].astype(np.float64)
         speed = np.minimum(speed, (last - first) / self.window)
         starts = np.maximum(first, np.minimum(starts, last - speed * self.window))
-        t = starts[:, None] + speed[:, None] * steps
+        t = np.maximum(starts[:, None] + speed[:, None] * steps, first[:, None])
         i0 = np.minimum(np.floor(t).astype(int), last[:, None] - 1)
         frac = (t - i0)[..., None]
         q0, q1 = self.quat[i0].astype(np.float64), self.quat[i0 + 1].astype(np.float64)

@@ -52,11 +52,25 @@ class _Block(nn.Module):
         return h + nn.functional.gelu(self.conv(nn.functional.pad(h, (self.pad, 0))))
 
 
-class ContactNet(nn.Module):
-    """Conditions (B, W, 54) → logits (B, 4) of FOOT_JOINTS being planted at the window's last frame."""
+SHORT_DILATIONS = (1, 2, 4, 8)  # the first estimator's: a receptive field of 31 frames, within the body models' 41
 
-    def __init__(self, width: int = 128, dilations: tuple[int, ...] = (1, 2, 4, 8)):
+
+def dilations_for(window: int) -> tuple[int, ...]:
+    """Doubling dilations (1, 2, 4, …) of kernel-3 blocks until their receptive field spans `window` frames."""
+    dilations = [1]
+    while 1 + 2 * sum(dilations) < window:
+        dilations.append(2 * dilations[-1])
+    return tuple(dilations)
+
+
+class ContactNet(nn.Module):
+    """Conditions (B, W, 54) → logits (B, 4) of FOOT_JOINTS being planted at the window's last frame.
+    Causal and convolutional, so any W runs; what it reads is its blocks' receptive field (the
+    default's 31 frames, dilations_for(W) for a window of history)."""
+
+    def __init__(self, width: int = 128, dilations: tuple[int, ...] = SHORT_DILATIONS):
         super().__init__()
+        self.dilations = tuple(dilations)
         self.register_buffer("mean", torch.zeros(CONDITION_DIM))
         self.register_buffer("std", torch.ones(CONDITION_DIM))
         self.inp = nn.Conv1d(CONDITION_DIM, width, 1)

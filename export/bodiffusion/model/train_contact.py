@@ -23,22 +23,26 @@ from ..core.skeleton import Skeleton
 from ..data.clip_start import as_clip_starts
 from ..data.dataset import WindowCache, fitting_splits
 from ..data.proportions import calibrated_tracking, proportioned, random_scales
-from .contact import ContactNet, contact_counts, contact_labels, contact_scores
+from ..data.tracking_noise import noisy_tracking
+from .contact import SHORT_DILATIONS, ContactNet, contact_counts, contact_labels, contact_scores, dilations_for
 
 
 class ContactBatches:
-    """(condition (N, W, 54), planted (N, 4) at the last frame) of windows of the cache. Random windows
+    """(condition (N, W, 54), planted (N, 4) at the last frame) of windows of the cache, each with `history`
+    frames more before it (W: the cache's window and those; a clip's first frame held before it). Random windows
     are augmented as the body models' (model/train.py): mirrored half the time, played at a speed in
     [1/TIME_WARP, TIME_WARP] and posed on a body of random proportions (the labels from that body's
     own feet: a longer leg steps further), its source drawn as `source_balance` says (`WindowCache.draw`);
-    with `clip_starts`, some are front-padded as a clip's first frames are online (data/clip_start.py)."""
+    with `clip_starts`, some are front-padded as a clip's first frames are online (data/clip_start.py); with
+    `tracking_noise`, half are read as a headset's (data/tracking_noise.py)."""
 
     TIME_WARP = 1.25
 
     def __init__(self, cache: WindowCache, skeleton: Skeleton, seed: int, augment: bool = True,
-                 source_balance: float = 0.0, clip_starts: bool = False):
+                 source_balance: float = 0.0, clip_starts: bool = False, history: int = 0, tracking_noise: bool = False):
         self.cache, self.skeleton, self.augment, self.source_balance = cache, skeleton, augment, source_balance
-        self.clip_starts = clip_starts
+        self.clip_starts, self.history, self.tracking_noise = clip_starts, history, tracking_noise
+        self.window = cache.window + history  # the condition's frames
         self.rng = np.random.default_rng(seed)
 
     def sample(self, size: int, index: np.ndarray | None = None) -> tuple[torch.Tensor, torch.Tensor]:
@@ -46,7 +50,7 @@ class ContactBatches:
         if index is None:
             index = self.cache.draw(self.rng, size, self.source_balance)
         speed = np.exp(self.rng.uniform(-1, 1, len(index)) * np.log(self.TIME_WARP)) if augment else None
-        rot, root = self.cache.poses(index, speed)
+        rot, root = self.cache.poses(index, speed, self.history)
         tracking = None
         if augment:
             flip = self.rng.random(len(index)) < 0.5
@@ -55,7 +59,7 @@ class ContactBatches:
                 rot, root = as_clip_starts(self.rng, rot, root)
             body = proportioned(self.skeleton, random_scales(self.rng, len(index)))
             track_rot, track_pos, root = calibrated_tracking(self.skeleton, body, rot, root)
-            tracking = track_rot, track_pos
+            tracking = noisy_tracking(self.rng, track_rot, track_pos) if self.tracking_noise else (track_rot, track_pos)
         cond, _ = window_sample(self.skeleton, rot, root, self.cache.fps, tracking)
         # The feet of the motion as calibrated: on our skeleton, walking the calibrated path.
         planted = contact_labels(self.skeleton, rot[:, -2:], root[:, -2:], self.cache.fps)[:, -1]
@@ -92,21 +96,28 @@ def _statistics(batches: ContactBatches) -> tuple[torch.Tensor, torch.Tensor]:
 
 def train_contact(cache: str | Path, out: str | Path, minutes: float, batch_size: int = 256, lr: float = 1e-3,
                   seed: int = 0, checkpoint_every: int = 200, source_balance: float = 0.0, max_steps: int | None = None,
-                  final_fit: bool = False, fit_performers: list[str] | None = None, clip_starts: bool = False) -> Path:
+                  final_fit: bool = False, fit_performers: list[str] | None = None, clip_starts: bool = False,
+                  history: int = 0, tracking_noise: bool = False) -> Path:
     """Trains for `minutes` of this run or up to `max_steps`, whichever ends first; `final_fit` and
-    `fit_performers` as the body models' (data.dataset.fitting_splits)."""
+    `fit_performers` as the body models' (data.dataset.fitting_splits); `history`: frames of tracking
+    it reads before the body models' window (its blocks' dilations grow to span them); `tracking_noise`: half
+    the random windows read as a headset's (data/tracking_noise.py)."""
     skeleton = Skeleton.load()
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     fit, judged = fitting_splits(WindowCache(f"{cache}/train.npz", skeleton), WindowCache(f"{cache}/val.npz", skeleton),
                                  final_fit, fit_performers)
-    batches = ContactBatches(fit, skeleton, seed, source_balance=source_balance, clip_starts=clip_starts)
-    val = ContactBatches(judged, skeleton, seed, augment=False)
-    model = ContactNet()
+    batches = ContactBatches(fit, skeleton, seed, source_balance=source_balance, clip_starts=clip_starts, history=history,
+                             tracking_noise=tracking_noise)
+    val = ContactBatches(judged, skeleton, seed, augment=False, history=history)
+    model = ContactNet(dilations=dilations_for(batches.window) if history else SHORT_DILATIONS)
     ckpt, log = out / "checkpoint.safetensors", out / "log.jsonl"
     opt = torch.optim.AdamW(model.parameters(), lr=lr, weight_decay=1e-2)
     step, hours = 0, 0.0
     if ckpt.exists():  # resume: the EMA weights carry on as the model's
+        done = json.loads((out / "meta.json").read_text())
+        if done["window"] != val.window:
+            raise ValueError(f"{out} was trained on windows of {done['window']} frames; resume it with the same --history")
         tensors = load_file(ckpt)
         model.load_state_dict({k[4:]: v for k, v in tensors.items() if k.startswith("ema.")})
         opt_path = out / "optimizer.safetensors"
@@ -116,7 +127,6 @@ def train_contact(cache: str | Path, out: str | Path, minutes: float, batch_size
             for i, p in enumerate(model.parameters()):
                 state["state"][i] = {"step": saved[f"{i}.step"], "exp_avg": saved[f"{i}.exp_avg"], "exp_avg_sq": saved[f"{i}.exp_avg_sq"]}
             opt.load_state_dict(state)
-        done = json.loads((out / "meta.json").read_text())
         step, hours = done["step"], done.get("hours", 0.0)
     else:
         model.mean, model.std = _statistics(batches)
@@ -143,10 +153,10 @@ def train_contact(cache: str | Path, out: str | Path, minutes: float, batch_size
             save_file({f"ema.{k}": v.contiguous() for k, v in ema.state_dict().items()}, ckpt)
             save_file({f"{i}.{k}": v for i, s in opt.state_dict()["state"].items() for k, v in s.items()},
                       out / "optimizer.safetensors")
-            (out / "meta.json").write_text(json.dumps({"kind": "contact", "step": step, "window": val.cache.window,
+            (out / "meta.json").write_text(json.dumps({"kind": "contact", "step": step, "window": val.window, "dilations": list(model.dilations),
                                                        "hours": hours + (time.monotonic() - start) / 3600,
                                                        "fps": val.cache.fps,
-                                                       "source_balance": source_balance, "clip_starts": clip_starts,
+                                                       "source_balance": source_balance, "clip_starts": clip_starts, "history": history, "tracking_noise": tracking_noise,
                                                        "final_fit": final_fit,
                                                        "fit_performers": fit_performers, **scores}, indent=1))
     return ckpt
@@ -156,8 +166,10 @@ def nn_loss(logits: torch.Tensor, planted: torch.Tensor) -> torch.Tensor:
     return torch.nn.functional.binary_cross_entropy_with_logits(logits, planted)
 
 
-def load_contact(path: str | Path) -> ContactNet:
-    model = ContactNet()
+def load_contact(path: str | Path) -> tuple[ContactNet, dict]:
+    """A contact checkpoint → its EMA weights' estimator and its meta.json (window, fps, …)."""
+    meta = json.loads((Path(path).parent / "meta.json").read_text())
+    model = ContactNet(dilations=tuple(meta.get("dilations", SHORT_DILATIONS)))
     model.load_state_dict({k[4:]: v for k, v in load_file(path).items() if k.startswith("ema.")})
-    return model.eval()
+    return model.eval(), meta
 

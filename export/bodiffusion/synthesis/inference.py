@@ -174,7 +174,8 @@ class ContactEstimator:
             opts.intra_op_num_threads = torch.get_num_threads()
             return cls(ort.InferenceSession(path, opts, providers=["CPUExecutionProvider"]), meta["window"], meta["fps"])
         from ..model.train_contact import load_contact
-        return cls(load_contact(path))
+        model, meta = load_contact(path)
+        return cls(model, meta["window"], meta["fps"])
 
 
 def contact_estimates(estimator: ContactEstimator, track_rot: np.ndarray, track_pos: np.ndarray) -> np.ndarray:

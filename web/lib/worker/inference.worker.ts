@@ -72,6 +72,8 @@ const offered = new Map<ModelName, { files: ModelFiles; sidecar: Sidecar; loadin
 type LoadedModel = { model: MotionModel; sidecar: Sidecar; contact: ContactModel | null; windowsPerCall: number };
 /** The contact models by backend and URL: the body models share the one they name. */
 const contactModels = new Map<string, Promise<ContactModel>>();
+/** The frames of tracking a request's window holds: the longest window of an offered body model or of the contact model it names (the ready reply's `window`). */
+let trackingWindow = 0;
 
 /** A description, checked by `check`; what is wrong with it names the file. Its bytes are counted in `load` where it is one of a model's files. */
 async function readJson<T>(json: string, what: string, check: (value: unknown) => T, load?: Load): Promise<T> {
@@ -118,12 +120,20 @@ function contactModel(file: string, body: Sidecar, load?: Load): Promise<Contact
     loading.catch(() => contactModels.delete(key));  // tried again with the model's next load
   }
   return contactModels.get(key)!.then((contact) => {
-    // Its windows are cut from the tracking the page sends the body model: they must fit in it.
-    if (contact.fps !== body.fps || contact.window > body.window) {
-      throw new Error(`${file}: its windows (${contact.window} frames at ${contact.fps} Hz) do not fit the model's (${body.window} at ${body.fps} Hz)`);
+    // Its windows are cut from the tracking the page sends: they must fit in it.
+    if (contact.fps !== body.fps || contact.window > trackingWindow) {
+      throw new Error(`${file}: its windows (${contact.window} frames at ${contact.fps} Hz) do not fit the tracking the page keeps (${trackingWindow} at ${body.fps} Hz)`);
     }
     return contact;
   });
+}
+
+/** The longest window of the offered body models and of the contact models they name (a contact model can read
+ * more history than the body model: its descriptions are read here, its graph only where a body model loads it). */
+async function longestWindow(): Promise<number> {
+  const windows = await Promise.all([...offered.values()].map(async ({ files, sidecar }) => Math.max(sidecar.window, !sidecar.contact_model ? 0
+    : (await readJson(new URL(sidecar.contact_model, files.json).href.replace(/\.onnx$/, '.json'), 'contact model description', checkContactSidecar)).window)));
+  return Math.max(...windows);
 }
 
 /** The model, loaded on its first request (each is megabytes: a visitor downloads what they use). */
@@ -174,6 +184,7 @@ async function init(requested: Backend | 'auto', files: Partial<Record<ModelName
   smoothers.clear();
   contactModels.clear();
   for (const name of Object.keys(files) as ModelName[]) offered.set(name, { files: files[name]!, sidecar: await readSidecar(files[name]!.json) });
+  trackingWindow = await longestWindow();
   const [first] = offered.keys();
   try {
     await loaded(first);
@@ -187,7 +198,7 @@ async function init(requested: Backend | 'auto', files: Partial<Record<ModelName
   if (int8.length) note += `; ${int8.join(', ')}`;
   const diffusion = offered.get('diffusion')?.sidecar;
   const any = offered.get(first)!.sidecar;
-  return { type: 'ready', backend, note, window: any.window, fps: any.fps,
+  return { type: 'ready', backend, note, window: trackingWindow, fps: any.fps,
     defaultSampling: { steps: diffusion?.diffusion?.default_steps ?? 5, samples: diffusion?.diffusion?.default_samples ?? 1 },
     models: [...offered.keys()] };
 }

@@ -49,6 +49,7 @@ export interface Timing { msPerForward: number; msPerWindow: number; windows: nu
 
 export type Reply =
   | { type: 'progress'; file: string; loaded: number; total: number }
+  /** `window`: the frames of tracking (before the newest) a live request must carry: the longest of the models' and their contact models'. */
   | { type: 'ready'; backend: Backend; note: string; window: number; fps: number; defaultSampling: Sampling; models: ModelName[] }
   /** `contacts`: each pose's foot-contact probabilities (4 a frame, kinematics/feet.ts's order), from the
    * causal window ending at its frame; null where the model's description names no contact model (and for samples). */
