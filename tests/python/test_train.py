@@ -238,14 +238,14 @@ def test_a_contact_window_with_history_is_what_online_inference_reads_at_its_fra
         np.testing.assert_allclose(cond[0].numpy(), online[0], atol=1e-5)
 
 
-def test_a_contact_estimator_with_history_reads_all_of_it_and_resumes_only_so(cache, tmp_path):
+def test_a_contact_estimator_with_history_reads_all_of_it_keeps_its_shape_and_resumes_only_so(cache, tmp_path):
     from bodiffusion.model.contact import ContactNet, dilations_for
     from bodiffusion.model.train_contact import load_contact, train_contact
     assert dilations_for(41) == (1, 2, 4, 8, 16) and dilations_for(121) == (1, 2, 4, 8, 16, 32)
     out = tmp_path / "contact"
-    train_contact(cache, out, minutes=5, batch_size=8, checkpoint_every=2, max_steps=2, history=80)
+    train_contact(cache, out, minutes=5, batch_size=8, checkpoint_every=2, max_steps=2, history=80, width=16)
     model, meta = load_contact(out / "checkpoint.safetensors")
-    assert meta["window"] == 121 and model.dilations == (1, 2, 4, 8, 16, 32)
+    assert meta["window"] == 121 and model.dilations == (1, 2, 4, 8, 16, 32) and model.width == 16
     cond = torch.randn(1, 121, 54)
     changed = cond.clone()
     changed[:, 0] += 1.0  # the window's first frame

@@ -70,7 +70,7 @@ class ContactNet(nn.Module):
 
     def __init__(self, width: int = 128, dilations: tuple[int, ...] = SHORT_DILATIONS):
         super().__init__()
-        self.dilations = tuple(dilations)
+        self.width, self.dilations = width, tuple(dilations)
         self.register_buffer("mean", torch.zeros(CONDITION_DIM))
         self.register_buffer("std", torch.ones(CONDITION_DIM))
         self.inp = nn.Conv1d(CONDITION_DIM, width, 1)

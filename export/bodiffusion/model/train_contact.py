@@ -97,11 +97,11 @@ def _statistics(batches: ContactBatches) -> tuple[torch.Tensor, torch.Tensor]:
 def train_contact(cache: str | Path, out: str | Path, minutes: float, batch_size: int = 256, lr: float = 1e-3,
                   seed: int = 0, checkpoint_every: int = 200, source_balance: float = 0.0, max_steps: int | None = None,
                   final_fit: bool = False, fit_performers: list[str] | None = None, clip_starts: bool = False,
-                  history: int = 0, tracking_noise: bool = False) -> Path:
+                  history: int = 0, tracking_noise: bool = False, width: int = 128) -> Path:
     """Trains for `minutes` of this run or up to `max_steps`, whichever ends first; `final_fit` and
     `fit_performers` as the body models' (data.dataset.fitting_splits); `history`: frames of tracking
     it reads before the body models' window (its blocks' dilations grow to span them); `tracking_noise`: half
-    the random windows read as a headset's (data/tracking_noise.py)."""
+    the random windows read as a headset's (data/tracking_noise.py); `width`: its channels."""
     skeleton = Skeleton.load()
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -110,7 +110,7 @@ def train_contact(cache: str | Path, out: str | Path, minutes: float, batch_size
     batches = ContactBatches(fit, skeleton, seed, source_balance=source_balance, clip_starts=clip_starts, history=history,
                              tracking_noise=tracking_noise)
     val = ContactBatches(judged, skeleton, seed, augment=False, history=history)
-    model = ContactNet(dilations=dilations_for(batches.window) if history else SHORT_DILATIONS)
+    model = ContactNet(width, dilations_for(batches.window) if history else SHORT_DILATIONS)
     ckpt, log = out / "checkpoint.safetensors", out / "log.jsonl"
     opt = torch.optim.AdamW(model.parameters(), lr=lr, weight_decay=1e-2)
     step, hours = 0, 0.0
@@ -153,7 +153,7 @@ def train_contact(cache: str | Path, out: str | Path, minutes: float, batch_size
             save_file({f"ema.{k}": v.contiguous() for k, v in ema.state_dict().items()}, ckpt)
             save_file({f"{i}.{k}": v for i, s in opt.state_dict()["state"].items() for k, v in s.items()},
                       out / "optimizer.safetensors")
-            (out / "meta.json").write_text(json.dumps({"kind": "contact", "step": step, "window": val.window, "dilations": list(model.dilations),
+            (out / "meta.json").write_text(json.dumps({"kind": "contact", "step": step, "window": val.window, "dilations": list(model.dilations), "width": model.width,
                                                        "hours": hours + (time.monotonic() - start) / 3600,
                                                        "fps": val.cache.fps,
                                                        "source_balance": source_balance, "clip_starts": clip_starts, "history": history, "tracking_noise": tracking_noise,
@@ -169,7 +169,7 @@ def nn_loss(logits: torch.Tensor, planted: torch.Tensor) -> torch.Tensor:
 def load_contact(path: str | Path) -> tuple[ContactNet, dict]:
     """A contact checkpoint → its EMA weights' estimator and its meta.json (window, fps, …)."""
     meta = json.loads((Path(path).parent / "meta.json").read_text())
-    model = ContactNet(dilations=tuple(meta.get("dilations", SHORT_DILATIONS)))
+    model = ContactNet(meta.get("width", 128), tuple(meta.get("dilations", SHORT_DILATIONS)))
     model.load_state_dict({k[4:]: v for k, v in load_file(path).items() if k.startswith("ema.")})
     return model.eval(), meta
 
