@@ -17,7 +17,8 @@ from bodiffusion.core.rotations import geodesic_angle, sixd_to_matrix
 from safetensors.torch import load_file
 
 from bodiffusion.model.diffusion import GaussianDiffusion, split_output
-from bodiffusion.model.train import TrainConfig, load_weights, optimizer_path, read_checkpoint, slim_checkpoint, train
+from bodiffusion.model.train import (TrainConfig, load_weights, optimizer_path, read_checkpoint, scheduled_lr, slim_checkpoint,
+                                    train)
 
 from test_dataset_cli import folder
 
@@ -255,6 +256,23 @@ def test_a_contact_estimator_with_history_reads_all_of_it_keeps_its_shape_and_re
         assert torch.allclose(short(cond), short(changed))
     with pytest.raises(ValueError, match="windows of 121 frames.*same --history"):
         train_contact(cache, out, minutes=5, batch_size=8, max_steps=4)
+
+
+def test_a_cooldown_takes_the_rate_linearly_towards_zero_at_the_last_step_and_a_resumed_run_follows_it(cache, tmp_path):
+    cooled = TrainConfig(lr=1e-3, max_steps=100, lr_cooldown_steps=40)
+    assert [scheduled_lr(cooled, s) for s in (0, 60)] == [1e-3, 1e-3]
+    assert scheduled_lr(cooled, 80) == pytest.approx(5e-4) and scheduled_lr(cooled, 99) == pytest.approx(2.5e-5)
+    assert scheduled_lr(TrainConfig(lr=1e-3, max_steps=100), 99) == 1e-3  # none: constant
+    # A constant-rate run resumed for 4 more steps, at its rate or cooled over them (rates ¼ … 1 of it, 2.5 steps' worth).
+    train(config(cache, tmp_path / "start", max_steps=4, ema_decay=0.0))
+    before = load_weights(tmp_path / "start/checkpoint.safetensors")[0].state_dict()
+    moved = {}
+    for name, cooldown in (("constant", None), ("cooled", 4)):
+        shutil.copytree(tmp_path / "start", tmp_path / name)
+        train(config(cache, tmp_path / name, max_steps=8, lr_cooldown_steps=cooldown, ema_decay=0.0))
+        after = load_weights(tmp_path / name / "checkpoint.safetensors")[0].state_dict()
+        moved[name] = sum(float((after[k] - before[k]).abs().sum()) for k in before)
+    assert 0 < moved["cooled"] < 0.8 * moved["constant"]
 
 
 def test_a_mismatched_config_does_not_resume(cache, tmp_path):

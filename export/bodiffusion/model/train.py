@@ -76,6 +76,9 @@ class TrainConfig:
     foot_from_t: int = 0
     unroll_steps: int | None = None  # half of each batch as that many DDIM steps feed the network
     snr_gamma: float | None = None  # x̂0-models: each window's loss × 1 + min(SNR_t, γ) (GaussianDiffusion.x0_loss_weight)
+    # The learning rate falls linearly to 0 over the last this many steps before max_steps: the decay of a
+    # warmup-stable-decay schedule (Hägele et al. 2024), which cools a constant-rate run at whatever step it is.
+    lr_cooldown_steps: int | None = None
     extra: dict = field(default_factory=dict)
 
     @classmethod
@@ -92,6 +95,13 @@ class TrainConfig:
                 raise ValueError(f"unknown model {self.model!r}; known: {', '.join(MODEL_CONFIGS)}")
             return MODEL_CONFIGS[self.model]
         return ModelConfig(**self.model)
+
+
+def scheduled_lr(config: TrainConfig, step: int) -> float:
+    """The learning rate of the step after `step`: constant, or cooling linearly to 0 at max_steps."""
+    if not config.lr_cooldown_steps:
+        return config.lr
+    return config.lr * min(1.0, (config.max_steps - step) / config.lr_cooldown_steps)
 
 
 def build_model(kind: str, config: ModelConfig) -> torch.nn.Module:
@@ -421,6 +431,8 @@ def train(config: TrainConfig) -> Path:
         loss = losses["loss"].mean()
         opt.zero_grad(set_to_none=True)
         loss.backward()
+        for group in opt.param_groups:
+            group["lr"] = scheduled_lr(config, step)
         opt.step()
         with torch.no_grad():
             for p_ema, p in zip(ema.parameters(), model.parameters()):
