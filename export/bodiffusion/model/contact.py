@@ -53,6 +53,7 @@ class _Block(nn.Module):
 
 
 SHORT_DILATIONS = (1, 2, 4, 8)  # the first estimator's: a receptive field of 31 frames, within the body models' 41
+WIDTH = 128  # its channels
 
 
 def dilations_for(window: int) -> tuple[int, ...]:
@@ -68,7 +69,7 @@ class ContactNet(nn.Module):
     Causal and convolutional, so any W runs; what it reads is its blocks' receptive field (the
     default's 31 frames, dilations_for(W) for a window of history)."""
 
-    def __init__(self, width: int = 128, dilations: tuple[int, ...] = SHORT_DILATIONS):
+    def __init__(self, width: int = WIDTH, dilations: tuple[int, ...] = SHORT_DILATIONS):
         super().__init__()
         self.width, self.dilations = width, tuple(dilations)
         self.register_buffer("mean", torch.zeros(CONDITION_DIM))

@@ -24,7 +24,7 @@ from ..data.clip_start import as_clip_starts
 from ..data.dataset import WindowCache, fitting_splits
 from ..data.proportions import calibrated_tracking, proportioned, random_scales
 from ..data.tracking_noise import noisy_tracking
-from .contact import SHORT_DILATIONS, ContactNet, contact_counts, contact_labels, contact_scores, dilations_for
+from .contact import SHORT_DILATIONS, WIDTH, ContactNet, contact_counts, contact_labels, contact_scores, dilations_for
 
 
 class ContactBatches:
@@ -97,7 +97,7 @@ def _statistics(batches: ContactBatches) -> tuple[torch.Tensor, torch.Tensor]:
 def train_contact(cache: str | Path, out: str | Path, minutes: float, batch_size: int = 256, lr: float = 1e-3,
                   seed: int = 0, checkpoint_every: int = 200, source_balance: float = 0.0, max_steps: int | None = None,
                   final_fit: bool = False, fit_performers: list[str] | None = None, clip_starts: bool = False,
-                  history: int = 0, tracking_noise: bool = False, width: int = 128) -> Path:
+                  history: int = 0, tracking_noise: bool = False, width: int = WIDTH) -> Path:
     """Trains for `minutes` of this run or up to `max_steps`, whichever ends first; `final_fit` and
     `fit_performers` as the body models' (data.dataset.fitting_splits); `history`: frames of tracking
     it reads before the body models' window (its blocks' dilations grow to span them); `tracking_noise`: half
@@ -169,7 +169,7 @@ def nn_loss(logits: torch.Tensor, planted: torch.Tensor) -> torch.Tensor:
 def load_contact(path: str | Path) -> tuple[ContactNet, dict]:
     """A contact checkpoint → its EMA weights' estimator and its meta.json (window, fps, …)."""
     meta = json.loads((Path(path).parent / "meta.json").read_text())
-    model = ContactNet(meta.get("width", 128), tuple(meta.get("dilations", SHORT_DILATIONS)))
+    model = ContactNet(meta.get("width", WIDTH), tuple(meta.get("dilations", SHORT_DILATIONS)))
     model.load_state_dict({k[4:]: v for k, v in load_file(path).items() if k.startswith("ema.")})
     return model.eval(), meta
 

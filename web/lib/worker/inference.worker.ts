@@ -131,9 +131,11 @@ function contactModel(file: string, body: Sidecar, load?: Load): Promise<Contact
 /** The longest window of the offered body models and of the contact models they name (a contact model can read
  * more history than the body model: its descriptions are read here, its graph only where a body model loads it). */
 async function longestWindow(): Promise<number> {
-  const windows = await Promise.all([...offered.values()].map(async ({ files, sidecar }) => Math.max(sidecar.window, !sidecar.contact_model ? 0
-    : (await readJson(new URL(sidecar.contact_model, files.json).href.replace(/\.onnx$/, '.json'), 'contact model description', checkContactSidecar)).window)));
-  return Math.max(...windows);
+  const bodies = [...offered.values()];
+  const contacts = new Set(bodies.flatMap(({ files, sidecar }) => sidecar.contact_model ? [new URL(sidecar.contact_model, files.json).href] : []));
+  const contactWindows = await Promise.all([...contacts].map(async (file) =>
+    (await readJson(file.replace(/\.onnx$/, '.json'), 'contact model description', checkContactSidecar)).window));
+  return Math.max(...bodies.map(({ sidecar }) => sidecar.window), ...contactWindows);
 }
 
 /** The model, loaded on its first request (each is megabytes: a visitor downloads what they use). */

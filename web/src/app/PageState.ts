@@ -70,7 +70,6 @@ export class PageState implements PanelActions {
   backendLabel = 'loading…';
   private samplingChosen = false;  // the sampler's settings start as the query's or the shipped model's
   private modelSampling: Sampling | null = null;  // the shipped model's defaults, once it is loaded
-  private trackingWindow = 0;  // the frames of tracking a live window holds (the models' and their contact model's), once loaded
   private workerLost: string | null = null;
   private sourceBeforeXr: SourceName;
 
@@ -132,7 +131,6 @@ export class PageState implements PanelActions {
         this.status.notice = { text: [note, ...problems].join(' ').trim(), kind: problems.length ? 'error' : 'info' };
       }
       this.backendLabel = `${ready.backend} — ${ready.note}`;
-      this.trackingWindow = ready.window;
       this.modelReady = true;
       if (this.workerLost) this.status.notice = { text: this.workerLost, kind: 'info' };  // said until the user chooses
       this.workerLost = null;
@@ -171,7 +169,7 @@ export class PageState implements PanelActions {
     this.live = null;
     if (this.settings.source === 'recording') return;
     const { engine, display, puppet, xrPanel } = this.parts;
-    const body = FullBody.attach(engine, display.view, () => ({ model: this.settings.model, sampling: this.sampling(), window: this.trackingWindow,
+    const body = FullBody.attach(engine, display.view, () => ({ model: this.settings.model, sampling: this.sampling(), window: engine.ready?.window ?? 0,
       smooth: this.settings.smoothing, reach: this.settings.reach, feet: this.settings.feet }), this.guard);
     // While a new worker starts (engine.onLost), the requests the old one dropped are not news.
     body.onError = (e) => { if (this.modelReady) this.status.say(`Live synthesis failed: ${e.message}`, 'error'); };
