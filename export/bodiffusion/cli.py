@@ -268,7 +268,8 @@ def cmd_contact_train(args) -> int:
         torch.set_num_threads(args.threads)
     ckpt = train_contact(args.cache, args.out, args.minutes, source_balance=args.source_balance, max_steps=args.max_steps,
                          final_fit=args.final_fit, fit_performers=args.fit_performers, clip_starts=args.clip_starts,
-                         history=args.history, tracking_noise=args.tracking_noise, width=args.width or WIDTH)
+                         history=args.history, tracking_noise=args.tracking_noise, width=args.width or WIDTH,
+                         seed=args.seed)
     print(f"wrote {ckpt}")
     return 0
 
@@ -390,6 +391,7 @@ def build_parser() -> argparse.ArgumentParser:
     ctt.add_argument("--history", type=int, default=0, metavar="FRAMES",
                      help="frames of tracking it reads before the body models' window (its receptive field grows to span them)")
     ctt.add_argument("--width", type=int, help="its channels (default: the shipped estimator's; its cost per window grows with their square)")
+    ctt.add_argument("--seed", type=int, default=0, help="its initial weights' and its windows' draw")
     ctt.add_argument("--tracking-noise", action="store_true",
                      help="half the random windows read as a headset's: each hand's grip and every frame's jitter (data/tracking_noise.py)")
     ctt.set_defaults(func=cmd_contact_train)

@@ -62,6 +62,19 @@ def test_a_long_plant_creeps_to_the_pose_s_own_height_so_that_the_knee_is_not_le
     assert 0.06 < own[-1, 7, 1] < 0.11 and np.linalg.norm(p[-1, 4] - own[-1, 4]) < 0.005  # and the knee is the pose's again
 
 
+def test_a_nearly_straight_leg_bent_sideways_bends_further_about_its_knee_s_hinge():
+    frames = 20
+    local, root = standing(frames, 0.975 + 0.03)
+    side = np.deg2rad(3.0)  # the left knee 3° off straight, sideways (as a standing model's often is)
+    local[:, 4] = [[np.cos(side), -np.sin(side), 0], [np.sin(side), np.cos(side), 0], [0, 0, 1]]
+    root[1:, 1] -= 0.04  # the pelvis 4 cm lower, the foot planted: the knee must bend
+    planted = np.tile([1.0, 0.0, 1.0, 0.0], (frames, 1))
+    p, own = positions(place_feet(SKELETON, local, root, planted, FPS, FootSettings(follow_s=0.0)), root), positions(local, root)
+    moved = p[-1, 4] - own[-1, 4]
+    # A leg bent about its hinge (-x in the knee's frame) brings its knee forward (+z), not out to the side.
+    assert moved[2] > 0.05 and abs(moved[0]) < 0.25 * moved[2]
+
+
 def test_a_planted_foot_keeps_its_turn_so_that_its_toe_does_not_pivot():
     frames = 30
     local, root = standing(frames)

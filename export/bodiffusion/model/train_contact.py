@@ -110,6 +110,7 @@ def train_contact(cache: str | Path, out: str | Path, minutes: float, batch_size
     batches = ContactBatches(fit, skeleton, seed, source_balance=source_balance, clip_starts=clip_starts, history=history,
                              tracking_noise=tracking_noise)
     val = ContactBatches(judged, skeleton, seed, augment=False, history=history)
+    torch.manual_seed(seed)  # its initial weights and dropout: another seed, another draw of the same recipe
     model = ContactNet(width, dilations_for(batches.window) if history else SHORT_DILATIONS)
     ckpt, log = out / "checkpoint.safetensors", out / "log.jsonl"
     opt = torch.optim.AdamW(model.parameters(), lr=lr, weight_decay=1e-2)

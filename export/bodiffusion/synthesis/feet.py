@@ -21,7 +21,8 @@ rate and evaluation at the model's 30 Hz. Per leg:
 - the floor and the leg's reach: the target is never lower than ANKLE_FLOOR, and an anchor more
   than OVERREACH beyond the leg's reach from the hip is pulled towards the hip rather than
   stretching the leg (the foot slides only as far as the body takes it);
-- the leg: the knee bends in the plane of the predicted leg (the model's knee direction), the hip
+- the leg: the knee bends in the plane of the predicted leg (the model's knee direction; its hinge's
+  where that leg is nearly straight), the hip
   swings the ankle onto the target, and the foot takes its world rotation (the pose's own eased
   towards the planted one), pitched up about the ankle where its toe would be under TOE_FLOOR.
 The pelvis and the upper body are left as they are. The TypeScript twin is web/lib/kinematics/feet.ts;
@@ -51,6 +52,11 @@ ANKLE_PLANTED = 0.11
 TOE_FLOOR = 0.015
 REACH_MARGIN = 1e-3  # metres: a leg never quite straight, so that the knee's plane stays defined
 OVERREACH = 0.02  # metres beyond the straight leg at which an anchor is pulled along (a model's straight leg is on the limit)
+# The knee's hinge's share of the plane a leg bends in (two_bone's `hinge_weight`; sin 15°): a standing
+# model's legs are within 2–5° of straight in half the validation frames, bent there as often sideways or
+# forwards as back, and the IK bent them further in that plane (2026-12-25: knees 8.4 cm off where the
+# feet-free body's were 8.0, on 12 validation clips a source as shown; with the hinge's share 7.2).
+KNEE_HINGE_WEIGHT = 0.26
 
 
 @dataclass(frozen=True)
@@ -214,7 +220,7 @@ def place_legs(skeleton: Skeleton, local: np.ndarray, glob: np.ndarray, pos: np.
         moved = np.any(target != a, axis=-1)  # a free foot above the floor keeps its leg as it is
         turned = np.any(turns[:, leg] != glob[:, ankle], axis=(-1, -2))
         upper, lower = _bone_lengths(skeleton, knee, ankle)
-        bend, swing = two_bone(h, k, a, glob[:, knee], hinge, target, upper, lower, REACH_MARGIN)
+        bend, swing = two_bone(h, k, a, glob[:, knee], hinge, target, upper, lower, REACH_MARGIN, KNEE_HINGE_WEIGHT)
         reach = reachable(np.linalg.norm(target - h, axis=-1), upper, lower, REACH_MARGIN)
         hip_glob = np.where(moved[:, None, None], swing @ glob[:, hip], glob[:, hip])
         knee_glob = np.where(moved[:, None, None], swing @ bend @ glob[:, knee], glob[:, knee])

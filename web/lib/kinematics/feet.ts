@@ -20,6 +20,8 @@ export const TOE_FLOOR = 0.015;
 export const REACH_MARGIN = 1e-3;
 /** Metres beyond the straight leg at which an anchor is pulled towards the hip rather than stretching the leg. */
 export const OVERREACH = 0.02;
+/** The knee's hinge's share of the plane a leg bends in (feet.py says why). */
+export const KNEE_HINGE_WEIGHT = 0.26;
 
 export interface FootSettings {
   /** Contact probability that plants a free foot. */
@@ -163,7 +165,7 @@ export function placeLegs(skeleton: Skeleton, local: Mat3[], glob: Mat3[], pos: 
     if (moved) {
       const [upper, lower] = boneLengths(skeleton, knee, ankle);
       const reach = reachable(norm(sub(target, h)), upper, lower, REACH_MARGIN);
-      const { bend, swing } = twoBone(h, k, a, glob[knee], hinge, target, upper, lower, REACH_MARGIN);
+      const { bend, swing } = twoBone(h, k, a, glob[knee], hinge, target, upper, lower, REACH_MARGIN, KNEE_HINGE_WEIGHT);
       hipGlob = multiply(swing, glob[hip]);
       kneeGlob = multiply(swing, multiply(bend, glob[knee]));
       anklePos = add(h, scale(unit(sub(target, h)), reach));
