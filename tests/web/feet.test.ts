@@ -2,7 +2,7 @@
 // (the twin of tests/python/test_feet.py).
 import { describe, expect, it } from 'vitest';
 import {
-  ANKLE_FLOOR, ANKLE_PLANTED, DEFAULT_FOOT_SETTINGS, FootLock, type FootSettings, OVERREACH, REACH_MARGIN, TOE_FLOOR,
+  ANKLE_FLOOR, ANKLE_PLANTED, DEFAULT_FOOT_SETTINGS, FootLock, type FootSettings, KNEE_HINGE_WEIGHT, OVERREACH, REACH_MARGIN, TOE_FLOOR,
 } from '../../web/lib/kinematics/feet';
 import { axisRotation, fromRows, identity, type Mat3, type Vec3 } from '../../web/lib/kinematics/rotations';
 import { defaultSkeleton as skeleton } from '../../web/lib/kinematics/skeleton';
@@ -46,7 +46,7 @@ describe('the foot stage against Python', () => {
   it('has the settings and floors Python has (a retune there fails here until this side follows)', () => {
     const camel = (s: object) => Object.fromEntries(Object.entries(s).map(([k, v]) => [k.replace(/_(.)/g, (_, c) => c.toUpperCase()), v]));
     expect(DEFAULT_FOOT_SETTINGS).toEqual(camel(feet.settings));
-    expect({ ANKLE_FLOOR, ANKLE_PLANTED, TOE_FLOOR, REACH_MARGIN, OVERREACH }).toEqual(feet.constants);
+    expect({ ANKLE_FLOOR, ANKLE_PLANTED, TOE_FLOOR, REACH_MARGIN, OVERREACH, KNEE_HINGE_WEIGHT }).toEqual(feet.constants);
   });
 });
 

@@ -240,7 +240,8 @@ def feet_vectors(skeleton: Skeleton, local_rot: np.ndarray, root_pos: np.ndarray
     dt = np.round(rng.uniform(0.008, 0.04, frames), 6)
     lock = feet.FootLock(skeleton)
     out = [lock.step(local_rot[i], root[i], None if i == 7 else contact[i], float(dt[i])) for i in range(frames)]
-    constants = {k: getattr(feet, k) for k in ("ANKLE_FLOOR", "ANKLE_PLANTED", "TOE_FLOOR", "REACH_MARGIN", "OVERREACH")}
+    constants = {k: getattr(feet, k) for k in ("ANKLE_FLOOR", "ANKLE_PLANTED", "TOE_FLOOR", "REACH_MARGIN", "OVERREACH",
+                                                    "KNEE_HINGE_WEIGHT")}
     return {"local_rot": _round(local_rot), "root_pos": _round(root), "contact": contact.tolist(), "no_contact_frame": 7,
             "dt": dt.tolist(), "output": _round(out), "settings": asdict(feet.FootSettings()), "constants": constants}
 

@@ -15,11 +15,14 @@ rate and evaluation at the model's 30 Hz. Per leg:
   pose's own ankle is more than `leash_m` from it (the estimate held a foot the model has moved, or
   planted it in the wrong place); the foot's world rotation is held with it (creeping alike), so
   that the toe does not pivot about a planted ankle;
-- easing: the ankle's target is the pose's own ankle moved towards the anchor by a weight that
-  rises over `plant_s` and falls over `release_s` (through a smoothstep, so that the foot starts and
-  stops moving gently), so that neither planting nor letting go jumps;
-- the floor and the leg's reach: the target is never lower than ANKLE_FLOOR, and an anchor more
-  than OVERREACH beyond the leg's reach from the hip is pulled towards the hip rather than
+- easing: the leg's rotations go from the pose's own to those that put its ankle on the anchor by a
+  weight that rises over `plant_s` and falls over `release_s` (through a smoothstep, so that the foot
+  starts and stops moving gently), so that neither planting nor letting go jumps; eased so, in
+  rotation space, the knee turns as smoothly as the weight (a target eased along the straight line from
+  the pose's ankle to the anchor swung a near-straight knee: knees 4.6 × the feet-free body's jerk while
+  letting go, 2026-12-25);
+- the floor and the leg's reach: an ankle the eased leg puts under ANKLE_FLOOR is put on it, and an
+  anchor more than OVERREACH beyond the leg's reach from the hip is pulled towards the hip rather than
   stretching the leg (the foot slides only as far as the body takes it);
 - the leg: the knee bends in the plane of the predicted leg (the model's knee direction; its hinge's
   where that leg is nearly straight), the hip
@@ -155,13 +158,14 @@ class FootLock:
         self.shown: list[np.ndarray | None] = [None, None]  # each ankle where it was last drawn
         self.shown_turn: list[np.ndarray | None] = [None, None]  # … and turned
 
-    def targets(self, pos: np.ndarray, glob: np.ndarray, contact: np.ndarray | None, dt: float) -> tuple[np.ndarray, np.ndarray]:
+    def targets(self, pos: np.ndarray, glob: np.ndarray, contact: np.ndarray | None,
+                dt: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Joint positions (22, 3) and world rotations (22, 3, 3) of a frame's pose, its contact
         probabilities (4,) of the left and right ankle and toe (None: no estimate, the floor only) and
-        `dt` seconds since the last frame → where each ankle goes (2, 3) and how it is turned (2, 3, 3);
-        the state moves on to this frame."""
+        `dt` seconds since the last frame → where each ankle goes (2, 3), how it is turned (2, 3, 3) and
+        how far (2,) the leg is eased from the pose's own towards them; the state moves on to this frame."""
         s = self.settings
-        out, turns = np.empty((2, 3)), np.empty((2, 3, 3))
+        out, turns, weights = np.empty((2, 3)), np.empty((2, 3, 3)), np.empty(2)
         for leg, (hip, knee, ankle, _, _) in enumerate(LEGS):
             p = 0.0 if contact is None else max(float(contact[leg]), float(contact[leg + 2]))
             longest = sum(_bone_lengths(self.skeleton, knee, ankle)) + OVERREACH
@@ -187,49 +191,68 @@ class FootLock:
             self.weight[leg] = _ramp(self.weight[leg], 1.0 if self.planted[leg] else 0.0, dt,
                                      s.plant_s if self.planted[leg] else s.release_s)
             w = self.weight[leg]
-            eased = w * w * (3 - 2 * w)  # smoothstep: no kick at either end
-            target = pos[ankle] + eased * (self.anchor[leg] - pos[ankle])
-            target[1] = max(target[1], ANKLE_FLOOR)
-            out[leg] = target
+            weights[leg] = eased = w * w * (3 - 2 * w)  # smoothstep: no kick at either end
             # A planted foot keeps its turn as well as its place (else its toe pivots about the ankle).
-            turns[leg] = glob[ankle] if eased == 0 else quat_to_matrix(quat_slerp(own_turn, self.anchor_turn[leg], eased))
-            self.shown_turn[leg] = matrix_to_quat(turns[leg])
-            # Where the leg will put it (on the ray from the hip, as far as it reaches): the next anchor.
-            to = target - pos[hip]
+            out[leg], turns[leg] = (self.anchor[leg], quat_to_matrix(self.anchor_turn[leg])) if eased > 0 else (pos[ankle], glob[ankle])
+            # About where the eased leg puts it (on the ray from the hip, as far as it reaches; on the floor), and
+            # how it turns it: the next anchor.
+            drawn = pos[ankle] + eased * (self.anchor[leg] - pos[ankle])
+            drawn[1] = max(drawn[1], ANKLE_FLOOR)
+            to = drawn - pos[hip]
             self.shown[leg] = pos[hip] + unit(to) * reachable(np.linalg.norm(to), *_bone_lengths(self.skeleton, knee, ankle), REACH_MARGIN)
-        return out, turns
+            self.shown_turn[leg] = quat_slerp(own_turn, self.anchor_turn[leg], eased)
+        return out, turns, weights
 
     def step(self, local_rot: np.ndarray, root_pos: np.ndarray, contact: np.ndarray | None, dt: float) -> np.ndarray:
         """Local rotations (22, 3, 3) at root (3,), contact probabilities (4,) (or None), `dt` seconds
         since the last frame → the pose's local rotations with its legs placed."""
         local = np.array(local_rot, dtype=np.float64)[None]
         glob, pos = self.skeleton.forward_kinematics(local, np.asarray(root_pos, dtype=np.float64)[None])
-        targets, turns = self.targets(pos[0], glob[0], contact, dt)
-        place_legs(self.skeleton, local, glob, pos, targets[None], turns[None])
+        targets, turns, weights = self.targets(pos[0], glob[0], contact, dt)
+        place_legs(self.skeleton, local, glob, pos, targets[None], turns[None], weights[None])
         return local[0]
 
 
 def place_legs(skeleton: Skeleton, local: np.ndarray, glob: np.ndarray, pos: np.ndarray, targets: np.ndarray,
-               turns: np.ndarray) -> None:
-    """Frames' local rotations (F, 22, 3, 3), in place: each leg's ankle onto its target (F, 2, 3) by
-    two-bone IK (or as near as the leg reaches), turned to its world rotation (F, 2, 3, 3), then its toe
-    lifted onto TOE_FLOOR where it would be under it; `glob`, `pos` the frames' forward kinematics before."""
+               turns: np.ndarray, weights: np.ndarray) -> None:
+    """Frames' local rotations (F, 22, 3, 3), in place: each leg's rotations eased by `weights` (F, 2) from
+    the pose's own to those that put its ankle onto its target (F, 2, 3) by two-bone IK (or as near as the
+    leg reaches), turned to its world rotation (F, 2, 3, 3); an ankle that leaves under ANKLE_FLOOR put
+    on it; then its toe lifted onto TOE_FLOOR where it would be under it; `glob`, `pos` the frames'
+    forward kinematics before."""
+    offsets = skeleton.offsets
     for leg, (hip, knee, ankle, toe, hinge) in enumerate(LEGS):
-        target = targets[:, leg]
-        h, k, a = pos[:, hip], pos[:, knee], pos[:, ankle]
-        moved = np.any(target != a, axis=-1)  # a free foot above the floor keeps its leg as it is
-        turned = np.any(turns[:, leg] != glob[:, ankle], axis=(-1, -2))
+        w, h, parent = weights[:, leg], pos[:, hip], glob[:, PARENTS[hip]]
         upper, lower = _bone_lengths(skeleton, knee, ankle)
-        bend, swing = two_bone(h, k, a, glob[:, knee], hinge, target, upper, lower, REACH_MARGIN, KNEE_HINGE_WEIGHT)
-        reach = reachable(np.linalg.norm(target - h, axis=-1), upper, lower, REACH_MARGIN)
-        hip_glob = np.where(moved[:, None, None], swing @ glob[:, hip], glob[:, hip])
-        knee_glob = np.where(moved[:, None, None], swing @ bend @ glob[:, knee], glob[:, knee])
-        ankle_pos = np.where(moved[:, None], h + unit(target - h) * reach[:, None], a)
-        ankle_glob, lifted = _lifted(turns[:, leg], ankle_pos, skeleton.offsets[toe])
-        m, changed = moved[:, None, None], (moved | turned | lifted)[:, None, None]  # the rest keeps its rotations exactly
-        local[:, hip] = np.where(m, _t(glob[:, PARENTS[hip]]) @ hip_glob, local[:, hip])
+        eased = (w > 0)[:, None, None]
+        bend, swing = two_bone(h, pos[:, knee], pos[:, ankle], glob[:, knee], hinge, targets[:, leg], upper, lower,
+                               REACH_MARGIN, KNEE_HINGE_WEIGHT)
+        hip_on, knee_on = swing @ glob[:, hip], swing @ bend @ glob[:, knee]
+        hip_glob = np.where(eased, parent @ _eased(local[:, hip], _t(parent) @ hip_on, w), glob[:, hip])
+        knee_glob = np.where(eased, hip_glob @ _eased(local[:, knee], _t(hip_on) @ knee_on, w), glob[:, knee])
+        ankle_glob = np.where(eased, knee_glob @ _eased(local[:, ankle], _t(knee_on) @ turns[:, leg], w), glob[:, ankle])
+        knee_pos = h + hip_glob @ offsets[knee]
+        ankle_pos = knee_pos + knee_glob @ offsets[ankle]
+        # Never under the floor: a crouch, a landing, or a leg eased there from a pose whose ankle was.
+        under = ankle_pos[:, 1] < ANKLE_FLOOR
+        floor = ankle_pos * [1.0, 0.0, 1.0] + [0.0, ANKLE_FLOOR, 0.0]
+        bend, swing = two_bone(h, knee_pos, ankle_pos, knee_glob, hinge, floor, upper, lower, REACH_MARGIN, KNEE_HINGE_WEIGHT)
+        hip_glob = np.where(under[:, None, None], swing @ hip_glob, hip_glob)
+        knee_glob = np.where(under[:, None, None], swing @ bend @ knee_glob, knee_glob)
+        reach = reachable(np.linalg.norm(floor - h, axis=-1), upper, lower, REACH_MARGIN)
+        ankle_pos = np.where(under[:, None], h + unit(floor - h) * reach[:, None], ankle_pos)
+        ankle_glob, lifted = _lifted(ankle_glob, ankle_pos, offsets[toe])
+        m = (eased[:, 0, 0] | under)[:, None, None]
+        changed = m | lifted[:, None, None]  # the rest keeps its rotations exactly
+        local[:, hip] = np.where(m, _t(parent) @ hip_glob, local[:, hip])
         local[:, knee] = np.where(m, _t(hip_glob) @ knee_glob, local[:, knee])
         local[:, ankle] = np.where(changed, _t(knee_glob) @ ankle_glob, local[:, ankle])
+
+
+def _eased(own: np.ndarray, placed: np.ndarray, w: np.ndarray) -> np.ndarray:
+    """Rotations (F, 3, 3) `w` (F,) of the way from `own` to `placed` (spherically); each end exactly."""
+    between = quat_to_matrix(quat_slerp(matrix_to_quat(own), matrix_to_quat(placed), w))
+    return np.where((w >= 1)[:, None, None], placed, np.where((w <= 0)[:, None, None], own, between))
 
 
 def _t(m: np.ndarray) -> np.ndarray:
@@ -263,5 +286,5 @@ def place_feet(skeleton: Skeleton, local_rot: np.ndarray, root_pos: np.ndarray, 
     glob, pos = skeleton.forward_kinematics(local, np.asarray(root_pos, dtype=np.float64))
     lock = FootLock(skeleton, settings)
     placed = [lock.targets(p, g, None if contact is None else contact[i], 1.0 / fps) for i, (p, g) in enumerate(zip(pos, glob))]
-    place_legs(skeleton, local, glob, pos, np.stack([t for t, _ in placed]), np.stack([r for _, r in placed]))
+    place_legs(skeleton, local, glob, pos, *(np.stack(part) for part in zip(*placed)))
     return local

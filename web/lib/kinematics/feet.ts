@@ -82,16 +82,18 @@ export class FootLock {
   step(localRot: Mat3[], rootPos: Vec3, contact: ArrayLike<number> | null, dt: number): Mat3[] {
     const local = [...localRot];
     const { globalRot, globalPos } = this.skeleton.forwardKinematics(local, rootPos);
-    const { targets, turns } = this.targets(globalPos, globalRot, contact, dt);
-    placeLegs(this.skeleton, local, globalRot, globalPos, targets, turns);
+    const { targets, turns, weights } = this.targets(globalPos, globalRot, contact, dt);
+    placeLegs(this.skeleton, local, globalRot, globalPos, targets, turns, weights);
     return local;
   }
 
   /** A frame's joint positions and world rotations, its contact probabilities and `dt` → where each
-   * ankle goes and how it is turned; the state moves on to this frame. */
-  targets(pos: Vec3[], glob: Mat3[], contact: ArrayLike<number> | null, dt: number): { targets: [Vec3, Vec3]; turns: [Mat3, Mat3] } {
+   * ankle goes, how it is turned and how far each leg is eased from the pose's own towards them; the
+   * state moves on to this frame. */
+  targets(pos: Vec3[], glob: Mat3[], contact: ArrayLike<number> | null, dt: number): { targets: [Vec3, Vec3]; turns: [Mat3, Mat3]; weights: [number, number] } {
     const s = this.settings;
     const turns: Mat3[] = [];
+    const weights: number[] = [];
     const targets = LEGS.map(([hip, knee, ankle], leg) => {
       const state = this.legs[leg];
       const p = contact === null ? 0 : Math.max(contact[leg], contact[leg + 2]);
@@ -119,19 +121,21 @@ export class FootLock {
       state.weight = ramp(state.weight, state.planted ? 1 : 0, dt, state.planted ? s.plantS : s.releaseS);
       const w = state.weight;
       const eased = w * w * (3 - 2 * w);  // smoothstep: no kick at either end
+      weights[leg] = eased;
       const a = pos[ankle];
       const anchor = this.anchor[leg];
-      const target: Vec3 = [0, 1, 2].map((i) => a[i] + eased * (anchor[i] - a[i])) as Vec3;
-      target[1] = Math.max(target[1], ANKLE_FLOOR);
       // A planted foot keeps its turn as well as its place (else its toe pivots about the ankle).
-      turns[leg] = eased === 0 ? glob[ankle] : quatToMatrix(quatSlerp(ownTurn, this.anchorTurn[leg], eased));
-      this.shownTurn[leg] = matrixToQuat(turns[leg]);
-      // Where the leg will put it (on the ray from the hip, as far as it reaches): the next anchor.
-      const to = sub(target, pos[hip]);
+      turns[leg] = eased === 0 ? glob[ankle] : quatToMatrix(this.anchorTurn[leg]);
+      // About where the eased leg puts it (on the ray from the hip, as far as it reaches; on the floor), and
+      // how it turns it: the next anchor.
+      const drawn: Vec3 = [0, 1, 2].map((i) => a[i] + eased * (anchor[i] - a[i])) as Vec3;
+      drawn[1] = Math.max(drawn[1], ANKLE_FLOOR);
+      const to = sub(drawn, pos[hip]);
       this.shown[leg] = add(pos[hip], scale(unit(to), reachable(norm(to), ...boneLengths(this.skeleton, knee, ankle), REACH_MARGIN)));
-      return target;
+      this.shownTurn[leg] = quatSlerp(ownTurn, this.anchorTurn[leg], eased);
+      return eased === 0 ? a : [...anchor] as Vec3;
     }) as [Vec3, Vec3];
-    return { targets, turns: turns as [Mat3, Mat3] };
+    return { targets, turns: turns as [Mat3, Mat3], weights: weights as [number, number] };
   }
 }
 
@@ -152,35 +156,56 @@ function boneLengths(skeleton: Skeleton, knee: number, ankle: number): [number, 
 
 
 /**
- * A frame's local rotations, in place: each leg's ankle onto its target by two-bone IK (or as near as
- * the leg reaches), turned to its world rotation in `turns`, then its toe lifted onto TOE_FLOOR where
- * it would be under it; `glob`, `pos` the frame's forward kinematics before.
+ * A frame's local rotations, in place: each leg's rotations eased by `weights` from the pose's own to
+ * those that put its ankle onto its target by two-bone IK (or as near as the leg reaches), turned to its
+ * world rotation in `turns`; an ankle that leaves under ANKLE_FLOOR put on it; then its toe lifted onto
+ * TOE_FLOOR where it would be under it; `glob`, `pos` the frame's forward kinematics before.
  */
-export function placeLegs(skeleton: Skeleton, local: Mat3[], glob: Mat3[], pos: Vec3[], targets: [Vec3, Vec3], turns: [Mat3, Mat3]): void {
+export function placeLegs(skeleton: Skeleton, local: Mat3[], glob: Mat3[], pos: Vec3[], targets: [Vec3, Vec3], turns: [Mat3, Mat3],
+  weights: [number, number]): void {
   LEGS.forEach(([hip, knee, ankle, toe, hinge], leg) => {
-    const target = targets[leg];
-    const [h, k, a] = [pos[hip], pos[knee], pos[ankle]];
-    const moved = target.some((v, i) => v !== a[i]);  // a free foot above the floor keeps its leg as it is
-    let [hipGlob, kneeGlob, anklePos] = [glob[hip], glob[knee], a];
-    if (moved) {
-      const [upper, lower] = boneLengths(skeleton, knee, ankle);
-      const reach = reachable(norm(sub(target, h)), upper, lower, REACH_MARGIN);
-      const { bend, swing } = twoBone(h, k, a, glob[knee], hinge, target, upper, lower, REACH_MARGIN, KNEE_HINGE_WEIGHT);
-      hipGlob = multiply(swing, glob[hip]);
-      kneeGlob = multiply(swing, multiply(bend, glob[knee]));
-      anklePos = add(h, scale(unit(sub(target, h)), reach));
-      local[hip] = multiply(transpose(glob[skeleton.parents[hip]]), hipGlob);
+    const w = weights[leg];
+    const h = pos[hip];
+    const parent = glob[skeleton.parents[hip]];
+    const [upper, lower] = boneLengths(skeleton, knee, ankle);
+    let [hipGlob, kneeGlob, ankleGlob, anklePos] = [glob[hip], glob[knee], glob[ankle], pos[ankle]];
+    if (w > 0) {
+      const { bend, swing } = twoBone(h, pos[knee], pos[ankle], glob[knee], hinge, targets[leg], upper, lower, REACH_MARGIN, KNEE_HINGE_WEIGHT);
+      const hipOn = multiply(swing, glob[hip]);
+      const kneeOn = multiply(swing, multiply(bend, glob[knee]));
+      hipGlob = multiply(parent, eased(local[hip], multiply(transpose(parent), hipOn), w));
+      kneeGlob = multiply(hipGlob, eased(local[knee], multiply(transpose(hipOn), kneeOn), w));
+      ankleGlob = multiply(kneeGlob, eased(local[ankle], multiply(transpose(kneeOn), turns[leg]), w));
+      anklePos = add(add(h, apply(hipGlob, skeleton.offsets[knee])), apply(kneeGlob, skeleton.offsets[ankle]));
+    }
+    const under = anklePos[1] < ANKLE_FLOOR;  // a crouch, a landing, or a leg eased there from a pose whose ankle was
+    if (under) {
+      const floor: Vec3 = [anklePos[0], ANKLE_FLOOR, anklePos[2]];
+      const kneePos = add(h, apply(hipGlob, skeleton.offsets[knee]));
+      const { bend, swing } = twoBone(h, kneePos, anklePos, kneeGlob, hinge, floor, upper, lower, REACH_MARGIN, KNEE_HINGE_WEIGHT);
+      hipGlob = multiply(swing, hipGlob);
+      kneeGlob = multiply(swing, multiply(bend, kneeGlob));
+      anklePos = add(h, scale(unit(sub(floor, h)), reachable(norm(sub(floor, h)), upper, lower, REACH_MARGIN)));
+    }
+    const lifted = liftedToe(ankleGlob, anklePos, skeleton.offsets[toe]);
+    if (w > 0 || under) {
+      local[hip] = multiply(transpose(parent), hipGlob);
       local[knee] = multiply(transpose(hipGlob), kneeGlob);
     }
-    const ankleGlob = lifted(turns[leg], anklePos, skeleton.offsets[toe]);
     // The rest keeps its rotations exactly.
-    if (moved || ankleGlob !== glob[ankle]) local[ankle] = multiply(transpose(kneeGlob), ankleGlob);
+    if (w > 0 || under || lifted !== glob[ankle]) local[ankle] = multiply(transpose(kneeGlob), lifted);
   });
+}
+
+/** Rotations `w` of the way from `own` to `placed` (spherically); each end exactly. */
+function eased(own: Mat3, placed: Mat3, w: number): Mat3 {
+  if (w >= 1) return placed;
+  return quatToMatrix(quatSlerp(matrixToQuat(own), matrixToQuat(placed), w));
 }
 
 /** The ankle's world rotation, pitched up about the ankle at `anklePos` (the smallest turn, keeping the
  * foot's heading) where its toe would be under TOE_FLOOR; as it is (the same object) elsewhere. */
-function lifted(ankleGlob: Mat3, anklePos: Vec3, toeOffset: Vec3): Mat3 {
+function liftedToe(ankleGlob: Mat3, anklePos: Vec3, toeOffset: Vec3): Mat3 {
   const foot = apply(ankleGlob, toeOffset);
   if (anklePos[1] + foot[1] >= TOE_FLOOR) return ankleGlob;
   const drop = TOE_FLOOR - anklePos[1];  // the toe's height under the ankle once lifted (negative: the ankle is above)
