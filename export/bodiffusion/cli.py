@@ -274,6 +274,28 @@ def cmd_contact_train(args) -> int:
     return 0
 
 
+def cmd_contact_evaluate(args) -> int:
+    from pathlib import Path
+
+    import torch
+
+    from .evaluation.contact_accuracy import contact_accuracy
+    from .synthesis.feet import FootSettings
+    from .synthesis.inference import ContactEstimator
+    torch.set_num_threads(args.threads)
+    args.plant_above = FootSettings().plant_above if args.plant_above is None else args.plant_above
+    report = contact_accuracy({m: ContactEstimator.load(m) for m in args.model}, args.mocap, Skeleton.load(args.skeleton),
+                              args.split, args.plant_above)
+    for why in report["failed"]:
+        print(f"could not read: {why}")
+    for name, r in report["estimators"].items():
+        print(f"{r['overall']['contact_fcacc']:.2f} % FCAcc, F1 {r['overall']['contact_f1']:.2f} %  "
+              + "  ".join(f"{s} {v['contact_fcacc']:.1f}" for s, v in r["per_source"].items()) + f"  {name}")
+    if args.json:
+        Path(args.json).write_text(json.dumps({"split": args.split, "plant_above": args.plant_above, **report}, indent=1))
+    return 0
+
+
 def cmd_contact_export(args) -> int:
     from .browser.export_onnx import export_contact
     onnx_path, json_path, diff = export_contact(args.checkpoint, args.out)
@@ -395,6 +417,17 @@ def build_parser() -> argparse.ArgumentParser:
     ctt.add_argument("--tracking-noise", action="store_true",
                      help="half the random windows read as a headset's: each hand's grip and every frame's jitter (data/tracking_noise.py)")
     ctt.set_defaults(func=cmd_contact_train)
+    cta = ct.add_parser("evaluate", help="contact FCAcc / F1 on every frame of a split, from the tracking alone (no body model); "
+                        "with several estimators, their mean too")
+    cta.add_argument("--model", nargs="+", required=True, help="contact checkpoints (.safetensors) or exports (.onnx)")
+    cta.add_argument("--mocap", required=True)
+    cta.add_argument("--split", default="val")
+    cta.add_argument("--skeleton", default=str(SKELETON_JSON))
+    cta.add_argument("--plant-above", dest="plant_above", type=float,
+                     help="a joint is planted above this probability (default: the foot stage's)")
+    cta.add_argument("--threads", type=int, default=1)
+    cta.add_argument("--json")
+    cta.set_defaults(func=cmd_contact_evaluate)
     cte = ct.add_parser("export", help="a contact checkpoint → ONNX + sidecar, named in the body models' sidecars")
     cte.add_argument("--checkpoint", required=True)
     cte.add_argument("--out", default="public/models")

@@ -356,3 +356,27 @@ def test_the_shipped_sidecars_sample_as_the_export_would():
         d = json.loads((root / name).read_text())["diffusion"]
         assert (d["default_steps"], d["default_samples"]) == (DEFAULT_STEPS[d["prediction"]], DEFAULT_SAMPLES[d["prediction"]]), name
         assert d.get("fixed_noise", False) == FIXED_NOISE[d["prediction"]], name
+
+
+def test_contact_evaluate_scores_what_the_shown_evaluation_scores_and_averages_its_estimators(tmp_path):
+    """`bodiffusion contact evaluate` (the tracking alone) gives the contact FCAcc / F1 that `evaluate` gives the
+    foot stage's estimate, and the mean of two estimators is scored as an estimator of its own."""
+    from bodiffusion.evaluation.contact_accuracy import MEAN, contact_accuracy
+    from bodiffusion.model.contact import ContactNet
+    from bodiffusion.synthesis.feet import FootSettings
+    from bodiffusion.synthesis.inference import ContactEstimator
+    mocap, skeleton = folder(tmp_path), Skeleton.load()
+    torch.manual_seed(0)
+    first, second = (ContactEstimator(ContactNet(width=16).eval()) for _ in range(2))
+    shown = evaluate(StandingPredictor(), mocap, skeleton, mode="online", feet=FootSettings(), contact=first)
+    report = contact_accuracy({"first": first}, mocap, skeleton, split="all")
+    assert len(report["failed"]) == len(shown["failed"]) == 1  # the broken file named, as evaluate names it
+    alone = report["estimators"]
+    assert set(alone) == {"first"}
+    for key in ("contact_fcacc", "contact_f1"):
+        assert alone["first"]["overall"][key] == pytest.approx(shown["overall"][key])
+        assert alone["first"]["per_source"]["cmu"][key] == pytest.approx(shown["per_source"]["cmu"][key])
+    both = contact_accuracy({"first": first, "second": second}, mocap, skeleton, split="all")["estimators"]
+    assert set(both) == {"first", "second", MEAN} and both["first"] == alone["first"]
+    with pytest.raises(ValueError, match="no estimator"):
+        contact_accuracy({}, mocap, skeleton)
