@@ -75,6 +75,17 @@ def test_a_nearly_straight_leg_bent_sideways_bends_further_about_its_knee_s_hing
     assert moved[2] > 0.05 and abs(moved[0]) < 0.25 * moved[2]
 
 
+def test_a_foot_reaching_the_floor_changes_its_leg_only_as_much_as_its_height():
+    """The floor's IK keeps the knee's plane: a leg whose ankle is a hair under the floor is the one a hair
+    above it (turning the plane to the hinge there made the page's pose differ from Node's by 1.6e-3)."""
+    local, root = standing(1)
+    side = np.deg2rad(8.0)  # bent sideways, and far enough from straight to be clear of REACH_MARGIN
+    local[:, 4] = [[np.cos(side), -np.sin(side), 0], [np.sin(side), np.cos(side), 0], [0, 0, 1]]
+    root[:, 1] += ANKLE_FLOOR - positions(local, root)[0, 7, 1]  # the left ankle exactly on ANKLE_FLOOR
+    over, under = (place_feet(SKELETON, local, root + [0.0, d, 0.0], None, FPS) for d in (1e-9, -1e-9))
+    assert np.abs(over - under).max() < 1e-6
+
+
 def test_a_planted_foot_keeps_its_turn_so_that_its_toe_does_not_pivot():
     frames = 30
     local, root = standing(frames)

@@ -236,7 +236,8 @@ def place_legs(skeleton: Skeleton, local: np.ndarray, glob: np.ndarray, pos: np.
         # Never under the floor: a crouch, a landing, or a leg eased there from a pose whose ankle was.
         under = ankle_pos[:, 1] < ANKLE_FLOOR
         floor = ankle_pos * [1.0, 0.0, 1.0] + [0.0, ANKLE_FLOOR, 0.0]
-        bend, swing = two_bone(h, knee_pos, ankle_pos, knee_glob, hinge, floor, upper, lower, REACH_MARGIN, KNEE_HINGE_WEIGHT)
+        # (in the knee's plane as it is: the hinge's weight would turn that plane at once where an ankle reaches the floor)
+        bend, swing = two_bone(h, knee_pos, ankle_pos, knee_glob, hinge, floor, upper, lower, REACH_MARGIN)
         hip_glob = np.where(under[:, None, None], swing @ hip_glob, hip_glob)
         knee_glob = np.where(under[:, None, None], swing @ bend @ knee_glob, knee_glob)
         reach = reachable(np.linalg.norm(floor - h, axis=-1), upper, lower, REACH_MARGIN)

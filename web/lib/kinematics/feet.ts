@@ -182,7 +182,8 @@ export function placeLegs(skeleton: Skeleton, local: Mat3[], glob: Mat3[], pos: 
     if (under) {
       const floor: Vec3 = [anklePos[0], ANKLE_FLOOR, anklePos[2]];
       const kneePos = add(h, apply(hipGlob, skeleton.offsets[knee]));
-      const { bend, swing } = twoBone(h, kneePos, anklePos, kneeGlob, hinge, floor, upper, lower, REACH_MARGIN, KNEE_HINGE_WEIGHT);
+      // (in the knee's plane as it is: the hinge's weight would turn that plane at once where an ankle reaches the floor)
+      const { bend, swing } = twoBone(h, kneePos, anklePos, kneeGlob, hinge, floor, upper, lower, REACH_MARGIN);
       hipGlob = multiply(swing, hipGlob);
       kneeGlob = multiply(swing, multiply(bend, kneeGlob));
       anklePos = add(h, scale(unit(sub(floor, h)), reachable(norm(sub(floor, h)), upper, lower, REACH_MARGIN)));
