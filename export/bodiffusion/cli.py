@@ -280,10 +280,8 @@ def cmd_contact_evaluate(args) -> int:
     import torch
 
     from .evaluation.contact_accuracy import contact_accuracy
-    from .synthesis.feet import FootSettings
     from .synthesis.inference import ContactEstimator
     torch.set_num_threads(args.threads)
-    args.plant_above = FootSettings().plant_above if args.plant_above is None else args.plant_above
     report = contact_accuracy({m: ContactEstimator.load(m) for m in args.model}, args.mocap, Skeleton.load(args.skeleton),
                               args.split, args.plant_above)
     for why in report["failed"]:
@@ -417,13 +415,14 @@ def build_parser() -> argparse.ArgumentParser:
     ctt.add_argument("--tracking-noise", action="store_true",
                      help="half the random windows read as a headset's: each hand's grip and every frame's jitter (data/tracking_noise.py)")
     ctt.set_defaults(func=cmd_contact_train)
+    from .synthesis.feet import FootSettings  # (numpy only: the default below is the stage's threshold)
     cta = ct.add_parser("evaluate", help="contact FCAcc / F1 on every frame of a split, from the tracking alone (no body model); "
                         "with several estimators, their mean too")
     cta.add_argument("--model", nargs="+", required=True, help="contact checkpoints (.safetensors) or exports (.onnx)")
     cta.add_argument("--mocap", required=True)
     cta.add_argument("--split", default="val")
     cta.add_argument("--skeleton", default=str(SKELETON_JSON))
-    cta.add_argument("--plant-above", dest="plant_above", type=float,
+    cta.add_argument("--plant-above", dest="plant_above", type=float, default=FootSettings.plant_above,
                      help="a joint is planted above this probability (default: the foot stage's)")
     cta.add_argument("--threads", type=int, default=1)
     cta.add_argument("--json")

@@ -11,17 +11,18 @@ from tqdm import tqdm
 
 from ..core.features import tracked_from_pose
 from ..core.skeleton import Skeleton
-from ..data.catalog import list_clips
 from ..data.dataset import prepare_clip
 from ..data.source import MocapFormatError
 from ..model.contact import contact_counts, contact_labels, contact_scores
+from ..synthesis.feet import FootSettings
 from ..synthesis.inference import ContactEstimator, contact_estimates
+from .evaluate import split_entries
 
 MEAN = "mean"  # the report's name for the members' mean
 
 
 def contact_accuracy(estimators: dict[str, ContactEstimator], mocap: str | Path, skeleton: Skeleton,
-                     split: str = "val", threshold: float = 0.5) -> dict:
+                     split: str = "val", threshold: float = FootSettings.plant_above) -> dict:
     """{"estimators": {name: {"overall": scores, "per_source": {source: scores}}}, "failed": [why]}: each
     estimator's scores (and their mean's, with several): a joint is planted where its probability is above
     `threshold` (the stage's `plant_above`), scored against the ground truth's labels on every frame after
@@ -32,9 +33,7 @@ def contact_accuracy(estimators: dict[str, ContactEstimator], mocap: str | Path,
     if len(rates) != 1:
         raise ValueError(f"contact evaluate: the estimators read tracking at different rates {sorted(rates)}")
     fps = rates.pop()
-    entries = [e for e in list_clips(mocap) if split == "all" or e.split == split]
-    if not entries:
-        raise ValueError(f"{mocap}: no clips in split {split!r}")
+    entries = split_entries(mocap, split)
     names = [*estimators, *([MEAN] if len(estimators) > 1 else [])]
     counts: dict[str, dict[str, dict]] = {n: {} for n in names}  # name → source → summed counts
     failed = []

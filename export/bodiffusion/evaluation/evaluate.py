@@ -54,9 +54,7 @@ def evaluate_stages(predictor: Predictor, mocap: str | Path, skeleton: Skeleton,
     stage's estimator, or TRUE_CONTACT for the ground truth's own labels (what a perfect estimate would
     give the stage)."""
     stages = stages or {"": (None, None)}
-    entries = [e for e in list_clips(mocap) if split == "all" or e.split == split]
-    if not entries:
-        raise ValueError(f"{mocap}: no clips in split {split!r}")
+    entries = split_entries(mocap, split)
     if max_clips:
         entries = _spread_subset(entries, max_clips)
     sums: dict[str, dict[str, list[dict]]] = {name: {} for name in stages}  # stage → source → clips
@@ -112,6 +110,14 @@ def evaluate_stages(predictor: Predictor, mocap: str | Path, skeleton: Skeleton,
                           max_clips, smoothing, reach, feet,
                           None if body is None else (floor[0], hung[name], floor[1]))
             for name, (feet, _) in stages.items()}
+
+
+def split_entries(mocap: str | Path, split: str) -> list:
+    """The clips of `mocap` in `split` ("all": every clip); an error where there are none."""
+    entries = [e for e in list_clips(mocap) if split == "all" or e.split == split]
+    if not entries:
+        raise ValueError(f"{mocap}: no clips in split {split!r}")
+    return entries
 
 
 def _report(predictor, mocap, sums, per_subject, failed, mode, noise, split, clip_seconds, max_clips, smoothing, reach,

@@ -224,13 +224,13 @@ def place_legs(skeleton: Skeleton, local: np.ndarray, glob: np.ndarray, pos: np.
     for leg, (hip, knee, ankle, toe, hinge) in enumerate(LEGS):
         w, h, parent = weights[:, leg], pos[:, hip], glob[:, PARENTS[hip]]
         upper, lower = _bone_lengths(skeleton, knee, ankle)
-        eased = (w > 0)[:, None, None]
+        placing = (w > 0)[:, None, None]
         bend, swing = two_bone(h, pos[:, knee], pos[:, ankle], glob[:, knee], hinge, targets[:, leg], upper, lower,
                                REACH_MARGIN, KNEE_HINGE_WEIGHT)
         hip_on, knee_on = swing @ glob[:, hip], swing @ bend @ glob[:, knee]
-        hip_glob = np.where(eased, parent @ _eased(local[:, hip], _t(parent) @ hip_on, w), glob[:, hip])
-        knee_glob = np.where(eased, hip_glob @ _eased(local[:, knee], _t(hip_on) @ knee_on, w), glob[:, knee])
-        ankle_glob = np.where(eased, knee_glob @ _eased(local[:, ankle], _t(knee_on) @ turns[:, leg], w), glob[:, ankle])
+        hip_glob = np.where(placing, parent @ _slerped(local[:, hip], _t(parent) @ hip_on, w), glob[:, hip])
+        knee_glob = np.where(placing, hip_glob @ _slerped(local[:, knee], _t(hip_on) @ knee_on, w), glob[:, knee])
+        ankle_glob = np.where(placing, knee_glob @ _slerped(local[:, ankle], _t(knee_on) @ turns[:, leg], w), glob[:, ankle])
         knee_pos = h + hip_glob @ offsets[knee]
         ankle_pos = knee_pos + knee_glob @ offsets[ankle]
         # Never under the floor: a crouch, a landing, or a leg eased there from a pose whose ankle was.
@@ -243,14 +243,14 @@ def place_legs(skeleton: Skeleton, local: np.ndarray, glob: np.ndarray, pos: np.
         reach = reachable(np.linalg.norm(floor - h, axis=-1), upper, lower, REACH_MARGIN)
         ankle_pos = np.where(under[:, None], h + unit(floor - h) * reach[:, None], ankle_pos)
         ankle_glob, lifted = _lifted(ankle_glob, ankle_pos, offsets[toe])
-        m = (eased[:, 0, 0] | under)[:, None, None]
+        m = (placing[:, 0, 0] | under)[:, None, None]
         changed = m | lifted[:, None, None]  # the rest keeps its rotations exactly
         local[:, hip] = np.where(m, _t(parent) @ hip_glob, local[:, hip])
         local[:, knee] = np.where(m, _t(hip_glob) @ knee_glob, local[:, knee])
         local[:, ankle] = np.where(changed, _t(knee_glob) @ ankle_glob, local[:, ankle])
 
 
-def _eased(own: np.ndarray, placed: np.ndarray, w: np.ndarray) -> np.ndarray:
+def _slerped(own: np.ndarray, placed: np.ndarray, w: np.ndarray) -> np.ndarray:
     """Rotations (F, 3, 3) `w` (F,) of the way from `own` to `placed` (spherically); each end exactly."""
     between = quat_to_matrix(quat_slerp(matrix_to_quat(own), matrix_to_quat(placed), w))
     return np.where((w >= 1)[:, None, None], placed, np.where((w <= 0)[:, None, None], own, between))

@@ -173,9 +173,9 @@ export function placeLegs(skeleton: Skeleton, local: Mat3[], glob: Mat3[], pos: 
       const { bend, swing } = twoBone(h, pos[knee], pos[ankle], glob[knee], hinge, targets[leg], upper, lower, REACH_MARGIN, KNEE_HINGE_WEIGHT);
       const hipOn = multiply(swing, glob[hip]);
       const kneeOn = multiply(swing, multiply(bend, glob[knee]));
-      hipGlob = multiply(parent, eased(local[hip], multiply(transpose(parent), hipOn), w));
-      kneeGlob = multiply(hipGlob, eased(local[knee], multiply(transpose(hipOn), kneeOn), w));
-      ankleGlob = multiply(kneeGlob, eased(local[ankle], multiply(transpose(kneeOn), turns[leg]), w));
+      hipGlob = multiply(parent, slerped(local[hip], multiply(transpose(parent), hipOn), w));
+      kneeGlob = multiply(hipGlob, slerped(local[knee], multiply(transpose(hipOn), kneeOn), w));
+      ankleGlob = multiply(kneeGlob, slerped(local[ankle], multiply(transpose(kneeOn), turns[leg]), w));
       anklePos = add(add(h, apply(hipGlob, skeleton.offsets[knee])), apply(kneeGlob, skeleton.offsets[ankle]));
     }
     const under = anklePos[1] < ANKLE_FLOOR;  // a crouch, a landing, or a leg eased there from a pose whose ankle was
@@ -199,7 +199,7 @@ export function placeLegs(skeleton: Skeleton, local: Mat3[], glob: Mat3[], pos: 
 }
 
 /** Rotations `w` of the way from `own` to `placed` (spherically); each end exactly. */
-function eased(own: Mat3, placed: Mat3, w: number): Mat3 {
+function slerped(own: Mat3, placed: Mat3, w: number): Mat3 {
   if (w >= 1) return placed;
   return quatToMatrix(quatSlerp(matrixToQuat(own), matrixToQuat(placed), w));
 }
