@@ -116,6 +116,22 @@ def test_model_sizes_and_output():
     assert eps.shape == v.shape == (2, 41, 132)
 
 
+def test_dropout_perturbs_training_forwards_only_and_keeps_the_checkpoints_keys():
+    """TrainConfig.dropout: a regulariser of the blocks' residual branches while training; in eval mode (validation,
+    export) the model is the dropout-free one with the same weights, whose checkpoints it reads and writes."""
+    torch.manual_seed(0)
+    plain, dropped = BoDiffusionDiT(MODEL_CONFIGS["tiny"]), BoDiffusionDiT(MODEL_CONFIGS["tiny"], dropout=0.1)
+    for p in plain.parameters():  # away from adaLN-Zero's start, where every residual branch is gated off
+        torch.nn.init.normal_(p, std=0.1)
+    assert dropped.load_state_dict(plain.state_dict()) is not None and dropped.state_dict().keys() == plain.state_dict().keys()
+    args = (torch.randn(2, 41, 132), torch.tensor([3.0, 700.0]), torch.randn(2, 41, 54))
+    with torch.no_grad():
+        assert torch.allclose(dropped.eval()(*args), plain.eval()(*args), atol=1e-6)
+        dropped.train()
+        first, second = dropped(*args), dropped(*args)
+    assert (first - second).abs().max() > 1e-3 and torch.isfinite(first).all()
+
+
 def test_frames_are_told_apart():
     """The temporal encoding: the same tokens in another order give another output."""
     model = BoDiffusionDiT(MODEL_CONFIGS["tiny"])

@@ -64,7 +64,7 @@ class TimestepEmbedder(nn.Module):
 
 
 class DiTBlock(nn.Module):
-    def __init__(self, hidden: int, heads: int, mlp_ratio: float):
+    def __init__(self, hidden: int, heads: int, mlp_ratio: float, dropout: float = 0.0):
         super().__init__()
         self.norm1 = nn.LayerNorm(hidden, elementwise_affine=False, eps=1e-6)
         self.attn = nn.MultiheadAttention(hidden, heads, batch_first=True)
@@ -72,12 +72,13 @@ class DiTBlock(nn.Module):
         mlp = int(hidden * mlp_ratio)
         self.mlp = nn.Sequential(nn.Linear(hidden, mlp), nn.GELU(approximate="tanh"), nn.Linear(mlp, hidden))
         self.adaLN_modulation = nn.Sequential(nn.SiLU(), nn.Linear(hidden, 6 * hidden))
+        self.drop = nn.Dropout(dropout)  # on each residual branch, in training only (no weights: checkpoints unchanged)
 
     def forward(self, x: torch.Tensor, c: torch.Tensor) -> torch.Tensor:
         shift_msa, scale_msa, gate_msa, shift_mlp, scale_mlp, gate_mlp = self.adaLN_modulation(c).chunk(6, dim=1)
         h = modulate(self.norm1(x), shift_msa, scale_msa)
-        x = x + gate_msa[:, None] * self.attn(h, h, h, need_weights=False)[0]
-        return x + gate_mlp[:, None] * self.mlp(modulate(self.norm2(x), shift_mlp, scale_mlp))
+        x = x + gate_msa[:, None] * self.drop(self.attn(h, h, h, need_weights=False)[0])
+        return x + gate_mlp[:, None] * self.drop(self.mlp(modulate(self.norm2(x), shift_mlp, scale_mlp)))
 
 
 class FinalLayer(nn.Module):
@@ -93,15 +94,16 @@ class FinalLayer(nn.Module):
 
 
 class BoDiffusionDiT(nn.Module):
-    """x_t (B, W, 132), timestep (B,) float, condition (B, W, 54) → (B, W, 22 · 12)."""
+    """x_t (B, W, 132), timestep (B,) float, condition (B, W, 54) → (B, W, 22 · 12). `dropout`: of the
+    blocks' residual branches while training (a regulariser; DiT has none), not part of the model."""
 
-    def __init__(self, config: ModelConfig):
+    def __init__(self, config: ModelConfig, dropout: float = 0.0):
         super().__init__()
         self.config = config
         self.cond_embed = nn.Linear(CONDITION_DIM, COND_EMBED_DIM)
         self.input_proj = nn.Linear(POSE_DIM + COND_EMBED_DIM, config.hidden)
         self.t_embedder = TimestepEmbedder(config.hidden)
-        self.blocks = nn.ModuleList(DiTBlock(config.hidden, config.heads, config.mlp_ratio) for _ in range(config.depth))
+        self.blocks = nn.ModuleList(DiTBlock(config.hidden, config.heads, config.mlp_ratio, dropout) for _ in range(config.depth))
         self.final_layer = FinalLayer(config.hidden, NUM_JOINTS * OUT_CHANNELS)
         self._initialize()
 

@@ -44,6 +44,7 @@ class TrainConfig:
     batch_size: int = 128
     lr: float = 1e-4
     weight_decay: float = 0.0
+    dropout: float = 0.0  # of the DiT blocks' residual branches, in training only (BoDiffusionDiT)
     ema_decay: float = 0.999
     vlb_weight: float = 1.0
     max_steps: int = 1_000_000
@@ -104,11 +105,11 @@ def scheduled_lr(config: TrainConfig, step: int) -> float:
     return config.lr * min(1.0, (config.max_steps - step) / config.lr_cooldown_steps)
 
 
-def build_model(kind: str, config: ModelConfig) -> torch.nn.Module:
+def build_model(kind: str, config: ModelConfig, dropout: float = 0.0) -> torch.nn.Module:
     if kind == "diffusion":
-        return BoDiffusionDiT(config)
+        return BoDiffusionDiT(config, dropout)
     if kind == "regression":
-        return RegressionModel(config)
+        return RegressionModel(config, dropout)
     raise ValueError(f"unknown model kind {kind!r} (diffusion or regression)")
 
 
@@ -317,8 +318,8 @@ def train(config: TrainConfig) -> Path:
     log_path = out / "log.jsonl"
 
     model_cfg = config.model_config()
-    model = build_model(config.kind, model_cfg).to(device)
-    ema = copy.deepcopy(model).requires_grad_(False)
+    model = build_model(config.kind, model_cfg, config.dropout).to(device)
+    ema = copy.deepcopy(model).requires_grad_(False).eval()  # (validated without dropout)
     opt = torch.optim.AdamW(model.parameters(), lr=config.lr, weight_decay=config.weight_decay)
     step, hours_done, resumed = 0, 0.0, {}
     if ckpt_path.exists():
