@@ -43,10 +43,10 @@ def cmd_data_build(args) -> int:
 
 
 def cmd_data_skeleton(args) -> int:
-    from .data.catalog import list_clips
+    from .data.catalog import split_entries
     from .data.dataset import map_clips
     from .data.skeleton_fit import fit_skeleton
-    entries = [e for e in list_clips(args.mocap) if e.split == "train"]
+    entries = split_entries(args.mocap, "train")
     motions = [m for _, m in map_clips(_read_or_none, entries, _workers(args.workers), "skeleton") if m is not None]
     skeleton, provenance = fit_skeleton(motions)
     provenance["clips"] = len(motions)

@@ -123,7 +123,7 @@ def test_dropout_perturbs_training_forwards_only_and_keeps_the_checkpoints_keys(
     plain, dropped = BoDiffusionDiT(MODEL_CONFIGS["tiny"]), BoDiffusionDiT(MODEL_CONFIGS["tiny"], dropout=0.1)
     for p in plain.parameters():  # away from adaLN-Zero's start, where every residual branch is gated off
         torch.nn.init.normal_(p, std=0.1)
-    assert dropped.load_state_dict(plain.state_dict()) is not None and dropped.state_dict().keys() == plain.state_dict().keys()
+    dropped.load_state_dict(plain.state_dict())  # strict: the same keys, or it raises
     args = (torch.randn(2, 41, 132), torch.tensor([3.0, 700.0]), torch.randn(2, 41, 54))
     with torch.no_grad():
         assert torch.allclose(dropped.eval()(*args), plain.eval()(*args), atol=1e-6)

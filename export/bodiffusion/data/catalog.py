@@ -78,6 +78,14 @@ def list_clips(folder: str | Path) -> list[ClipEntry]:
     return clips
 
 
+def split_entries(folder: str | Path, split: str) -> list[ClipEntry]:
+    """The clips of `folder` in `split` ("all": every clip); an error where there are none."""
+    entries = [e for e in list_clips(folder) if split == "all" or e.split == split]
+    if not entries:
+        raise ValueError(f"{folder}: no clips in split {split!r}")
+    return entries
+
+
 def _from_manifest(folder: Path, manifest: Path) -> list[ClipEntry]:
     out = []
     with manifest.open(newline="") as f:

@@ -11,12 +11,12 @@ from tqdm import tqdm
 
 from ..core.features import tracked_from_pose
 from ..core.skeleton import Skeleton
+from ..data.catalog import split_entries
 from ..data.dataset import prepare_clip
 from ..data.source import MocapFormatError
 from ..model.contact import contact_counts, contact_labels, contact_scores
 from ..synthesis.feet import FootSettings
 from ..synthesis.inference import ContactEstimator, contact_estimates
-from .evaluate import split_entries
 
 MEAN = "mean"  # the report's name for the members' mean
 

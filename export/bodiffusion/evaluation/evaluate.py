@@ -10,7 +10,7 @@ from tqdm import tqdm
 
 from ..core.features import tracked_from_pose
 from ..core.skeleton import Skeleton
-from ..data.catalog import list_clips
+from ..data.catalog import split_entries
 from ..data.dataset import prepare_clip
 from ..data.proportions import calibrated_tracking
 from ..data.source import MocapFormatError
@@ -110,14 +110,6 @@ def evaluate_stages(predictor: Predictor, mocap: str | Path, skeleton: Skeleton,
                           max_clips, smoothing, reach, feet,
                           None if body is None else (floor[0], hung[name], floor[1]))
             for name, (feet, _) in stages.items()}
-
-
-def split_entries(mocap: str | Path, split: str) -> list:
-    """The clips of `mocap` in `split` ("all": every clip); an error where there are none."""
-    entries = [e for e in list_clips(mocap) if split == "all" or e.split == split]
-    if not entries:
-        raise ValueError(f"{mocap}: no clips in split {split!r}")
-    return entries
 
 
 def _report(predictor, mocap, sums, per_subject, failed, mode, noise, split, clip_seconds, max_clips, smoothing, reach,
