@@ -14,7 +14,7 @@ HEAVY=(checkpoints public/models tests/fixtures)
 MARK="# gpu_tree.sh: out of the index for a device call"
 EXCLUDE=.git/info/exclude
 # The checkpoints the training schedule continues (scripts/train_gpu_schedule.sh), as they travel.
-STARTS=(web-edm web-regression-fk)
+STARTS=(web-edm-foot web-edm-foot-final web-regression-foot)
 
 travelling() {  # bytes of what a call would send (tracked, untracked-unignored, gpu/ carried)
   { git ls-files -z; git ls-files -z --others --exclude-standard; find gpu -type f -print0 2>/dev/null; } |

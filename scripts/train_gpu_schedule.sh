@@ -26,12 +26,13 @@ MOCAP=${MOCAP:-../shared/mocap}
 CACHE=${CACHE:-cache/data}
 # run | config | the checkpoint it continues ('-': the config's own start) | what it serves
 SCHEDULE="
-edm-more               configs/web-edm.json                       checkpoints/web-edm/checkpoint.safetensors        the levers' control: the shipped recipe, longer (issue 25: its denoising curve, per source)
-edm-snr                configs/web-edm-snr.json                   checkpoints/web-edm/checkpoint.safetensors        issue 25: the curve, its loss × 1 + min(SNR_t, 5) (70 CPU minutes: t = 100 2.51 cm against edm-more's 2.71)
-edm-proportions        configs/web-edm-proportions.json           checkpoints/web-edm/checkpoint.safetensors        issue 24: bodies of other proportions
-edm-tracking-noise     configs/web-edm-tracking-noise.json        checkpoints/web-edm/checkpoint.safetensors        issue 24: a headset's tracking
-regression-more        configs/web-regression-fk.json             checkpoints/web-regression-fk/checkpoint.safetensors  issue 25: the fair regression given the same extra time
-regression-proportions configs/web-regression-fk-proportions.json checkpoints/web-regression-fk/checkpoint.safetensors  issue 24: the proportions recipe's fair twin
+edm-more               configs/web-edm-foot.json             checkpoints/web-edm-foot/checkpoint.safetensors        the levers' control: the shipped recipe (foot loss), longer (issue 24: longer training; 23: the free feet's skating)
+edm-weight-decay       configs/web-edm-weight-decay.json     checkpoints/web-edm-foot/checkpoint.safetensors        issue 24: weight decay 1.0 (AdamW, lr x wd a step: what a CPU session's 2 700 steps cannot show)
+edm-dropout            configs/web-edm-dropout.json          checkpoints/web-edm-foot/checkpoint.safetensors        issue 24: dropout 0.1 once the model is no longer under-fitted (at 2 600 CPU steps it was)
+regression-more        configs/web-regression-foot.json      checkpoints/web-regression-foot/checkpoint.safetensors the fair regression given the same extra time (issue 24's fair comparison)
+regression-scratch     configs/web-regression-foot.json      -                                                      issue 24, capacity: the shipped size from nothing, the twin of regression-deep
+regression-deep        configs/web-regression-deep.json      -                                                      issue 24, capacity: twice the depth (6 blocks) at equal time, from nothing
+edm-final              configs/web-edm-foot-final.json       checkpoints/web-edm-foot-final/checkpoint.safetensors  the candidate to ship if edm-more beats the shipped model on validation: its final fit (train + val), as long
 "
 export PYTHONPATH=$PWD/export${PYTHONPATH:+:$PYTHONPATH}
 if [ ! -f "$CACHE/train.npz" ] && [ -d gpu/cache ]; then

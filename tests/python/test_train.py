@@ -471,6 +471,23 @@ def test_every_shipped_config_loads_and_starts_from_what_is_there():
         assert c.init is None or (root / c.init).exists(), path.name
 
 
+
+def test_the_gpu_schedule_runs_configs_that_load_from_starts_that_travel():
+    """scripts/train_gpu_schedule.sh's runs: unique names, a config that loads, and a start that is '-' or a
+    checkpoint here that scripts/gpu_tree.sh packs (STARTS), for a device call carries only those."""
+    import re
+    root = Path(__file__).parents[2]
+    script = (root / "scripts/train_gpu_schedule.sh").read_text()
+    runs = [line.split()[:3] for line in re.search(r'\nSCHEDULE="\n(.*?)\n"\n', script, re.S).group(1).splitlines() if line.strip()]
+    travels = re.search(r"\nSTARTS=\((.*?)\)", (root / "scripts/gpu_tree.sh").read_text()).group(1).split()
+    assert len(runs) >= 2 and len({name for name, _, _ in runs}) == len(runs)
+    assert len(runs) + 1 <= 8  # each run's weights and the logs come back: at most 8 files a call
+    for name, config, start in runs:
+        TrainConfig.load(root / config).model_config()
+        if start != "-":
+            assert (root / start).exists(), name
+            assert re.fullmatch(r"checkpoints/([\w-]+)/checkpoint\.safetensors", start).group(1) in travels, name
+
 def test_clip_starts_front_pad_about_a_quarter_of_the_random_windows_of_both_trainers(cache):
     """With `clip_starts`, a random batch holds the same windows as without, about a quarter of them with
     their first frames held (condition and target alike: data/clip_start.py); the newest frame stays its own;
