@@ -22,6 +22,7 @@ import { FootLock } from '../web/lib/kinematics/feet';
 import { reachTracking } from '../web/lib/kinematics/reach';
 import { fromRows, type Mat3, type Vec3 } from '../web/lib/kinematics/rotations';
 import { defaultSkeleton } from '../web/lib/kinematics/skeleton';
+import { MirrorAveraged } from '../web/lib/model/MirrorAveraged';
 import { checkContactSidecar, checkSidecar, ContactModel, DiffusionModel } from '../web/lib/model/models';
 import { initialSampling, wasmThreads } from '../web/lib/model/pageSampling';
 import { contactsPerFrame, latestContact, sampleLatest, synthesizeLatest } from '../web/lib/model/synthesis';
@@ -34,8 +35,9 @@ const jsonOut = args.includes('--json') ? args[args.indexOf('--json') + 1] : nul
 const threads = args.includes('--threads') ? Number(args[args.indexOf('--threads') + 1]) : wasmThreads(cpus().length);
 const sidecar = checkSidecar(JSON.parse(readFileSync('public/models/bodiffusion.json', 'utf8')));
 const bytes = readFileSync('public/models/bodiffusion.onnx');
-const defaults = { steps: sidecar.diffusion!.default_steps, samples: sidecar.diffusion!.default_samples ?? 1 };
-const streamed = initialSampling(defaults, 'wasm', { steps: null, samples: null });
+const defaults = { steps: sidecar.diffusion!.default_steps, samples: sidecar.diffusion!.default_samples ?? 1,
+  mirror: sidecar.diffusion!.default_mirror ?? false };
+const streamed = initialSampling(defaults, 'wasm', { steps: null, samples: null, mirror: null });
 const recording = parseRecording(readFileSync('public/recordings/walk.json', 'utf8'));
 
 async function medianMs(fn: () => Promise<unknown>, repeats: number): Promise<number> {
@@ -110,17 +112,21 @@ async function run(name: string, ort: typeof ortWeb, session: ortWeb.InferenceSe
     const oneByOne = await medianMs(async () => { for (let s = 0; s < k; s++) await model.predict(cond, 1, windowFrames(s * w)); }, 30);
     samplesOneStep[k] = { batched_ms: batched, one_by_one_ms: oneByOne };
   }
+  // A one-step sample and its mirror image's (the page's default since 2026-12-25), in two calls, against two samples in one.
+  const mirroredOneStep = await medianMs(() => new MirrorAveraged(model).predict(cond, 1, windowFrames(0)), 30);
   model.steps = streamed.steps;  // streaming: what the page runs on WASM
   model.samples = streamed.samples;
+  const shown = streamed.mirror ? new MirrorAveraged(model) : model;
   const frames = Math.min(recording.frames, 90);
   const start = performance.now();
-  for (let f = 0; f < frames; f++) await synthesizeLatest(model, defaultSkeleton, recording.tracking.slice(Math.max(0, f - w), f + 1));
+  for (let f = 0; f < frames; f++) await synthesizeLatest(shown, defaultSkeleton, recording.tracking.slice(Math.max(0, f - w), f + 1));
   const seconds = (performance.now() - start) / 1000;
   const result = { ms_per_forward: msPerForward, ms_per_window: msPerWindow, samples_one_step: samplesOneStep,
-    realtime_factor: frames / seconds / sidecar.fps };
+    mirrored_one_step_ms: mirroredOneStep, realtime_factor: frames / seconds / sidecar.fps };
   console.log(`${name.padEnd(6)} forward ${msPerForward.toFixed(2)} ms | window ${STEPS.map((s) => `${s}: ${msPerWindow[s].toFixed(1)}`).join(', ')} ms | `
-    + `1 step, K samples in one batch / one by one: ${Object.entries(samplesOneStep).map(([k, r]) => `${k}: ${r.batched_ms.toFixed(1)} / ${r.one_by_one_ms.toFixed(1)}`).join(', ')} ms | `
-    + `streaming at ${model.steps} step${model.steps === 1 ? '' : 's'} × ${model.samples} sample${model.samples === 1 ? '' : 's'}: ${result.realtime_factor.toFixed(2)}× real time`);
+    + `1 step, K samples in one batch / one by one: ${Object.entries(samplesOneStep).map(([k, r]) => `${k}: ${r.batched_ms.toFixed(1)} / ${r.one_by_one_ms.toFixed(1)}`).join(', ')} ms, `
+    + `one and its mirror image's ${mirroredOneStep.toFixed(1)} ms | `
+    + `streaming at ${model.steps} step${model.steps === 1 ? '' : 's'} × ${model.samples} sample${model.samples === 1 ? '' : 's'}${streamed.mirror ? ', mirror-averaged' : ''}: ${result.realtime_factor.toFixed(2)}× real time`);
   return result;
 }
 

@@ -29,10 +29,12 @@ for side in "${D%.onnx}.json" "${R%.onnx}.json"; do
     echo "$side is a final fit: it trained on the validation split, which cannot measure it; set MODELS" >&2; exit 1
   fi
 done
-# The page's live budget for BoDiffusion (its sidecar's default steps L and samples K a window, which LIVE
-# passes) beside the 5 and 10 steps, one sample, of the paper-style rows.
-read -r L K < <(.venv/bin/python -c "import json; d = json.load(open('${D%.onnx}.json'))['diffusion']; print(d['default_steps'], d.get('default_samples', 1))")
-LIVE="--steps $L --samples $K"
+# The page's live budget for BoDiffusion (its sidecar's default steps L and samples K a window, mirror-averaged
+# where it says so: MIRROR, which the page applies to whichever model it shows; LIVE passes them) beside the 5
+# and 10 steps, one sample, of the paper-style rows.
+read -r L K M < <(.venv/bin/python -c "import json; d = json.load(open('${D%.onnx}.json'))['diffusion']; print(d['default_steps'], d.get('default_samples', 1), int(d.get('default_mirror', False)))")
+MIRROR=$([ "$M" = 1 ] && echo --mirror || true)
+LIVE="--steps $L --samples $K $MIRROR"
 # OTHERS=0 skips the rows that BoDiffusion is not in (the regression's, the standing body's, the paper-recipe
 # ε-model's own), where only BoDiffusion changed.
 OTHERS=${OTHERS:-1}
@@ -58,7 +60,7 @@ row onall --model $D $LIVE --shown --json "$OUT/shown/bodiffusion_feet_locked.js
 row onall --model $D $LIVE --shown --backend webgpu --json "$OUT/shown/bodiffusion_webgpu_feet_locked.json" \
   --json-free "$OUT/shown/bodiffusion_webgpu_feet_free.json"
 row onall --model $D --steps 5 --samples "$K" --shown --json "$OUT/shown/bodiffusion_5_steps_feet_locked.json"
-row base onall --model $R --shown --json "$OUT/shown/regression_feet_locked.json" \
+row base onall --model $R $MIRROR --shown --json "$OUT/shown/regression_feet_locked.json" \
   --json-free "$OUT/shown/regression_feet_free.json"
 # The paper-recipe ε-model (checkpoints/web-epsilon, no longer shipped) as if it were the shown model: issue 25's third row.
 row fixed onall --model checkpoints/web-epsilon/spread.int8.onnx --steps 5 --shown --json "$OUT/shown/spread_feet_locked.json"

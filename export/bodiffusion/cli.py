@@ -170,7 +170,7 @@ def cmd_evaluate(args) -> int:
     if also and (feet is None or args.proportions):
         raise SystemExit("--json-free, --json-true-contact and --foot-sweep report the foot stage's run: with "
                          "--feet locked (or --shown) and without --proportions")
-    predictor = load_predictor(args.model, args.steps, args.eta, args.seed, args.samples)
+    predictor = load_predictor(args.model, args.steps, args.eta, args.seed, args.samples, args.mirror)
     skeleton = Skeleton.load(args.skeleton)
 
     def evaluate_on(body=None, names=("",)):  # one run of the model, a report for each foot stage named
@@ -351,6 +351,9 @@ def build_parser() -> argparse.ArgumentParser:
     ev.add_argument("--seed", type=int, default=0, help="seed of the starting noise")
     ev.add_argument("--mode", choices=["offline", "online"], default="offline")
     ev.add_argument("--samples", type=int, default=1, help="diffusion: each window the mean of N DDIM samples")
+    ev.add_argument("--mirror", action="store_true",
+                    help="each window's motion the mean of the model's on the tracking and on its mirror image "
+                         "(left and right swapped, mirrored back): twice the forwards")
     ev.add_argument("--noise", choices=["per-frame", "per-window", "fixed", "constant"],
                     help="diffusion: each frame its own noise in every window holding it, a draw per window, the same "
                          "draw for every window, or one noise pose for every frame of every window (default: the page's — "

@@ -6,7 +6,9 @@ import * as ort from 'onnxruntime-web';
 import type { Browser, Page } from 'playwright-core';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { defaultSkeleton } from '../../web/lib/kinematics/skeleton';
+import { MirrorAveraged } from '../../web/lib/model/MirrorAveraged';
 import { checkSidecar, DiffusionModel, windowsPerCall } from '../../web/lib/model/models';
+import type { Sampling } from '../../web/lib/worker/protocol';
 import { initialSampling, wasmThreads } from '../../web/lib/model/pageSampling';
 import { type PoseFrame, synthesizeOffline } from '../../web/lib/model/synthesis';
 import { parseRecording, type Recording } from '../../web/src/recording/recording';
@@ -21,7 +23,7 @@ let browser: Browser;
 let preview: { url: string; stop: () => void };
 let reference: PoseFrame[];  // the model's default sampling
 let referenceOnWasm: PoseFrame[];  // what the page runs on WASM unless asked for more
-let onWasm: { steps: number; samples: number; note: string };  // its sampling there
+let onWasm: Sampling & { note: string };  // its sampling there
 let referenceFourSamples: PoseFrame[];  // what `?samples=4` asks for
 let referenceInt8: PoseFrame[];  // the default on WASM: int8 weights, its sampling there
 let walk: Recording;
@@ -32,19 +34,21 @@ beforeAll(async () => {
   const sidecar = checkSidecar(JSON.parse(readFileSync('public/models/bodiffusion.json', 'utf8')));
   const session = await ort.InferenceSession.create(readFileSync('public/models/bodiffusion.onnx'), { executionProviders: ['wasm'] });
   const model = new DiffusionModel(session, ort.Tensor, sidecar);
-  walk = parseRecording(readFileSync('public/recordings/walk.json', 'utf8'));
-  reference = await synthesizeOffline(model, defaultSkeleton, walk.tracking, { reach: true });  // the page's default
   const d = sidecar.diffusion!;
-  onWasm = initialSampling({ steps: d.default_steps, samples: d.default_samples ?? 1 }, 'wasm', { steps: null, samples: null });
+  onWasm = initialSampling({ steps: d.default_steps, samples: d.default_samples ?? 1, mirror: d.default_mirror ?? false }, 'wasm',
+    { steps: null, samples: null, mirror: null });
+  const asShown = (m: DiffusionModel) => (onWasm.mirror ? new MirrorAveraged(m) : m);  // the page's default, mirror-averaged or not
+  walk = parseRecording(readFileSync('public/recordings/walk.json', 'utf8'));
+  reference = await synthesizeOffline(asShown(model), defaultSkeleton, walk.tracking, { reach: true });  // the page's default
   model.samples = onWasm.samples;
-  referenceOnWasm = await synthesizeOffline(model, defaultSkeleton, walk.tracking, { reach: true });
+  referenceOnWasm = await synthesizeOffline(asShown(model), defaultSkeleton, walk.tracking, { reach: true });
   model.samples = 4;
-  referenceFourSamples = await synthesizeOffline(model, defaultSkeleton, walk.tracking, { reach: true });
+  referenceFourSamples = await synthesizeOffline(asShown(model), defaultSkeleton, walk.tracking, { reach: true });
   // What the page loads on WASM unless ?weights=float32: the sidecar's int8 variant.
   const int8 = new DiffusionModel(await ort.InferenceSession.create(readFileSync(`public/models/${sidecar.wasm_variant}`),
     { executionProviders: ['wasm'] }), ort.Tensor, sidecar);
   int8.samples = onWasm.samples;
-  referenceInt8 = await synthesizeOffline(int8, defaultSkeleton, walk.tracking,
+  referenceInt8 = await synthesizeOffline(asShown(int8), defaultSkeleton, walk.tracking,
     { reach: true, batch: windowsPerCall(sidecar, sidecar.wasm_variant!) });  // one window a call, as the worker runs it
 });
 

@@ -10,6 +10,7 @@ import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { ANKLE_FLOOR, FootLock, TOE_FLOOR } from '../../web/lib/kinematics/feet';
 import { type Mat3, type Vec3 } from '../../web/lib/kinematics/rotations';
 import { defaultSkeleton as skeleton } from '../../web/lib/kinematics/skeleton';
+import { MirrorAveraged } from '../../web/lib/model/MirrorAveraged';
 import { checkContactSidecar, checkSidecar, ContactModel, DiffusionModel } from '../../web/lib/model/models';
 import { initialSampling } from '../../web/lib/model/pageSampling';
 import { contactsPerFrame, type PoseFrame, synthesizeOffline } from '../../web/lib/model/synthesis';
@@ -37,10 +38,12 @@ beforeAll(async () => {
   const model = new DiffusionModel(await ort.InferenceSession.create(served('bodiffusion.onnx'), { executionProviders: ['wasm'] }),
     ort.Tensor, sidecar);
   const d = sidecar.diffusion!;  // what the page runs on WASM
-  model.samples = initialSampling({ steps: d.default_steps, samples: d.default_samples ?? 1 }, 'wasm', { steps: null, samples: null }).samples;
+  const onWasm = initialSampling({ steps: d.default_steps, samples: d.default_samples ?? 1, mirror: d.default_mirror ?? false }, 'wasm',
+    { steps: null, samples: null, mirror: null });
+  model.samples = onWasm.samples;
   const contact = new ContactModel(await ort.InferenceSession.create(served('contact.onnx'), { executionProviders: ['wasm'] }),
     ort.Tensor, checkContactSidecar(servedJson('contact.json')));
-  const poses = await synthesizeOffline(model, skeleton, walk.tracking, { reach: true });
+  const poses = await synthesizeOffline(onWasm.mirror ? new MirrorAveraged(model) : model, skeleton, walk.tracking, { reach: true });
   const contacts = await contactsPerFrame(contact, walk.tracking);
   const lock = new FootLock(skeleton);
   referenceLocked = poses.map((p, f) => ({ localRot: lock.step(p.localRot, p.rootPos, contacts[f], 1 / walk.fps), rootPos: p.rootPos }));

@@ -3,7 +3,8 @@ import json
 import numpy as np
 import pytest
 
-from bodiffusion.core.features import CONDITION_DIM, canonical_frame, condition, heading, pose_from_prediction, window_sample
+from bodiffusion.core.features import (CONDITION_DIM, canonical_frame, condition, heading, mirror_condition, mirror_motion,
+                                       pose_from_prediction, window_sample)
 from bodiffusion.core.rotations import euler_to_matrix, yaw_rotation
 from bodiffusion.core.skeleton import NUM_JOINTS, TRACKED, Skeleton
 from bodiffusion.data.bvh import read_bvh
@@ -98,3 +99,20 @@ def test_a_mirrored_motion_is_the_reflection_of_the_original():
     lopsided = Skeleton(sk.offsets * [1.1, 1, 1] * (np.arange(NUM_JOINTS) % 2 + 1)[:, None])
     with pytest.raises(ValueError, match="symmetric skeleton"):
         lopsided.mirror(local, root)
+
+
+def test_the_mirror_images_condition_and_targets_are_the_originals_mirrored():
+    """The canonical frame is mirror-equivariant: the mirror image of a real walk (Skeleton.mirror) has the
+    condition and targets that mirror_condition and mirror_motion make of the original's, with no tracking;
+    mirroring twice gives them back."""
+    fx = json.loads((FIXTURES / "features.json").read_text())
+    sk = Skeleton.load()
+    local, root = np.array(fx["local_rot"]), np.array(fx["root_pos"])
+    cond, target = window_sample(sk, local, root, fx["fps"])
+    m_cond, m_target = window_sample(sk, *sk.mirror(local, root), fx["fps"])
+    flat = target.reshape(-1, NUM_JOINTS * 6)
+    assert np.abs(m_cond - cond).max() > 0.1  # a walk is not its own mirror image
+    np.testing.assert_allclose(mirror_condition(cond), m_cond, atol=1e-9)
+    np.testing.assert_allclose(mirror_motion(flat), m_target.reshape(flat.shape), atol=1e-9)
+    np.testing.assert_array_equal(mirror_condition(mirror_condition(cond)), cond)
+    np.testing.assert_array_equal(mirror_motion(mirror_motion(flat)), flat)

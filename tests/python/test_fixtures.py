@@ -37,6 +37,9 @@ def test_feature_vectors_match():
     # The fixture's poses are rounded to 1e-9; velocities multiply that by the frame rate.
     np.testing.assert_allclose(cond, fx["condition"], atol=1e-6)
     np.testing.assert_allclose(target, fx["target"], atol=1e-8)
+    m_cond, m_target = window_sample(SKELETON, *SKELETON.mirror(local, root), fx["fps"])
+    np.testing.assert_allclose(m_cond, fx["mirror_condition"], atol=1e-6)
+    np.testing.assert_allclose(m_target, fx["mirror_target"], atol=1e-8)
     cond2, rot_c, trans_c = condition(np.array(fx["track_rot"]), np.array(fx["track_pos"]), fx["fps"])
     np.testing.assert_allclose(cond2, fx["condition"], atol=1e-6)
     np.testing.assert_allclose(rot_c, fx["canonical_rot"], atol=1e-8)

@@ -8,7 +8,7 @@ import torch
 
 from bodiffusion.browser.export_onnx import export_model
 from bodiffusion.cli import main
-from bodiffusion.core.features import tracked_from_pose
+from bodiffusion.core.features import mirror_condition, mirror_motion, tracked_from_pose
 from bodiffusion.core.rotations import axis_rotation, geodesic_angle, yaw_rotation
 from bodiffusion.core.skeleton import Skeleton
 from bodiffusion.evaluation.evaluate import evaluate
@@ -16,7 +16,7 @@ from bodiffusion.evaluation.metrics import clip_sums, summarise
 from bodiffusion.model.dit import MODEL_CONFIGS
 from bodiffusion.model.noise import frame_noise
 from bodiffusion.model.train import read_checkpoint, save_checkpoint, save_untrained
-from bodiffusion.synthesis.inference import (FIXED_NOISE, StandingPredictor, default_noise, load_predictor, numbered,
+from bodiffusion.synthesis.inference import (FIXED_NOISE, MirrorAveraged, StandingPredictor, default_noise, load_predictor, numbered,
                                             synthesize)
 
 from test_dataset_cli import folder
@@ -41,6 +41,30 @@ def test_windows_are_cut_mapped_back_and_blended_exactly(mode):
     pred_rot, pred_root = synthesize(StandingPredictor(), SKELETON, track_rot, track_pos, mode)
     assert np.rad2deg(geodesic_angle(pred_rot, local)).max() < 1e-4  # the predictor speaks float32
     np.testing.assert_allclose(pred_root, root, atol=1e-6)
+
+
+def test_mirror_averaging_keeps_a_mirror_symmetric_body_and_averages_a_models_two_readings():
+    """The standing body is its own mirror image: averaged with it, nothing changes (which a wrong
+    mirror_condition or mirror_motion would break). A trained graph reads a walk and its mirror image
+    differently: its mirror average is the mean of both readings, the second mirrored back, the window
+    count, noise numbers and batching unchanged for the caller; load_predictor makes it so with `mirror`."""
+    local, root = standing_walk(60)
+    track_rot, track_pos = tracked_from_pose(SKELETON, local, root)
+    standing = StandingPredictor()
+    for mode in ("offline", "online"):
+        plain = synthesize(standing, SKELETON, track_rot, track_pos, mode)
+        mirrored = synthesize(MirrorAveraged(standing), SKELETON, track_rot, track_pos, mode)
+        assert np.rad2deg(geodesic_angle(mirrored[0], plain[0])).max() < 1e-4
+    fixture = json.loads((Path(__file__).parents[1] / "fixtures/features.json").read_text())
+    cond = np.array(fixture["condition"], np.float32)[None].repeat(3, 0)
+    cond[1:] += np.float32(0.01) * np.arange(1, 3, dtype=np.float32)[:, None, None]
+    frames = numbered(np.arange(3), cond.shape[1])
+    model = load_predictor(str(Path(__file__).parents[1] / "fixtures/tiny-regression.onnx"))
+    averaged = load_predictor(str(Path(__file__).parents[1] / "fixtures/tiny-regression.onnx"), mirror=True)
+    assert isinstance(averaged, MirrorAveraged) and averaged.window == model.window
+    own, of_mirror = model.predict(cond, frames), mirror_motion(model.predict(mirror_condition(cond), frames))
+    assert np.abs(own - of_mirror).max() > 1e-3
+    np.testing.assert_allclose(averaged.predict(cond, frames), (own + of_mirror) / 2, atol=1e-6)
 
 
 def test_noise_belongs_to_frames():
@@ -348,14 +372,15 @@ def test_proportions_say_what_the_true_motion_itself_scores_under_their_protocol
 
 
 def test_the_shipped_sidecars_sample_as_the_export_would():
-    """The page's steps, samples and noise per window are the export's for the model's prediction (an
-    x̂0-model 2 steps × 1 sample, the ε-model 5 × 4), so that a re-export changes none."""
-    from bodiffusion.browser.export_onnx import DEFAULT_SAMPLES, DEFAULT_STEPS
+    """The page's steps, samples, mirror-averaging and noise per window are the export's for the model's
+    prediction (an edm-model 1 step × 1 sample mirror-averaged, the ε-model 5 × 4), so that a re-export changes none."""
+    from bodiffusion.browser.export_onnx import DEFAULT_MIRROR, DEFAULT_SAMPLES, DEFAULT_STEPS
     root = Path(__file__).parents[2]
     for name in ("public/models/bodiffusion.json", "checkpoints/web-epsilon/spread.json"):  # (the ε-model: the card's)
         d = json.loads((root / name).read_text())["diffusion"]
         assert (d["default_steps"], d["default_samples"]) == (DEFAULT_STEPS[d["prediction"]], DEFAULT_SAMPLES[d["prediction"]]), name
         assert d.get("fixed_noise", False) == FIXED_NOISE[d["prediction"]], name
+        assert d.get("default_mirror", False) == DEFAULT_MIRROR[d["prediction"]], name
 
 
 def test_contact_evaluate_scores_what_the_shown_evaluation_scores_and_averages_its_estimators(tmp_path):

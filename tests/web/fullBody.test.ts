@@ -35,7 +35,7 @@ function engineGiving(...poses: PoseFrame[]): Engine {
 function body(engine = engineGiving(STANDING), guard = new PoseGuard()): FullBody {
   const view = new BodyView(new THREE.Group());
   view.mode = 'first-person';
-  return FullBody.attach(engine, view, () => ({ model: 'diffusion', sampling: { steps: 5, samples: 1 }, window: 41, smooth: false, reach: true, feet: true }), guard);
+  return FullBody.attach(engine, view, () => ({ model: 'diffusion', sampling: { steps: 5, samples: 1, mirror: false }, window: 41, smooth: false, reach: true, feet: true }), guard);
 }
 
 // The test's clock: performance.now(), which FullBody and its live path read, moved by the test.

@@ -1,6 +1,6 @@
 // The TypeScript kinematics against the vectors Python wrote (tests/fixtures), to 1e-5.
 import { describe, expect, it } from 'vitest';
-import { condition, heading, poseFromPrediction, type TrackingFrame } from '../../web/lib/kinematics/features';
+import { condition, heading, mirrorCondition, mirrorMotion, poseFromPrediction, type TrackingFrame } from '../../web/lib/kinematics/features';
 import {
   type Mat3, axisAngleToMatrix, eulerToMatrix, fromRows, lerp, matrixTo6d, matrixToAxisAngle, matrixToQuat, multiply, quatSlerp,
   quatToMatrix, rotationBetween, sixdToMatrix, slerp, yawRotation,
@@ -79,6 +79,15 @@ describe('features of a real clip', () => {
     expectClose(frame.rot, fromRows(features.canonical_rot));
     expectClose(frame.trans, features.canonical_trans);
     expect(Math.abs(heading(multiply(frame.rot, frames[frames.length - 1].rot[0])))).toBeLessThan(1e-9);
+  });
+
+  it('the mirror image\'s condition and targets are the original\'s mirrored, as in Python', () => {
+    const cond = new Float32Array(features.condition.flat());
+    const target = new Float32Array(features.target.flat(2));
+    expectClose(mirrorCondition(cond), features.mirror_condition.flat(), 1e-5);
+    expectClose(mirrorMotion(target), features.mirror_target.flat(2), 1e-6);
+    expectClose(mirrorCondition(mirrorCondition(cond)), cond, 1e-12);
+    expect(Math.max(...mirrorCondition(cond).map((v, i) => Math.abs(v - cond[i])))).toBeGreaterThan(0.1);
   });
 
   it('tracking from FK of the clip equals the fixture tracking', () => {

@@ -23,7 +23,7 @@ const engine = { online: async () => ({ poses: [modelPose], timing: { msPerForwa
 /** Readings at 90 Hz with the controllers raised by RAISED, moving at `speed` (m/s) forwards up to there;
  * the last one at 31/90 s, between two 30 Hz frames. */
 async function drawnWrists(reach: boolean, speed = 0) {
-  const live = new LiveSession(engine, () => ({ model: 'diffusion', sampling: { steps: 5, samples: 1 }, window: 41, smooth: false, reach, feet: false }));
+  const live = new LiveSession(engine, () => ({ model: 'diffusion', sampling: { steps: 5, samples: 1, mirror: false }, window: 41, smooth: false, reach, feet: false }));
   const frame = walk.tracking[0];
   let reading: Vec3[] = [];
   for (let i = 0; i <= 31; i++) {
@@ -57,7 +57,7 @@ describe('live session', () => {
 
   it('carries the stale body with the head, the head on the headset\'s, so that the hands stay within reach', async () => {
     // The person walked 40 cm on and crouched 10 cm (head and controllers) since the pose the model last gave.
-    const live = new LiveSession(engine, () => ({ model: 'diffusion', sampling: { steps: 5, samples: 1 }, window: 41, smooth: false, reach: true, feet: false }));
+    const live = new LiveSession(engine, () => ({ model: 'diffusion', sampling: { steps: 5, samples: 1, mirror: false }, window: 41, smooth: false, reach: true, feet: false }));
     const frame = walk.tracking[0];
     const walked = (p: number[]) => [p[0], p[1] - 0.1, p[2] + 0.4] as Vec3;
     for (let i = 0; i <= 30; i++) {
@@ -86,7 +86,7 @@ describe('live easing', () => {
     const poses = [modelPose, { localRot: gt.localRot[40], rootPos: gt.rootPos[40] }];
     let answered = 0;
     const slow = { online: () => new Promise((r) => setTimeout(() => r({ poses: [poses[Math.min(answered++, 1)]], timing: { msPerForward: 1, msPerWindow: 5, windows: 1 } }), 150)) } as unknown as Engine;
-    const live = new LiveSession(slow, () => ({ model: 'diffusion', sampling: { steps: 5, samples: 1 }, window: 41, smooth: false, reach: false, feet: false }));
+    const live = new LiveSession(slow, () => ({ model: 'diffusion', sampling: { steps: 5, samples: 1, mirror: false }, window: 41, smooth: false, reach: false, feet: false }));
     const frame = walk.tracking[0];
     const joints = frame.rot.map((rot, k) => ({ rot, pos: frame.pos[k] })) as LiveSample['joints'];
     for (let i = 0; i < 60 && answered < 2; i++) {
@@ -107,7 +107,7 @@ describe('live requests', () => {
       asked.push(recent);
       return new Promise((r) => { answer = () => r({ poses: [modelPose], contacts: null, timing: { msPerForward: 1, msPerWindow: 5, windows: 1 } }); });
     } } as unknown as Engine;
-    const live = new LiveSession(held, () => ({ model: 'diffusion', sampling: { steps: 5, samples: 1 }, window: 41, smooth: false, reach: false, feet: false }));
+    const live = new LiveSession(held, () => ({ model: 'diffusion', sampling: { steps: 5, samples: 1, mirror: false }, window: 41, smooth: false, reach: false, feet: false }));
     const frame = walk.tracking[0];
     // The head walks on at 1 m/s along z, read at 90 Hz; the worker is busy until the 5th reading (between two frames).
     const reading = (i: number) => frame.rot.map((rot, k) => ({ rot, pos: k ? frame.pos[k] : [frame.pos[0][0], frame.pos[0][1], frame.pos[0][2] + i / 90] })) as LiveSample['joints'];
@@ -130,7 +130,7 @@ describe('live foot stage', () => {
       const { pose, contact } = answer();
       return { poses: [pose], contacts: contact && [contact], timing: { msPerForward: 1, msPerWindow: 5, windows: 1 } };
     } } as unknown as Engine;
-    const settings = { model: 'diffusion' as const, sampling: { steps: 5, samples: 1 }, window: 41, smooth: false, reach: false, feet };
+    const settings = { model: 'diffusion' as const, sampling: { steps: 5, samples: 1, mirror: false }, window: 41, smooth: false, reach: false, feet };
     const live = new LiveSession(engine, () => settings);
     const frame = walk.tracking[0];
     const joints = frame.rot.map((rot, k) => ({ rot, pos: frame.pos[k] })) as LiveSample['joints'];

@@ -6,6 +6,7 @@ import { describe, expect, it } from 'vitest';
 import type { TrackingFrame } from '../../web/lib/kinematics/features';
 import { fromRows } from '../../web/lib/kinematics/rotations';
 import { defaultSkeleton } from '../../web/lib/kinematics/skeleton';
+import { MirrorAveraged } from '../../web/lib/model/MirrorAveraged';
 import { checkSidecar, RegressionModel } from '../../web/lib/model/models';
 import { DEFAULT_ONE_EURO, FIXTURE_ONE_EURO, OneEuroPoseFilter } from '../../web/lib/model/oneEuroFilter';
 import { type PoseFrame, synthesizeLatest, synthesizeOffline, synthesizeOnline } from '../../web/lib/model/synthesis';
@@ -61,6 +62,15 @@ describe('synthesis', async () => {
       const latest = await synthesizeLatest(model, defaultSkeleton, tracking.slice(0, f + 1));
       expect(worstDiff([latest], { local_rot: [synthesis.modes.online.local_rot[f]], root_pos: [synthesis.modes.online.root_pos[f]] })).toBeLessThan(1e-4);
     }
+  });
+
+  it('mirror-averaged online windows match Python, batched or one frame at a time', async () => {
+    const mirrored = new MirrorAveraged(model);
+    const expected = synthesis.modes.online_mirror;
+    expect(worstDiff(await synthesizeOnline(mirrored, defaultSkeleton, tracking), expected)).toBeLessThan(1e-4);
+    expect(worstDiff(await synthesizeOnline(model, defaultSkeleton, tracking), expected)).toBeGreaterThan(1e-2);
+    const latest = await synthesizeLatest(mirrored, defaultSkeleton, tracking.slice(0, 42));
+    expect(worstDiff([latest], { local_rot: [expected.local_rot[41]], root_pos: [expected.root_pos[41]] })).toBeLessThan(1e-4);
   });
 
   it('online through the 1€ filter matches Python, batched or frame by frame with one filter', async () => {

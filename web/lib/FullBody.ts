@@ -188,8 +188,8 @@ export class FullBody {
       engine.close();
       throw startFailure(err as Error, files);
     }
-    const { steps, samples } = initialSampling(ready.defaultSampling, ready.backend, { steps: null, samples: null });
-    const settings: LiveSettings = { model: MODEL, sampling: { steps, samples }, window: ready.window, smooth: true, reach: true,
+    const { steps, samples, mirror } = initialSampling(ready.defaultSampling, ready.backend, { steps: null, samples: null, mirror: null });
+    const settings: LiveSettings = { model: MODEL, sampling: { steps, samples, mirror }, window: ready.window, smooth: true, reach: true,
       feet: feet === 'locked' };
     const view = new BodyView(new THREE.Group());
     view.mode = 'first-person';

@@ -36,10 +36,13 @@ DEFAULT_STEPS = {"epsilon": 5, "x0": 2, "edm": 1}
 # 4.40 / 3.14 / 2.28; online (5 steps) 10.17 / 9.64 / 8.86 cm. On WASM the page cuts the samples to
 # its forward budget (web/lib/model/pageSampling.ts: 5 a window, so one at 5 steps). An x̂0-model's samples coincide (validation subset, 5 steps,
 # offline: the mean of 4 gave the one sample's MPJPE 3.27 cm and jitter 0.93 to the second decimal),
-# so one is its default everywhere. An edm-model's do not (its own spread ranks its error, ρ 0.65): two
-# samples, the fewest that have a spread, run as one batch (whole validation split, as shown, 1 step:
-# MPJPE 4.77 cm at 1.75 h of training).
-DEFAULT_SAMPLES = {"epsilon": 4, "x0": 1, "edm": 2}
+# so one is its default everywhere. An edm-model's differ by half a centimetre (its own spread ranks its
+# error, ρ 0.65); its reading of the tracking's mirror image differs more, and their mean errs less: one
+# sample mirror-averaged (inference.py's MirrorAveraged; 2 forwards, as two samples were) took the shipped
+# one's body as the page shows it from 4.517 to 4.455 cm against the mean of two samples (whole validation
+# split, int8, 1 step, 2026-12-25; jitter 1.240 → 1.212, skating 1.55 × → 1.49 ×, every source lower).
+DEFAULT_SAMPLES = {"epsilon": 4, "x0": 1, "edm": 1}
+DEFAULT_MIRROR = {"epsilon": False, "x0": False, "edm": True}
 FEATURE_LAYOUT = {
     "per_joint": ["position", "position", "position", "rot6d", "rot6d", "rot6d", "rot6d", "rot6d", "rot6d",
                   "velocity", "velocity", "velocity", "angvel6d", "angvel6d", "angvel6d", "angvel6d",
@@ -164,7 +167,8 @@ def sidecar(meta: dict, name: str) -> dict:
     if meta["kind"] == "diffusion":
         schedule = GaussianDiffusion.of(meta).schedule()
         out["diffusion"] = {**schedule, "sampler": "ddim", "default_steps": DEFAULT_STEPS[schedule["prediction"]],
-                            "default_samples": DEFAULT_SAMPLES[schedule["prediction"]], "eta": 0.0,
+                            "default_samples": DEFAULT_SAMPLES[schedule["prediction"]],
+                            "default_mirror": DEFAULT_MIRROR[schedule["prediction"]], "eta": 0.0,
                             "fixed_noise": FIXED_NOISE[schedule["prediction"]]}
     return out
 

@@ -3,12 +3,13 @@
 rotations.json: Euler → matrix, 6D ↔ matrix, quaternions, slerp, axis-angle.
 fk.json: forward kinematics of hand-built poses on the shipped skeleton.
 features.json: a short real clip (CMU 02_01, walking; free for all uses) cut into one window:
-tracking, the 54-D condition, the canonical frame and the targets.
+tracking, the 54-D condition, the canonical frame and the targets; the condition and targets of its
+mirror image (Skeleton.mirror), which mirror_condition and mirror_motion must give from the original's.
 sampler.json (+ tiny-denoiser.onnx/.json): DDIM through a small random-weight denoiser, for given
 noise, the respaced timesteps, and the values of the frame noise generator (model/noise.py).
 synthesis.json (+ tiny-regression.onnx/.json): offline and online sliding-window synthesis of the
 features clip's tracking (online also through the 1€ filter, both also with the head and wrists
-put at their tracking), the frame numbers each mode gives its windows' noise, for a model that reads
+put at their tracking, and online mirror-averaged), the frame numbers each mode gives its windows' noise, for a model that reads
 its noise (fixed_noise) and one that does not, and the 1€ filter alone, with its settings and its
 defaults (which the page's DEFAULT_ONE_EURO must equal).
 feet.json: the foot stage (synthesis/feet.py) on the features clip's walk, slid, lowered into the
@@ -100,6 +101,7 @@ def feature_vectors(mocap: str | Path, skeleton: Skeleton) -> dict:
     cond, rot_c, trans_c = condition(track_rot, track_pos, FIXTURE_FPS)
     cond2, target = window_sample(skeleton, local, root, FIXTURE_FPS)
     assert np.allclose(cond, cond2)
+    mirror_cond, mirror_target = window_sample(skeleton, *skeleton.mirror(local, root), FIXTURE_FPS)
     return {
         "source": f"CMU Graphics Lab Motion Capture Database, clip {FIXTURE_CLIP} (mocap.cs.cmu.edu), "
                   f"frames {FIXTURE_START}..{FIXTURE_START + FIXTURE_WINDOW} at {FIXTURE_FPS:g} Hz on our skeleton",
@@ -107,7 +109,7 @@ def feature_vectors(mocap: str | Path, skeleton: Skeleton) -> dict:
         "local_rot": _round(local), "root_pos": _round(root),
         "track_rot": _round(track_rot), "track_pos": _round(track_pos),
         "condition": _round(cond), "canonical_rot": _round(rot_c), "canonical_trans": _round(trans_c),
-        "target": _round(target),
+        "target": _round(target), "mirror_condition": _round(mirror_cond), "mirror_target": _round(mirror_target),
     }
 
 
@@ -174,7 +176,7 @@ def synthesis_vectors(out: Path, skeleton: Skeleton, track_rot: np.ndarray, trac
     (deterministic, so the TypeScript windowing can be compared exactly)."""
     import onnxruntime as ort
 
-    from ..synthesis.inference import RegressionPredictor, synthesize
+    from ..synthesis.inference import MirrorAveraged, RegressionPredictor, synthesize
 
     onnx_path = _random_onnx(out, "regression", "tiny-regression", 8)
     predictor = RegressionPredictor(ort.InferenceSession(str(onnx_path), providers=["CPUExecutionProvider"]),
@@ -186,6 +188,8 @@ def synthesis_vectors(out: Path, skeleton: Skeleton, track_rot: np.ndarray, trac
                                          ("online_one_euro_reach", "online", FIXTURE_ONE_EURO, True)):
         local, root = synthesize(predictor, skeleton, track_rot, track_pos, mode, smoothing=smoothing, reach=reach)
         modes[name] = {"local_rot": _round(local), "root_pos": _round(root)}
+    local, root = synthesize(MirrorAveraged(predictor), skeleton, track_rot, track_pos, "online")
+    modes["online_mirror"] = {"local_rot": _round(local), "root_pos": _round(root)}
     return {"model": onnx_path.name, "modes": modes, "noise_numbers": noise_number_vectors(predictor, skeleton, track_rot, track_pos),
             "one_euro": one_euro_vectors(np.random.default_rng(7))}
 

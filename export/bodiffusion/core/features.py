@@ -5,6 +5,8 @@ writes it: [position (3), rotation 6D (6), linear velocity m/s (3), angular velo
 R[t-1]ᵀR[t] (6)], all in the window's canonical frame: translated so the head at the window's
 last frame is at x = z = 0 and turned about +Y so that the head's heading there faces +Z.
 A window of W frames is computed from W + 1 tracking frames: the first only gives velocities.
+The canonical frame is mirror-equivariant: the conditions and targets of a motion's mirror image
+(Skeleton.mirror) are the original's mirrored in the canonical frame (`mirror_condition`, `mirror_motion`).
 The TypeScript twin is web/lib/kinematics/features.ts.
 """
 from __future__ import annotations
@@ -12,11 +14,16 @@ from __future__ import annotations
 import numpy as np
 
 from .rotations import matrix_to_6d, sixd_to_matrix, yaw_rotation
-from .skeleton import TRACKED, Skeleton
+from .skeleton import FLIP_X, MIRROR_JOINTS, NUM_JOINTS, TRACKED, Skeleton
 
 FEATURES_PER_JOINT = 18
 CONDITION_DIM = FEATURES_PER_JOINT * len(TRACKED)
 HEAD_VELOCITY = slice(9, 12)  # the head's linear velocity in the condition (the head's features come first)
+# Reflected in the x = 0 plane, a vector's x changes sign and a rotation is conjugated (FLIP_X R FLIP_X),
+# which changes the sign of these of its 6D entries; the tracked joints swap hands.
+FLIP_6D = matrix_to_6d(np.outer(FLIP_X, FLIP_X))
+_FLIP_FEATURES = np.concatenate([FLIP_X, FLIP_6D, FLIP_X, FLIP_6D])  # position, rotation, velocity, angular velocity
+_MIRROR_TRACKED = [TRACKED.index(MIRROR_JOINTS[j]) for j in TRACKED]
 
 
 def heading(head_rot: np.ndarray) -> np.ndarray:
@@ -51,6 +58,18 @@ def condition(track_rot: np.ndarray, track_pos: np.ndarray, fps: float) -> tuple
     ang = np.swapaxes(rot[..., :-1, :, :, :], -1, -2) @ rot[..., 1:, :, :, :]
     feats = np.concatenate([pos[..., 1:, :, :], matrix_to_6d(rot[..., 1:, :, :, :]), vel, matrix_to_6d(ang)], axis=-1)
     return feats.reshape(feats.shape[:-2] + (CONDITION_DIM,)), rot_c, trans_c
+
+
+def mirror_condition(cond: np.ndarray) -> np.ndarray:
+    """Conditions (..., 54) → those of the tracking's mirror image (left and right swapped)."""
+    per_joint = cond.reshape(cond.shape[:-1] + (len(TRACKED), FEATURES_PER_JOINT))[..., _MIRROR_TRACKED, :]
+    return (per_joint * _FLIP_FEATURES).reshape(cond.shape).astype(cond.dtype)
+
+
+def mirror_motion(motion: np.ndarray) -> np.ndarray:
+    """Motions (..., 132): 6D local rotations, the root's canonical → their mirror image's."""
+    per_joint = motion.reshape(motion.shape[:-1] + (NUM_JOINTS, 6))[..., MIRROR_JOINTS, :]
+    return (per_joint * FLIP_6D).reshape(motion.shape).astype(motion.dtype)
 
 
 def tracked_from_pose(skeleton: Skeleton, local_rot: np.ndarray, root_pos: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

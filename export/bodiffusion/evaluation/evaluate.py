@@ -16,7 +16,7 @@ from ..data.proportions import calibrated_tracking
 from ..data.source import MocapFormatError
 from ..model.contact import TRUE_CONTACT, true_contact
 from ..synthesis.feet import FootSettings, place_feet
-from ..synthesis.inference import (ContactEstimator, DiffusionPredictor, Predictor, contact_estimates, default_noise,
+from ..synthesis.inference import (ContactEstimator, DiffusionPredictor, MirrorAveraged, Predictor, contact_estimates, default_noise,
                                    synthesize)
 from ..synthesis.smoothing import OneEuro
 from .metrics import CONTACT_SPEED_M_S, METRIC_KEYS, clip_sums, summarise
@@ -119,6 +119,8 @@ def _report(predictor, mocap, sums, per_subject, failed, mode, noise, split, cli
     every = [s for group in sums.values() for s in group]
     if not every:
         raise ValueError(f"{mocap}: no clip could be read ({len(failed)} failed)")
+    mirror = isinstance(predictor, MirrorAveraged)
+    predictor = predictor.inner if mirror else predictor
     return {
         "overall": summarise(every),
         "per_source": {src: {**summarise(group), "clips": len(group), "frames": int(sum(s["frames"] for s in group))}
@@ -128,7 +130,7 @@ def _report(predictor, mocap, sums, per_subject, failed, mode, noise, split, cli
         "steps": predictor.steps if isinstance(predictor, DiffusionPredictor) else None,
         "mode": mode, "noise": (noise or default_noise(mode, predictor.fixed_noise)) if isinstance(predictor, DiffusionPredictor) else None,
         "fixed_noise": predictor.fixed_noise if isinstance(predictor, DiffusionPredictor) else None,
-        "samples": predictor.samples if isinstance(predictor, DiffusionPredictor) else None, "clips": len(every), "frames": int(sum(s["frames"] for s in every)),
+        "samples": predictor.samples if isinstance(predictor, DiffusionPredictor) else None, "mirror": mirror, "clips": len(every), "frames": int(sum(s["frames"] for s in every)),
         "split": split, "clip_seconds": clip_seconds, "max_clips_per_source": max_clips,
         "smoothing": None if smoothing is None else {"filter": "one-euro", **asdict(smoothing)},
         "reach": reach,

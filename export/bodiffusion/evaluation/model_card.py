@@ -60,6 +60,8 @@ def _label(report: dict, names: dict = NAMES) -> str:
     label = names.get(model, model)
     if report.get("steps"):
         label += f", {_setting(report)}"
+    elif report.get("mirror"):
+        label += ", mirror-averaged"
     if report.get("noise") and report["noise"] != default_noise(report["mode"], report.get("fixed_noise") or False):
         label += {"per-window": ", a noise draw per window", "fixed": ", one noise for every window",
                   "constant": ", one noise pose for every frame"}.get(report["noise"], ", noise per frame")
@@ -71,11 +73,12 @@ def _label(report: dict, names: dict = NAMES) -> str:
 
 
 def _setting(report: dict) -> str:
-    return _budget_words(report["steps"], report.get("samples") or 1)
+    return _budget_words(report["steps"], report.get("samples") or 1, report.get("mirror", False))
 
 
-def _budget_words(steps: int, samples: int) -> str:
-    return f"{steps} DDIM step{'s' if steps != 1 else ''}" + (f", mean of {samples} samples" if samples > 1 else "")
+def _budget_words(steps: int, samples: int, mirror: bool = False) -> str:
+    return (f"{steps} DDIM step{'s' if steps != 1 else ''}" + (f", mean of {samples} samples" if samples > 1 else "")
+            + (", mirror-averaged" if mirror else ""))
 
 
 def _row(report: dict, names: dict) -> str:
@@ -117,7 +120,8 @@ def _checks(best: dict, regression: dict, standing: dict) -> list[str]:
 
 def _is_live(report: dict, budgets: dict) -> bool:
     """BoDiffusion as the page runs it on WASM: its live budget's steps and samples, as the model gives it."""
-    return (_model_of(report) == "bodiffusion" and (report.get("steps"), report.get("samples") or 1) == budgets["bodiffusion"]
+    return (_model_of(report) == "bodiffusion"
+            and (report.get("steps"), report.get("samples") or 1, report.get("mirror", False)) == budgets["bodiffusion"]
             and not report.get("smoothing") and not report.get("reach")
             and report.get("noise") in (None, default_noise(report["mode"], report.get("fixed_noise") or False)))
 
@@ -280,16 +284,16 @@ def _shown_reports(shown_dir: Path) -> dict[tuple[str, str, str, int | None], di
     return out
 
 
-def live_budgets(models_dir: Path) -> dict[str, tuple[int, int]]:
-    """(DDIM steps, samples a window) the page runs each shipped diffusion model at: its sidecar's defaults
-    in `models_dir`; without one there, the export's for BoDiffusion as an x̂0-model and the paper-recipe ε-model."""
-    budgets = {"bodiffusion": (DEFAULT_STEPS["x0"], DEFAULT_SAMPLES["x0"]),
-               "spread": (DEFAULT_STEPS["epsilon"], DEFAULT_SAMPLES["epsilon"])}
+def live_budgets(models_dir: Path) -> dict[str, tuple[int, int, bool]]:
+    """(DDIM steps, samples a window, mirror-averaged) the page runs each shipped diffusion model at: its sidecar's
+    defaults in `models_dir`; without one there, the export's for BoDiffusion as an x̂0-model and the paper-recipe ε-model."""
+    budgets = {"bodiffusion": (DEFAULT_STEPS["x0"], DEFAULT_SAMPLES["x0"], False),
+               "spread": (DEFAULT_STEPS["epsilon"], DEFAULT_SAMPLES["epsilon"], False)}
     for name in budgets:
         side = models_dir / f"{name}.json"
         schedule = json.loads(side.read_text()).get("diffusion") if side.exists() else None
         if schedule:
-            budgets[name] = (schedule["default_steps"], schedule.get("default_samples", 1))
+            budgets[name] = (schedule["default_steps"], schedule.get("default_samples", 1), schedule.get("default_mirror", False))
     return budgets
 
 
@@ -298,8 +302,9 @@ def _live_steps(model: str, budgets: dict) -> int | None:
     return budgets[model][0] if model in budgets else None
 
 
-def _shown_label(model: str, steps: int | None, backend: str = "wasm", samples: int | None = None) -> str:
-    return NAMES.get(model, model) + (f", {_budget_words(steps, samples or 1)}" if steps else "") + (", WebGPU (float32)" if backend == "webgpu" else "")
+def _shown_label(model: str, steps: int | None, backend: str = "wasm", samples: int | None = None, mirror: bool = False) -> str:
+    sampling = f", {_budget_words(steps, samples or 1, mirror)}" if steps else ", mirror-averaged" if mirror else ""
+    return NAMES.get(model, model) + sampling + (", WebGPU (float32)" if backend == "webgpu" else "")
 
 
 def _feet_cells(row: dict) -> list[str]:
@@ -352,15 +357,15 @@ def shown_section(shown_dir: Path, budgets: dict) -> str:
                         FEET_ROWS.index(kv[0][2]))
     shown = sorted(reports.items(), key=order)
     for (model, backend, feet, steps), r in shown:
-        lines.append(f"| {_shown_label(model, steps, backend, r.get('samples'))} | {feet} | " + " | ".join(_feet_cells(r["overall"])) + " |")
+        lines.append(f"| {_shown_label(model, steps, backend, r.get('samples'), r.get('mirror', False))} | {feet} | " + " | ".join(_feet_cells(r["overall"])) + " |")
     lines += ["", "Per source:", "", "| model | feet | source | " + " | ".join(head) + " |", "|---|---|---|" + "---|" * len(head)]
     for (model, backend, feet, steps), r in shown:
         for source, row in r["per_source"].items():
-            lines.append(f"| {_shown_label(model, steps, backend, r.get('samples'))} | {feet} | {source} | " + " | ".join(_feet_cells(row)) + " |")
+            lines.append(f"| {_shown_label(model, steps, backend, r.get('samples'), r.get('mirror', False))} | {feet} | {source} | " + " | ".join(_feet_cells(row)) + " |")
     for model, backend in (("bodiffusion", "wasm"), ("bodiffusion", "webgpu"), ("regression", "wasm")):
         live = {feet: reports.get((model, backend, feet, _live_steps(model, budgets))) for feet in ("free", "locked")}
         if live["free"] and live["locked"]:
-            label = _shown_label(model, _live_steps(model, budgets), backend, live["locked"].get("samples"))
+            label = _shown_label(model, _live_steps(model, budgets), backend, live["locked"].get("samples"), live["locked"].get("mirror", False))
             lines += ["", f"The foot stage's goals, {label}:", ""] + _feet_goals(live["free"], live["locked"])
     performers = [(_shown_label(m, None, b), r) for (m, b, feet, steps), r in shown
                   if feet == "locked" and steps == _live_steps(m, budgets) and "per_subject" in r]
@@ -425,7 +430,7 @@ def diffusion_section(eval_dir: Path, budgets: dict) -> str:
         curve = curves.get(graph)
         spread = spreads.get((graph, r.get("steps")))
         rho = "–" if spread is None or spread["rank_correlation"]["windows"] is None else f"{spread['rank_correlation']['windows']:.2f}"
-        lines.append(f"| {_shown_label(m, r.get('steps'), samples=r.get('samples'))} ({graph}) | {(r.get('steps') or 1) * (r.get('samples') or 1)} | "
+        lines.append(f"| {_shown_label(m, r.get('steps'), samples=r.get('samples'), mirror=r.get('mirror', False))} ({graph}) | {(r.get('steps') or 1) * (r.get('samples') or 1) * (2 if r.get('mirror') else 1)} | "
                      + (" / ".join(f"{v:.2f}" for v in curve.values()) if curve else "– (no noisy input)") + " | "
                      + (f"{spread['spread_cm']['lower_body']:.2f} ({rho})" if spread else "–") + " | "
                      f"{o['mpjpe_cm']:.2f} | {o['lower_pe_cm']:.2f} | {o['jitter']:.2f} ({o['jitter_gt']:.2f}) | "
@@ -453,12 +458,12 @@ def diffusion_section(eval_dir: Path, budgets: dict) -> str:
                          f"skating {o['foot_skate_cm_s']:.2f} and {regression['foot_skate_cm_s']:.2f} cm/s ({verdict(better('foot_skate_cm_s'))}, at or below), "
                          f"jitter {o['jitter']:.3f} and {regression['jitter']:.3f} ({verdict(better('jitter'))}, at or below), "
                          f"FCAcc {o['fcacc']:.1f} and {regression['fcacc']:.1f} % ({verdict(better('fcacc', False))}, at or above)")
-        lines.append(f"- {_shown_label(m, r.get('steps'), samples=r.get('samples'))}: " + "; ".join(parts))
+        lines.append(f"- {_shown_label(m, r.get('steps'), samples=r.get('samples'), mirror=r.get('mirror', False))}: " + "; ".join(parts))
     best = min(shown, key=lambda m: shown[m]["overall"]["mpjpe_cm"])
     b = shown[best]["overall"]
     rivals = [m for m in shown if m != best]
     calm = all(b["foot_skate_cm_s"] <= shown[m]["overall"]["foot_skate_cm_s"] and b["jitter"] <= shown[m]["overall"]["jitter"] for m in rivals)
-    lines.append(f"- the winner on MPJPE: {_shown_label(best, shown[best].get('steps'), samples=shown[best].get('samples'))} ({b['mpjpe_cm']:.2f} cm), "
+    lines.append(f"- the winner on MPJPE: {_shown_label(best, shown[best].get('steps'), samples=shown[best].get('samples'), mirror=shown[best].get('mirror', False))} ({b['mpjpe_cm']:.2f} cm), "
                  f"{'at' if calm else 'NOT at'} equal or better skating and jitter than "
                  + ", ".join(f"{NAMES.get(m, m)} ({shown[m]['overall']['foot_skate_cm_s']:.2f} cm/s, {shown[m]['overall']['jitter']:.3f})" for m in rivals)
                  + f" against its {b['foot_skate_cm_s']:.2f} cm/s, {b['jitter']:.3f}")

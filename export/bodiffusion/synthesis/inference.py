@@ -27,7 +27,7 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from ..core.features import condition, heading
+from ..core.features import condition, heading, mirror_condition, mirror_motion
 from ..core.rotations import axis_rotation, matrix_to_6d, sixd_to_matrix, yaw_rotation
 from ..core.skeleton import NUM_JOINTS, Skeleton
 from ..model.diffusion import GaussianDiffusion
@@ -129,6 +129,24 @@ class RegressionPredictor(Predictor):
 
 
 @dataclass
+class MirrorAveraged(Predictor):
+    """Each window's motion the mean of `inner`'s on the tracking and on its mirror image (left and right
+    swapped), mirrored back: both models are trained on mirrored windows too, and where a pose is a guess
+    their guesses of a motion and of its mirror image differ, so that the mean errs less than either (as
+    the page shows the body: BoDiffusion's −2.2 %, at the cost of its two samples, which hardly differ;
+    the model card's *The mirror image*). Twice `inner`'s forwards: the mirror images in a call of their
+    own, as the page runs them (an int8 graph scales its activations over a call's whole input)."""
+
+    inner: Predictor
+
+    def __post_init__(self):
+        self.window, self.fps, self.fixed_noise = self.inner.window, self.inner.fps, self.inner.fixed_noise
+
+    def predict(self, cond: np.ndarray, frames: np.ndarray) -> np.ndarray:
+        return (self.inner.predict(cond, frames) + mirror_motion(self.inner.predict(mirror_condition(cond), frames))) / 2
+
+
+@dataclass
 class StandingPredictor(Predictor):
     """The trivial baseline: a body standing straight with its arms down, facing where the head
     faces (its pelvis then hangs under the head like every prediction's)."""
@@ -185,9 +203,15 @@ def contact_estimates(estimator: ContactEstimator, track_rot: np.ndarray, track_
     return estimator.predict(cond)
 
 
-def load_predictor(path: str, steps: int = 50, eta: float = 0.0, seed: int = 0, samples: int = 1) -> Predictor:
+def load_predictor(path: str, steps: int = 50, eta: float = 0.0, seed: int = 0, samples: int = 1,
+                   mirror: bool = False) -> Predictor:
     """A checkpoint (.safetensors), an exported model (.onnx with its .json sidecar, or the int8
-    variant its sidecar names) or 'standing'."""
+    variant its sidecar names) or 'standing'; with `mirror`, averaged with its mirror image's (MirrorAveraged)."""
+    predictor = _load_predictor(path, steps, eta, seed, samples)
+    return MirrorAveraged(predictor) if mirror else predictor
+
+
+def _load_predictor(path: str, steps: int, eta: float, seed: int, samples: int) -> Predictor:
     if path == "standing":
         return StandingPredictor()
     if path.endswith(".onnx"):

@@ -4,12 +4,43 @@
  * [position, rotation 6D, linear velocity m/s, angular velocity 6D of R[t-1]ᵀR[t]], in the frame
  * where the head at the window's last frame is at x = z = 0 and faces +Z.
  * A window of W frames is computed from W + 1 tracking frames; the first only gives velocities.
+ * The canonical frame is mirror-equivariant: the conditions and motions of a tracking's mirror image are
+ * the original's mirrored in it (mirrorCondition, mirrorMotion), as in Python.
  */
 import { type Mat3, type Vec3, apply, matrixTo6d, multiply, sixdToMatrix, transpose, yawRotation } from './rotations';
-import { type Skeleton, NUM_JOINTS } from './skeleton';
+import { type Skeleton, MIRROR_JOINTS, NUM_JOINTS, TRACKED } from './skeleton';
 
 export const FEATURES_PER_JOINT = 18;
 export const CONDITION_DIM = 54;
+// Reflected in the x = 0 plane a vector's x changes sign and a rotation is conjugated, which changes the
+// sign of these of its 6D entries ([m00, m10, m20, m01, m11, m21]); the tracked joints swap hands.
+const FLIP_X = [-1, 1, 1];
+const FLIP_6D = [1, -1, -1, -1, 1, 1];
+const FLIP_FEATURES = [...FLIP_X, ...FLIP_6D, ...FLIP_X, ...FLIP_6D];  // position, rotation, velocity, angular velocity
+const MIRROR_TRACKED = TRACKED.map((j) => (TRACKED as readonly number[]).indexOf(MIRROR_JOINTS[j]));
+
+/** Conditions (… · 54 a frame) → those of the tracking's mirror image (left and right swapped). */
+export function mirrorCondition(cond: Float32Array): Float32Array {
+  return mirrored(cond, MIRROR_TRACKED, FLIP_FEATURES);
+}
+
+/** Motions (… · 132 a frame: 6D local rotations, the root's canonical) → their mirror image's. */
+export function mirrorMotion(motion: Float32Array): Float32Array {
+  return mirrored(motion, MIRROR_JOINTS, FLIP_6D);
+}
+
+/** Each frame's parts (of `flip.length` numbers) taken from part `from[p]`, their signs flipped by `flip`. */
+function mirrored(values: Float32Array, from: number[], flip: number[]): Float32Array {
+  const size = flip.length;
+  const perFrame = from.length * size;
+  const out = new Float32Array(values.length);
+  for (let f = 0; f < values.length; f += perFrame) {
+    from.forEach((src, p) => {
+      for (let k = 0; k < size; k++) out[f + p * size + k] = values[f + src * size + k] * flip[k];
+    });
+  }
+  return out;
+}
 
 /** Tracking of one frame: world rotation and position of head, left wrist, right wrist. */
 export interface TrackingFrame {

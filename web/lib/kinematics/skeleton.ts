@@ -70,3 +70,9 @@ export class Skeleton {
 }
 
 export const defaultSkeleton = new Skeleton(skeletonJson as SkeletonJson);
+
+/** Each joint's mirror joint (left_… ↔ right_…; itself on the spine and head), by the skeleton file's names. */
+export const MIRROR_JOINTS: number[] = defaultSkeleton.names.map((name) => {
+  const other = name.startsWith('left_') ? `right_${name.slice(5)}` : name.startsWith('right_') ? `left_${name.slice(6)}` : name;
+  return defaultSkeleton.names.indexOf(other);
+});

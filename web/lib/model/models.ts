@@ -28,7 +28,8 @@ export interface Sidecar {
   model: Record<string, number>;
   /** `fixed_noise`: the model reads its noise, so every window starts from the same draw (inference.py's
    * FIXED_NOISE; synthesis.ts numbers the frames); absent: each frame its own. */
-  diffusion?: Schedule & { default_steps: number; default_samples?: number; eta: number; fixed_noise?: boolean };
+  /** `default_mirror`: the page runs the models mirror-averaged (MirrorAveraged.ts) unless asked otherwise. */
+  diffusion?: Schedule & { default_steps: number; default_samples?: number; default_mirror?: boolean; eta: number; fixed_noise?: boolean };
   skeleton: { fingerprint: string; offsets: number[][] };
   /** The file (beside this one) to load on WASM instead: int8 weights (export/bodiffusion/browser/quantize.py). */
   wasm_variant?: string;
@@ -87,6 +88,8 @@ export function checkSidecar(value: unknown): Sidecar {
       throw new Error(`model description: prediction must be ${PREDICTIONS.join(' or ')}, got ${JSON.stringify(d.prediction)}`);
     if (d.default_samples !== undefined && !(Number.isInteger(d.default_samples) && d.default_samples >= 1))
       throw new Error(`model description: default_samples must be a whole number ≥ 1, got ${JSON.stringify(d.default_samples)}`);
+    if (d.default_mirror !== undefined && typeof d.default_mirror !== 'boolean')
+      throw new Error(`model description: default_mirror must be true or false, got ${JSON.stringify(d.default_mirror)}`);
     if (d.fixed_noise !== undefined && typeof d.fixed_noise !== 'boolean')
       throw new Error(`model description: fixed_noise must be true or false, got ${JSON.stringify(d.fixed_noise)}`);
   }

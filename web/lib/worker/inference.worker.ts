@@ -7,6 +7,7 @@
  */
 import * as ort from 'onnxruntime-web/webgpu';
 import { defaultSkeleton } from '../kinematics/skeleton';
+import { MirrorAveraged } from '../model/MirrorAveraged';
 import { checkContactSidecar, checkSidecar, ContactModel, DiffusionModel, RegressionModel, type Sidecar, windowsPerCall } from '../model/models';
 import { OneEuroPoseFilter } from '../model/oneEuroFilter';
 import { wasmThreads } from '../model/pageSampling';
@@ -201,12 +202,13 @@ async function init(requested: Backend | 'auto', files: Partial<Record<ModelName
   const diffusion = offered.get('diffusion')?.sidecar;
   const any = offered.get(first)!.sidecar;
   return { type: 'ready', backend, note, window: trackingWindow, fps: any.fps,
-    defaultSampling: { steps: diffusion?.diffusion?.default_steps ?? 5, samples: diffusion?.diffusion?.default_samples ?? 1 },
+    defaultSampling: { steps: diffusion?.diffusion?.default_steps ?? 5, samples: diffusion?.diffusion?.default_samples ?? 1,
+      mirror: diffusion?.diffusion?.default_mirror ?? false },
     models: [...offered.keys()] };
 }
 
-/** Times the model's calls: per window (a batch counts as its windows) and per denoiser forward. */
-function timed(model: MotionModel, steps: number) {
+/** Times the model's calls: per window (a batch counts as its windows) and per denoiser forward (`forwards` a window). */
+function timed(model: MotionModel, forwards: number) {
   let ms = 0;
   let windows = 0;
   const wrapped: MotionModel = {
@@ -219,7 +221,6 @@ function timed(model: MotionModel, steps: number) {
       return out;
     },
   };
-  const forwards = model instanceof DiffusionModel ? steps : 1;
   return { wrapped, timing: () => ({ msPerWindow: ms / windows, msPerForward: ms / windows / forwards, windows }) };
 }
 
@@ -255,7 +256,9 @@ async function handle(req: Request): Promise<void> {
   if (req.type === 'samples') result = { ...await samples(entry, req), contacts: null };
   else {
     const tracking = unpackTracking(req.tracking, req.frames);
-    const { wrapped, timing } = timed(entry.model, req.sampling.steps);
+    const { mirror, steps } = req.sampling;
+    const model = mirror ? new MirrorAveraged(entry.model) : entry.model;
+    const { wrapped, timing } = timed(model, (entry.model instanceof DiffusionModel ? steps : 1) * (mirror ? 2 : 1));
     // Offline the contacts always come, so that the page can turn its foot stage on without a new synthesis.
     const contact = req.type === 'offline' || req.contacts ? entry.contact : null;
     const poses = req.type === 'offline'

@@ -26,7 +26,9 @@ export type ModelName = 'diffusion' | 'regression';
 export interface ModelFiles { onnx: string; json: string; int8?: boolean }
 
 /** The diffusion sampler's settings: DDIM steps, and how many samples each window's motion averages. */
-export interface Sampling { steps: number; samples: number }
+/** DDIM steps and samples averaged a window (diffusion models); `mirror`: each window also read mirrored, and the two
+ * motions averaged (model/MirrorAveraged.ts; any model: twice its forwards). */
+export interface Sampling { steps: number; samples: number; mirror: boolean }
 
 export type Request =
   /** `runtime`: where onnxruntime-web's .mjs and .wasm are; model URLs are absolute; `fallback`: WASM where

@@ -100,14 +100,15 @@ export class PageState implements PanelActions {
   }
 
   sampling(): Sampling {
-    return { steps: this.settings.steps, samples: this.settings.samples };
+    return { steps: this.settings.steps, samples: this.settings.samples, mirror: this.settings.mirror };
   }
 
   /** The HUD's model line: the model, its sampling, and what finishes its poses. */
   modelLabel(): string {
     const s = this.settings;
     const streamed = s.source !== 'recording' || s.mode === 'streaming';
-    return (s.model === 'diffusion' ? `BoDiffusion, ${samplingLabel(this.sampling(), this.modelSampling)}` : 'regression baseline')
+    return (s.model === 'diffusion' ? `BoDiffusion, ${samplingLabel(this.sampling(), this.modelSampling)}`
+      : `regression baseline${s.mirror ? ', mirror-averaged' : ''}`)
       + (streamed && s.smoothing ? ', 1€ filter' : '') + (s.reach ? ', IK' : '');
   }
 

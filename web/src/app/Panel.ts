@@ -51,6 +51,7 @@ export class Panel {
     gui.add(settings, 'model', { 'BoDiffusion': 'diffusion', 'regression baseline': 'regression' }).name('model').onChange(() => void page.recompute());
     gui.add(settings, 'steps', 1, 50, 1).name('DDIM steps').listen().onFinishChange(() => page.samplingChanged());
     gui.add(settings, 'samples', 1, 8, 1).name('samples averaged').listen().onFinishChange(() => page.samplingChanged());
+    gui.add(settings, 'mirror').name('mirror-averaged').listen().onChange(() => page.samplingChanged());
     gui.add(settings, 'smoothing').name('smoothing (1€, streaming/live)');
     gui.add(settings, 'reach').name('hands on tracking (IK)').onChange(() => void page.recompute());
     gui.add(settings, 'feet').name('feet on the floor').onChange(() => page.feetChanged());

@@ -75,7 +75,7 @@ export class SpreadView {
 
   private async request(source: Source, recent: TrackingFrame[], newest: number, k: number): Promise<void> {
     try {
-      const { poses, timing } = await this.engine.samples(MODEL, { steps: SPREAD_STEPS, samples: k }, recent, newest);
+      const { poses, timing } = await this.engine.samples(MODEL, { steps: SPREAD_STEPS, samples: k, mirror: false }, recent, newest);
       if (!this.page.settings.spread) return;  // turned off meanwhile
       const perJoint = jointSpread(skeleton, poses);
       if (!this.latest) this.page.status.sayNotice();  // its model's first load said "Loading…" there

@@ -24,6 +24,8 @@ export interface Settings {
   feet: boolean;
   steps: number;
   samples: number;
+  /** Each window also read mirrored (left and right swapped) and the two motions averaged: twice the forwards. */
+  mirror: boolean;
   speed: number;
   playing: boolean;
   /** Seconds into the recording. */
@@ -49,8 +51,8 @@ export interface PageOptions {
   renderScale: number;
   /** False with ?draw=off: the frame loop runs (sources, body, HUD) but nothing is rendered (bench:xr: what the GL costs). */
   draw: boolean;
-  /** ?steps, ?samples: the sampling asked for (null: the model's default). */
-  asked: { steps: number | null; samples: number | null };
+  /** ?steps, ?samples, ?mirror=on|off: the sampling asked for (null: the model's default). */
+  asked: { steps: number | null; samples: number | null; mirror: boolean | null };
   /** ?xr=emulate: an emulated headset (iwer) stands in for a real one. */
   emulateXr: boolean;
   /** False with ?weights=float32: WASM loads the float32 model too, not the sidecar's int8 variant (for comparison). */
@@ -72,6 +74,7 @@ export function readPageOptions(search: string): PageOptions {
     feet: query.choice('feet', ['locked', 'free']) === 'locked',
     steps: 5,
     samples: 1,
+    mirror: false,
     speed: 1,
     playing: true,
     time: 0,
@@ -86,7 +89,8 @@ export function readPageOptions(search: string): PageOptions {
     settings,
     renderScale: (query.int('render-scale', 5, 100) ?? 100) / 100,
     draw: query.choice('draw', ['on', 'off']) === 'on',
-    asked: { steps: query.int('steps', 1, 50), samples: query.int('samples', 1, 8) },
+    asked: { steps: query.int('steps', 1, 50), samples: query.int('samples', 1, 8),
+      mirror: query.text('mirror') === null ? null : query.choice('mirror', ['on', 'off']) === 'on' },
     emulateXr: query.choice('xr', ['off', 'emulate']) === 'emulate',
     int8: query.text('weights') !== 'float32',
     problems: query.problems,
