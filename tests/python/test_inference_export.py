@@ -67,6 +67,33 @@ def test_mirror_averaging_keeps_a_mirror_symmetric_body_and_averages_a_models_tw
     np.testing.assert_allclose(averaged.predict(cond, frames), (own + of_mirror) / 2, atol=1e-6)
 
 
+class _CallRecorder:
+    """An ONNX session stand-in that keeps the conditions of each call and answers zeros."""
+
+    def __init__(self):
+        self.calls = []
+
+    def run(self, names, feeds):
+        self.calls.append(feeds["cond"])
+        return [np.zeros(feeds["cond"].shape[:2] + (132,), np.float32)]
+
+
+def test_mirror_averaging_runs_each_window_beside_its_mirror_image_in_one_call():
+    """An int8 graph runs one window a call (its activations' scale is the call's): mirror-averaged, each
+    call holds a window and its mirror image, as the page's calls do; a batched model's calls take twice
+    the windows, pairs never split."""
+    from bodiffusion.synthesis.inference import RegressionPredictor
+    cond = np.random.default_rng(0).normal(size=(5, 41, 54)).astype(np.float32)
+    frames = numbered(np.arange(5), 41)
+    for batch, sizes in ((1, [2] * 5), (4, [8, 2])):
+        session = _CallRecorder()
+        MirrorAveraged(RegressionPredictor(session, 41, 30.0, batch=batch)).predict(cond, frames)
+        assert [len(c) for c in session.calls] == sizes, batch
+        pairs = np.concatenate(session.calls)
+        np.testing.assert_array_equal(pairs[0::2], cond)
+        np.testing.assert_array_equal(pairs[1::2], mirror_condition(cond))
+
+
 def test_noise_belongs_to_frames():
     """A frame's noise is the same in every window holding it, whatever the batch; frames differ."""
     noise = frame_noise(7, np.array([[-2, -1, 0], [-1, 0, 1]]), draws=2)

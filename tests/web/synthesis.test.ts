@@ -3,7 +3,7 @@ import { readFileSync } from 'node:fs';
 import { join } from 'node:path';
 import * as ort from 'onnxruntime-web';
 import { describe, expect, it } from 'vitest';
-import type { TrackingFrame } from '../../web/lib/kinematics/features';
+import { mirrorCondition, type TrackingFrame } from '../../web/lib/kinematics/features';
 import { fromRows } from '../../web/lib/kinematics/rotations';
 import { defaultSkeleton } from '../../web/lib/kinematics/skeleton';
 import { MirrorAveraged } from '../../web/lib/model/MirrorAveraged';
@@ -71,6 +71,26 @@ describe('synthesis', async () => {
     expect(worstDiff(await synthesizeOnline(model, defaultSkeleton, tracking), expected)).toBeGreaterThan(1e-2);
     const latest = await synthesizeLatest(mirrored, defaultSkeleton, tracking.slice(0, 42));
     expect(worstDiff([latest], { local_rot: [expected.local_rot[41]], root_pos: [expected.root_pos[41]] })).toBeLessThan(1e-4);
+  });
+
+  it('mirror-averaged, each window goes beside its mirror image into the same call, with the same frame numbers', async () => {
+    const calls: { cond: Float32Array; batch: number; frames: number[] }[] = [];
+    const recording = { window: model.window, fps: model.fps, predict: (cond: Float32Array, batch: number, frames: ArrayLike<number>) => {
+      calls.push({ cond: cond.slice(), batch, frames: Array.from(frames) });
+      return model.predict(cond, batch);
+    } };
+    const w = model.window * 54;
+    const cond = Float32Array.from({ length: 3 * w }, (_, i) => Math.sin(i));
+    const frames = Array.from({ length: 3 * model.window }, (_, i) => i);
+    await new MirrorAveraged(recording).predict(cond, 3, frames);
+    expect(calls.map((c) => c.batch)).toEqual([6]);
+    for (let b = 0; b < 3; b++) {
+      const own = cond.subarray(b * w, (b + 1) * w);
+      expect(Array.from(calls[0].cond.subarray(2 * b * w, (2 * b + 1) * w))).toEqual(Array.from(own));
+      expect(Array.from(calls[0].cond.subarray((2 * b + 1) * w, (2 * b + 2) * w))).toEqual(Array.from(mirrorCondition(own)));
+    }
+    const perWindow = frames.slice(0, model.window);
+    expect(calls[0].frames.slice(0, 2 * model.window)).toEqual([...perWindow, ...perWindow]);
   });
 
   it('online through the 1€ filter matches Python, batched or frame by frame with one filter', async () => {

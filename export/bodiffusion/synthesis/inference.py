@@ -21,7 +21,7 @@ validation subset: from t = 500 MPJPE 15.5 cm, from t = 800 8.47 cm and jitter 1
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -134,16 +134,23 @@ class MirrorAveraged(Predictor):
     swapped), mirrored back: both models are trained on mirrored windows too, and where a pose is a guess
     their guesses of a motion and of its mirror image differ, so that the mean errs less than either (as
     the page shows the body: BoDiffusion's −2.2 %, at the cost of its two samples, which hardly differ;
-    the model card's *The mirror image*). Twice `inner`'s forwards: the mirror images in a call of their
-    own, as the page runs them (an int8 graph scales its activations over a call's whole input)."""
+    the model card's *The mirror image*). Twice `inner`'s forwards, each window beside its mirror image in
+    one call as the page runs them (as many windows a call as `inner` runs, twice over: an int8 graph, one
+    window a call, scales its activations over a call's whole input, so the pairing must be the page's)."""
 
     inner: Predictor
 
     def __post_init__(self):
         self.window, self.fps, self.fixed_noise = self.inner.window, self.inner.fps, self.inner.fixed_noise
+        if hasattr(self.inner, "batch"):  # its calls take whole pairs: twice the windows (and their samples)
+            k = getattr(self.inner, "samples", 1)
+            self.inner = replace(self.inner, batch=2 * max(1, self.inner.batch // k) * k)
 
     def predict(self, cond: np.ndarray, frames: np.ndarray) -> np.ndarray:
-        return (self.inner.predict(cond, frames) + mirror_motion(self.inner.predict(mirror_condition(cond), frames))) / 2
+        pairs = np.stack([cond, mirror_condition(cond)], axis=1).reshape(2 * len(cond), *cond.shape[1:])
+        out = self.inner.predict(pairs, np.repeat(np.asarray(frames), 2, axis=0))
+        out = out.reshape(len(cond), 2, *out.shape[1:])
+        return (out[:, 0] + mirror_motion(out[:, 1])) / 2
 
 
 @dataclass
