@@ -133,8 +133,8 @@ class MirrorAveraged(Predictor):
     """Each window's motion the mean of `inner`'s on the tracking and on its mirror image (left and right
     swapped), mirrored back: both models are trained on mirrored windows too, and where a pose is a guess
     their guesses of a motion and of its mirror image differ, so that the mean errs less than either (as
-    the page shows the body: BoDiffusion's −2.2 %, at the cost of its two samples, which hardly differ;
-    the model card's *The mirror image*). Twice `inner`'s forwards, each window beside its mirror image in
+    the page shows the body, whole validation split: BoDiffusion 4.52 → 4.45 cm at the cost of the second
+    of its two samples, which hardly differed, the regression 4.80 → 4.59; the model card's *The mirror image*). Twice `inner`'s forwards, each window beside its mirror image in
     one call as the page runs them (as many windows a call as `inner` runs, twice over: an int8 graph, one
     window a call, scales its activations over a call's whole input, so the pairing must be the page's)."""
 
