@@ -9,7 +9,7 @@ import { defaultSkeleton } from '../../web/lib/kinematics/skeleton';
 import { MirrorAveraged } from '../../web/lib/model/MirrorAveraged';
 import { checkSidecar, DiffusionModel, windowsPerCall } from '../../web/lib/model/models';
 import type { Sampling } from '../../web/lib/worker/protocol';
-import { initialSampling, wasmThreads } from '../../web/lib/model/pageSampling';
+import { initialSampling, samplingLabel, wasmThreads } from '../../web/lib/model/pageSampling';
 import { type PoseFrame, synthesizeOffline } from '../../web/lib/model/synthesis';
 import { parseRecording, type Recording } from '../../web/src/recording/recording';
 import { launch, openPage, startPreview, waitFor } from './harness';
@@ -100,8 +100,8 @@ describe('demo page on WASM', () => {
     const hud = await page.locator('#hud pre').textContent();
     expect(hud).toMatch(/denoiser\s+\d+\.\d+ ms \/ call/);
     expect(hud).toMatch(/window\s+\d+\.\d+ ms/);
-    const { steps, samples } = onWasm;  // the model's own default, as many samples as WASM affords
-    expect(hud).toMatch(new RegExp(`model\\s+BoDiffusion, ${steps} step${steps === 1 ? '' : 's'} × ${samples} sample${samples === 1 ? '' : 's'}, IK\\n`));
+    // The model's own default, as many samples as WASM affords, mirror-averaged where the model says so.
+    expect(hud).toContain(`BoDiffusion, ${samplingLabel(onWasm, onWasm)}, IK\n`);
   });
 
   it('shows the synthesis\'s jitter over consecutive frames, though this page draws fewer than 30 a second', async () => {
@@ -235,7 +235,7 @@ describe('live path (a recording replayed as a live stream)', () => {
     expect(lost.state[1]).toBe('neutral');
     expect(finite(lost.pose)).toBe(true);
     expect(await page.locator('#hud pre').textContent()).toMatch(/LOST: left hand neutral/);
-    expect(await page.locator('#hud pre').textContent()).toMatch(/model\s+BoDiffusion, \d+ steps? × \d+ samples?, 1€ filter, IK\n/);  // both on by default
+    expect(await page.locator('#hud pre').textContent()).toMatch(/model\s+BoDiffusion, \d+ steps? × \d+ samples?(, mirror-averaged)?, 1€ filter, IK\n/);  // both on by default
     await page.evaluate(() => api().dropJoint(1, false));
     await page.waitForTimeout(800);
     const back = await page.evaluate(() => api().live());
