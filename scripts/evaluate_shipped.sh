@@ -42,7 +42,7 @@ base() { [ "$OTHERS" = 1 ] || return 0; "$@"; }
 # Does a diffusion graph read x_t (denoising/), and do its samples' spread rank the shown body's error (spread/)?
 dn() { .venv/bin/bodiffusion denoising --threads 1 --model "$1" --json "$OUT/denoising/$(basename "${1%.onnx}").json" > /dev/null 2>&1; }
 # The shown body at the page's live budget (LIVE, below), the spread model's samples at the steps given.
-sp() { .venv/bin/bodiffusion spread --threads 1 --model "$1" --shown-steps "$L" --shown-samples "$K" --spread-model "$2" --steps "$3" --json "$OUT/spread/$4.json" > /dev/null 2>&1; }
+sp() { .venv/bin/bodiffusion spread --threads 1 --model "$1" --shown-steps "$L" --shown-samples "$K" ${MIRROR:+--shown-mirror} --spread-model "$2" --steps "$3" --json "$OUT/spread/$4.json" > /dev/null 2>&1; }
 # FIXED=0 also skips the rows that read neither shipped model (the standing body's, the paper-recipe ε-model's
 # own), where both changed but not those.
 FIXED=${FIXED:-1}

@@ -99,10 +99,10 @@ def cmd_spread(args) -> int:
     if not isinstance(spread, DiffusionPredictor):
         raise SystemExit(f"{args.spread_model} is not a diffusion model: it has no samples to spread")
     shown_steps = args.shown_steps or args.steps
-    report = spread_report(load_predictor(args.model, shown_steps, samples=args.shown_samples), spread,
+    report = spread_report(load_predictor(args.model, shown_steps, samples=args.shown_samples, mirror=args.shown_mirror), spread,
                            WindowCache(f"{args.cache}/{args.split}.npz", skeleton), skeleton, args.windows, args.samples)
     report.update(model=args.model, spread_model=args.spread_model, split=args.split,
-                  shown_steps=shown_steps, shown_samples=args.shown_samples)
+                  shown_steps=shown_steps, shown_samples=args.shown_samples, shown_mirror=args.shown_mirror)
     print_spread_report(report)
     if args.json:
         write_json(report, args.json)
@@ -446,6 +446,7 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--steps", type=int, default=5, help="DDIM steps of the spread model (and of the shown one, unless --shown-steps)")
     sp.add_argument("--shown-steps", dest="shown_steps", type=int, help="DDIM steps of the shown model (its live budget)")
     sp.add_argument("--shown-samples", dest="shown_samples", type=int, default=1, help="samples averaged in the shown model's body")
+    sp.add_argument("--shown-mirror", dest="shown_mirror", action="store_true", help="the shown model's body mirror-averaged")
     sp.add_argument("--json")
     sp.add_argument("--skeleton", default=str(SKELETON_JSON))
     sp.add_argument("--threads", type=int)
