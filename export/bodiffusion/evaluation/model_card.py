@@ -58,10 +58,8 @@ def _reports(dir_: Path) -> list[dict]:
 def _label(report: dict, names: dict = NAMES) -> str:
     model = _model_of(report)
     label = names.get(model, model)
-    if report.get("steps"):
+    if report.get("steps") or report.get("mirror"):
         label += f", {_setting(report)}"
-    elif report.get("mirror"):
-        label += ", mirror-averaged"
     if report.get("noise") and report["noise"] != default_noise(report["mode"], report.get("fixed_noise") or False):
         label += {"per-window": ", a noise draw per window", "fixed": ", one noise for every window",
                   "constant": ", one noise pose for every frame"}.get(report["noise"], ", noise per frame")
@@ -73,12 +71,14 @@ def _label(report: dict, names: dict = NAMES) -> str:
 
 
 def _setting(report: dict) -> str:
-    return _budget_words(report["steps"], report.get("samples") or 1, report.get("mirror", False))
+    return _budget_words(report.get("steps"), report.get("samples") or 1, report.get("mirror", False))
 
 
-def _budget_words(steps: int, samples: int, mirror: bool = False) -> str:
-    return (f"{steps} DDIM step{'s' if steps != 1 else ''}" + (f", mean of {samples} samples" if samples > 1 else "")
-            + (", mirror-averaged" if mirror else ""))
+def _budget_words(steps: int | None, samples: int, mirror: bool = False) -> str:
+    """A model's sampling in words: its steps and samples (a diffusion model's), mirror-averaged or not (any model's)."""
+    words = [f"{steps} DDIM step{'s' if steps != 1 else ''}"] if steps else []
+    words += [f"mean of {samples} samples"] if steps and samples > 1 else []
+    return ", ".join(words + (["mirror-averaged"] if mirror else []))
 
 
 def _row(report: dict, names: dict) -> str:
@@ -302,9 +302,11 @@ def _live_steps(model: str, budgets: dict) -> int | None:
     return budgets[model][0] if model in budgets else None
 
 
-def _shown_label(model: str, steps: int | None, backend: str = "wasm", samples: int | None = None, mirror: bool = False) -> str:
-    sampling = f", {_budget_words(steps, samples or 1, mirror)}" if steps else ", mirror-averaged" if mirror else ""
-    return NAMES.get(model, model) + sampling + (", WebGPU (float32)" if backend == "webgpu" else "")
+def _shown_label(model: str, steps: int | None, backend: str = "wasm", report: dict | None = None) -> str:
+    """The model's name, its sampling (`steps`, and the samples and mirror-averaging of its `report`), its backend."""
+    r = report or {}
+    words = _budget_words(steps, r.get("samples") or 1, r.get("mirror", False))
+    return NAMES.get(model, model) + (f", {words}" if words else "") + (", WebGPU (float32)" if backend == "webgpu" else "")
 
 
 def _feet_cells(row: dict) -> list[str]:
@@ -357,15 +359,15 @@ def shown_section(shown_dir: Path, budgets: dict) -> str:
                         FEET_ROWS.index(kv[0][2]))
     shown = sorted(reports.items(), key=order)
     for (model, backend, feet, steps), r in shown:
-        lines.append(f"| {_shown_label(model, steps, backend, r.get('samples'), r.get('mirror', False))} | {feet} | " + " | ".join(_feet_cells(r["overall"])) + " |")
+        lines.append(f"| {_shown_label(model, steps, backend, r)} | {feet} | " + " | ".join(_feet_cells(r["overall"])) + " |")
     lines += ["", "Per source:", "", "| model | feet | source | " + " | ".join(head) + " |", "|---|---|---|" + "---|" * len(head)]
     for (model, backend, feet, steps), r in shown:
         for source, row in r["per_source"].items():
-            lines.append(f"| {_shown_label(model, steps, backend, r.get('samples'), r.get('mirror', False))} | {feet} | {source} | " + " | ".join(_feet_cells(row)) + " |")
+            lines.append(f"| {_shown_label(model, steps, backend, r)} | {feet} | {source} | " + " | ".join(_feet_cells(row)) + " |")
     for model, backend in (("bodiffusion", "wasm"), ("bodiffusion", "webgpu"), ("regression", "wasm")):
         live = {feet: reports.get((model, backend, feet, _live_steps(model, budgets))) for feet in ("free", "locked")}
         if live["free"] and live["locked"]:
-            label = _shown_label(model, _live_steps(model, budgets), backend, live["locked"].get("samples"), live["locked"].get("mirror", False))
+            label = _shown_label(model, _live_steps(model, budgets), backend, live["locked"])
             lines += ["", f"The foot stage's goals, {label}:", ""] + _feet_goals(live["free"], live["locked"])
     performers = [(_shown_label(m, None, b), r) for (m, b, feet, steps), r in shown
                   if feet == "locked" and steps == _live_steps(m, budgets) and "per_subject" in r]
@@ -430,7 +432,7 @@ def diffusion_section(eval_dir: Path, budgets: dict) -> str:
         curve = curves.get(graph)
         spread = spreads.get((graph, r.get("steps")))
         rho = "–" if spread is None or spread["rank_correlation"]["windows"] is None else f"{spread['rank_correlation']['windows']:.2f}"
-        lines.append(f"| {_shown_label(m, r.get('steps'), samples=r.get('samples'), mirror=r.get('mirror', False))} ({graph}) | {(r.get('steps') or 1) * (r.get('samples') or 1) * (2 if r.get('mirror') else 1)} | "
+        lines.append(f"| {_shown_label(m, r.get('steps'), report=r)} ({graph}) | {(r.get('steps') or 1) * (r.get('samples') or 1) * (2 if r.get('mirror') else 1)} | "
                      + (" / ".join(f"{v:.2f}" for v in curve.values()) if curve else "– (no noisy input)") + " | "
                      + (f"{spread['spread_cm']['lower_body']:.2f} ({rho})" if spread else "–") + " | "
                      f"{o['mpjpe_cm']:.2f} | {o['lower_pe_cm']:.2f} | {o['jitter']:.2f} ({o['jitter_gt']:.2f}) | "
@@ -458,12 +460,12 @@ def diffusion_section(eval_dir: Path, budgets: dict) -> str:
                          f"skating {o['foot_skate_cm_s']:.2f} and {regression['foot_skate_cm_s']:.2f} cm/s ({verdict(better('foot_skate_cm_s'))}, at or below), "
                          f"jitter {o['jitter']:.3f} and {regression['jitter']:.3f} ({verdict(better('jitter'))}, at or below), "
                          f"FCAcc {o['fcacc']:.1f} and {regression['fcacc']:.1f} % ({verdict(better('fcacc', False))}, at or above)")
-        lines.append(f"- {_shown_label(m, r.get('steps'), samples=r.get('samples'), mirror=r.get('mirror', False))}: " + "; ".join(parts))
+        lines.append(f"- {_shown_label(m, r.get('steps'), report=r)}: " + "; ".join(parts))
     best = min(shown, key=lambda m: shown[m]["overall"]["mpjpe_cm"])
     b = shown[best]["overall"]
     rivals = [m for m in shown if m != best]
     calm = all(b["foot_skate_cm_s"] <= shown[m]["overall"]["foot_skate_cm_s"] and b["jitter"] <= shown[m]["overall"]["jitter"] for m in rivals)
-    lines.append(f"- the winner on MPJPE: {_shown_label(best, shown[best].get('steps'), samples=shown[best].get('samples'), mirror=shown[best].get('mirror', False))} ({b['mpjpe_cm']:.2f} cm), "
+    lines.append(f"- the winner on MPJPE: {_shown_label(best, shown[best].get('steps'), report=shown[best])} ({b['mpjpe_cm']:.2f} cm), "
                  f"{'at' if calm else 'NOT at'} equal or better skating and jitter than "
                  + ", ".join(f"{NAMES.get(m, m)} ({shown[m]['overall']['foot_skate_cm_s']:.2f} cm/s, {shown[m]['overall']['jitter']:.3f})" for m in rivals)
                  + f" against its {b['foot_skate_cm_s']:.2f} cm/s, {b['jitter']:.3f}")
