@@ -329,6 +329,34 @@ def test_an_x0_model_starts_as_the_regression_and_trains_with_pose_losses(cache,
         train(config(cache, tmp_path / "eps3", snr_gamma=5.0, max_steps=1))
 
 
+@pytest.mark.parametrize("kind", ["diffusion", "regression"])
+def test_a_deepened_model_starts_as_the_shallower_one_and_continues_its_steps(cache, tmp_path, kind):
+    shallow = tmp_path / "shallow"
+    train(config(cache, shallow, kind=kind, prediction="edm", max_steps=4))
+    small, small_meta = load_weights(shallow / "checkpoint.safetensors")
+    deep_model = {**small_meta["model"], "depth": small_meta["model"]["depth"] + 2}
+    deep = replace(config(cache, tmp_path / "deep", kind=kind, prediction="edm", max_steps=4), model=deep_model,
+                   deepen_from=str(shallow / "checkpoint.safetensors"))
+    train(deep)  # at the shallower model's step already: the model as it starts
+    model, meta = load_weights(tmp_path / "deep" / "checkpoint.safetensors")
+    assert meta["model"]["depth"] == small_meta["model"]["depth"] + 2 and meta["step"] == 4
+    cond, x_t, t = torch.randn(2, 41, 54), torch.randn(2, 41, 132), torch.tensor([999.0, 400.0])
+    with torch.no_grad():
+        if kind == "regression":
+            assert torch.allclose(model(cond), small(cond), atol=1e-6)
+        else:
+            assert torch.allclose(model(x_t, t, cond), small(x_t, t, cond), atol=1e-6)
+    train(replace(deep, max_steps=8))  # trains on, its new blocks too
+    trained, meta = load_weights(tmp_path / "deep" / "checkpoint.safetensors")
+    assert meta["step"] == 8 and trained.blocks[-1].adaLN_modulation[-1].weight.abs().max() > 0
+    with pytest.raises(ValueError, match="with fewer blocks"):
+        train(replace(deep, out=str(tmp_path / "same"), model=small_meta["model"]))
+    with pytest.raises(ValueError, match="not this config's model"):
+        train(replace(deep, out=str(tmp_path / "other"), kind="diffusion" if kind == "regression" else "regression"))
+    with pytest.raises(ValueError, match="not both"):
+        train(replace(deep, out=str(tmp_path / "both"), init=str(shallow / "checkpoint.safetensors")))
+
+
 def test_the_foot_loss_is_the_world_speed_of_the_truly_planted_feet(cache, tmp_path):
     """The foot contact loss reads a window's feet in the world (the condition's head plus the feet about
     it) where the labels of its true motion say planted; training adds it, weighted, to the loss."""
@@ -469,6 +497,7 @@ def test_every_shipped_config_loads_and_starts_from_what_is_there():
         c.model_config()
         assert c.kind in ("diffusion", "regression") and c.prediction in PREDICTIONS, path.name
         assert c.init is None or (root / c.init).exists(), path.name
+        assert c.deepen_from is None or (root / c.deepen_from).exists(), path.name
 
 
 

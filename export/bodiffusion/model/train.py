@@ -10,7 +10,7 @@ import copy
 import json
 import os
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -69,6 +69,9 @@ class TrainConfig:
     fit_performers: list[str] | None = None
     prediction: str = "epsilon"  # what the diffusion network predicts: "epsilon" (the paper) or "x0"
     init: str | None = None  # a regression checkpoint to start a fresh x̂0-model from (`start_from_regression`)
+    # Or a checkpoint of this kind and width with fewer blocks: its weights, the blocks it lacks appended as the
+    # identity (`deepened_from`): capacity screened from a trained model rather than from nothing.
+    deepen_from: str | None = None
     position_weight: float = 0.0  # losses on x̂0 (x̂0-models) or the regression's motion: joint positions, m²
     velocity_weight: float = 0.0  # and their velocities, (m/s)²
     foot_weight: float = 0.0  # and the world speed of its feet where the true ones are planted, (m/s)² (MDM's foot contact loss)
@@ -273,6 +276,25 @@ def start_from_regression(model: BoDiffusionDiT, path: str | Path, diffusion: Ga
         linear.bias[rows] = (linear.bias[rows] - mean) / std
 
 
+def deepened_from(model: BoDiffusionDiT, path: str | Path, kind: str, prediction: str) -> tuple[int, float]:
+    """Load a shallower checkpoint's EMA weights into `model` (its first blocks and everything around
+    them); the blocks it lacks keep their adaLN-Zero start (zero gates: the identity), so that `model`
+    starts as that checkpoint's model. → its (step, hours), which the run continues."""
+    tensors, meta = read_checkpoint(path)
+    shallow = ModelConfig(**meta["model"])
+    if meta["kind"] != kind or (kind == "diffusion" and meta.get("prediction", "epsilon") != prediction):
+        raise ValueError(f"{path} is a {meta['kind']} predicting {meta.get('prediction', '-')}, not this config's model")
+    if replace(shallow, depth=model.config.depth) != model.config or shallow.depth >= model.config.depth:
+        raise ValueError(f"{path} is {shallow}: deepen_from takes a model like {model.config} with fewer blocks")
+    weights = {k[4:]: v for k, v in tensors.items() if k.startswith("ema.")}
+    missing, unexpected = model.load_state_dict(weights, strict=False)
+    new_blocks = tuple(f"blocks.{i}." for i in range(shallow.depth, model.config.depth))
+    if unexpected or not all(k.startswith(new_blocks) for k in missing):
+        raise ValueError(f"{path}: weights do not fit {model.config} ({len(unexpected)} unexpected, "
+                         f"missing {[k for k in missing if not k.startswith(new_blocks)][:3]})")
+    return meta["step"], meta["hours"]
+
+
 def _restore_optimizer(opt: torch.optim.Optimizer, tensors: dict[str, torch.Tensor]) -> None:
     state = opt.state_dict()
     for key, value in tensors.items():
@@ -337,6 +359,14 @@ def train(config: TrainConfig) -> Path:
         step, hours_done, resumed = meta["step"], meta["hours"], meta
         if rank == 0:
             print(f"resumed from {ckpt_path} at step {step} ({hours_done:.2f} h trained)")
+    if config.init and config.deepen_from:
+        raise ValueError("a run starts from a regression (init) or from a shallower model (deepen_from), not both")
+    if config.deepen_from and not resumed:  # before the batches, seeded by the step as a resumed run's
+        step, hours_done = deepened_from(model, config.deepen_from, config.kind, config.prediction)
+        ema.load_state_dict(model.state_dict())
+        if rank == 0:
+            print(f"started from {config.deepen_from} ({step} steps, {hours_done:.2f} h), "
+                  f"{model_cfg.depth} blocks where it has fewer")
     net = torch.nn.parallel.DistributedDataParallel(model) if distributed else model
 
     skeleton = Skeleton.load()
