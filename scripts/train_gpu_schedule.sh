@@ -30,8 +30,8 @@ edm-more               configs/web-edm-foot.json             checkpoints/web-edm
 edm-weight-decay       configs/web-edm-weight-decay.json     checkpoints/web-edm-foot/checkpoint.safetensors        issue 24: weight decay 1.0 (AdamW, lr x wd a step: what a CPU session's 2 700 steps cannot show)
 edm-dropout            configs/web-edm-dropout.json          checkpoints/web-edm-foot/checkpoint.safetensors        issue 24: dropout 0.1 once the model is no longer under-fitted (at 2 600 CPU steps it was)
 regression-more        configs/web-regression-foot.json      checkpoints/web-regression-foot/checkpoint.safetensors the fair regression given the same extra time (issue 24's fair comparison)
-regression-scratch     configs/web-regression-foot.json      -                                                      issue 24, capacity: the shipped size from nothing, the twin of regression-deep
-regression-deep        configs/web-regression-deep.json      -                                                      issue 24, capacity: twice the depth (6 blocks) at equal time, from nothing
+edm-deep               configs/web-edm-deep.json             -                                                      issue 24, capacity: the shipped recipe at 5 blocks, deepened from checkpoints/web-edm-foot (its 3, 2 more as the identity), at equal time against edm-more
+regression-deep        configs/web-regression-deep.json      -                                                      issue 24, capacity: the fair regression alike (5 blocks from checkpoints/web-regression-foot), against regression-more
 edm-final              configs/web-edm-foot-final.json       checkpoints/web-edm-foot-final/checkpoint.safetensors  the candidate to ship if edm-more beats the shipped model on validation: its final fit (train + val), as long
 "
 export PYTHONPATH=$PWD/export${PYTHONPATH:+:$PYTHONPATH}

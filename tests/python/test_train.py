@@ -512,7 +512,10 @@ def test_the_gpu_schedule_runs_configs_that_load_from_starts_that_travel():
     assert len(runs) >= 2 and len({name for name, _, _ in runs}) == len(runs)
     assert len(runs) + 1 <= 8  # each run's weights and the logs come back: at most 8 files a call
     for name, config, start in runs:
-        TrainConfig.load(root / config).model_config()
+        loaded = TrainConfig.load(root / config)
+        loaded.model_config()
+        if loaded.deepen_from:  # a deepened run starts from a checkpoint that travels too
+            assert re.fullmatch(r"checkpoints/([\w-]+)/checkpoint\.safetensors", loaded.deepen_from).group(1) in travels, name
         if start != "-":
             assert (root / start).exists(), name
             assert re.fullmatch(r"checkpoints/([\w-]+)/checkpoint\.safetensors", start).group(1) in travels, name
