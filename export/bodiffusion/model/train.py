@@ -276,22 +276,21 @@ def start_from_regression(model: BoDiffusionDiT, path: str | Path, diffusion: Ga
         linear.bias[rows] = (linear.bias[rows] - mean) / std
 
 
+def _trained_as(meta: dict, kind: str, prediction: str) -> bool:
+    """Whether a checkpoint's metadata is a model of this kind (a diffusion model's: predicting this)."""
+    return meta["kind"] == kind and (kind != "diffusion" or meta.get("prediction", "epsilon") == prediction)
+
+
 def deepened_from(model: BoDiffusionDiT, path: str | Path, kind: str, prediction: str) -> tuple[int, float]:
     """Load a shallower checkpoint's EMA weights into `model` (its first blocks and everything around
     them); the blocks it lacks keep their adaLN-Zero start (zero gates: the identity), so that `model`
     starts as that checkpoint's model. → its (step, hours), which the run continues."""
-    tensors, meta = read_checkpoint(path)
-    shallow = ModelConfig(**meta["model"])
-    if meta["kind"] != kind or (kind == "diffusion" and meta.get("prediction", "epsilon") != prediction):
+    shallow, meta = load_weights(path)
+    if not _trained_as(meta, kind, prediction):
         raise ValueError(f"{path} is a {meta['kind']} predicting {meta.get('prediction', '-')}, not this config's model")
-    if replace(shallow, depth=model.config.depth) != model.config or shallow.depth >= model.config.depth:
-        raise ValueError(f"{path} is {shallow}: deepen_from takes a model like {model.config} with fewer blocks")
-    weights = {k[4:]: v for k, v in tensors.items() if k.startswith("ema.")}
-    missing, unexpected = model.load_state_dict(weights, strict=False)
-    new_blocks = tuple(f"blocks.{i}." for i in range(shallow.depth, model.config.depth))
-    if unexpected or not all(k.startswith(new_blocks) for k in missing):
-        raise ValueError(f"{path}: weights do not fit {model.config} ({len(unexpected)} unexpected, "
-                         f"missing {[k for k in missing if not k.startswith(new_blocks)][:3]})")
+    if replace(shallow.config, depth=model.config.depth) != model.config or shallow.config.depth >= model.config.depth:
+        raise ValueError(f"{path} is {shallow.config}: deepen_from takes a model like {model.config} with fewer blocks")
+    model.load_state_dict(shallow.state_dict(), strict=False)  # the same keys but the new blocks': see the config check
     return meta["step"], meta["hours"]
 
 
@@ -325,6 +324,8 @@ def _plot(log_path: Path, png: Path) -> None:
 
 
 def train(config: TrainConfig) -> Path:
+    if config.init and config.deepen_from:
+        raise ValueError("a run starts from a regression (init) or from a shallower model (deepen_from), not both")
     distributed = "WORLD_SIZE" in os.environ and int(os.environ["WORLD_SIZE"]) > 1
     if distributed:
         dist.init_process_group("nccl" if torch.cuda.is_available() else "gloo")
@@ -348,8 +349,7 @@ def train(config: TrainConfig) -> Path:
         tensors, meta = read_checkpoint(ckpt_path)
         if optimizer_path(ckpt_path).exists():  # absent: resume with fresh optimizer moments
             tensors.update(load_file(str(optimizer_path(ckpt_path))))
-        if meta["kind"] != config.kind or meta["model"] != model_cfg.to_dict() or \
-                (config.kind == "diffusion" and meta.get("prediction", "epsilon") != config.prediction):
+        if not _trained_as(meta, config.kind, config.prediction) or meta["model"] != model_cfg.to_dict():
             raise ValueError(f"{ckpt_path} is a {meta['kind']} {meta['model']} predicting "
                              f"{meta.get('prediction', 'epsilon')}, not this config's model")
         ema.load_state_dict({k[4:]: v for k, v in tensors.items() if k.startswith("ema.")})
@@ -359,8 +359,6 @@ def train(config: TrainConfig) -> Path:
         step, hours_done, resumed = meta["step"], meta["hours"], meta
         if rank == 0:
             print(f"resumed from {ckpt_path} at step {step} ({hours_done:.2f} h trained)")
-    if config.init and config.deepen_from:
-        raise ValueError("a run starts from a regression (init) or from a shallower model (deepen_from), not both")
     if config.deepen_from and not resumed:  # before the batches, seeded by the step as a resumed run's
         step, hours_done = deepened_from(model, config.deepen_from, config.kind, config.prediction)
         ema.load_state_dict(model.state_dict())
