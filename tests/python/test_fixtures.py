@@ -89,7 +89,7 @@ def test_feet_vectors_match():
     # vitest holds the page's settings and floors to these: a fixture written before a change of them is stale
     assert fx["settings"] == asdict(feet.FootSettings()), "run `bodiffusion fixtures` again"
     assert fx["constants"] == {k: getattr(feet, k) for k in fx["constants"]}, "run `bodiffusion fixtures` again"
-    lock = feet.FootLock(SKELETON)
+    lock = feet.FootLock(SKELETON, feet.FootSettings(**fx["lock_settings"]))
     out = [lock.step(np.array(r), np.array(p), None if i == fx["no_contact_frame"] else np.array(c), dt)
            for i, (r, p, c, dt) in enumerate(zip(fx["local_rot"], fx["root_pos"], fx["contact"], fx["dt"]))]
     np.testing.assert_allclose(out, fx["output"], atol=1e-8)

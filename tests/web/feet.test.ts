@@ -30,9 +30,11 @@ function standing(frames: number, height = 0.975): { local: Mat3[][]; root: Vec3
   return { local: Array.from({ length: frames }, () => Array.from({ length: 22 }, () => identity())), root: Array.from({ length: frames }, () => [0, height, 0]) };
 }
 
+const camel = (s: object) => Object.fromEntries(Object.entries(s).map(([k, v]) => [k.replace(/_(.)/g, (_, c) => c.toUpperCase()), v]));
+
 describe('the foot stage against Python', () => {
   it('gives the poses Python gives, frame by frame at uneven steps, with a frame without an estimate', () => {
-    const lock = new FootLock(skeleton);
+    const lock = new FootLock(skeleton, camel(feet.lock_settings) as unknown as FootSettings);  // its warm-up ends halfway
     let worst = 0;
     feet.local_rot.forEach((rows, f) => {
       const out = lock.step(rows.map((m) => fromRows(m)), feet.root_pos[f] as Vec3, f === feet.no_contact_frame ? null : feet.contact[f], feet.dt[f]);
@@ -44,7 +46,6 @@ describe('the foot stage against Python', () => {
   });
 
   it('has the settings and floors Python has (a retune there fails here until this side follows)', () => {
-    const camel = (s: object) => Object.fromEntries(Object.entries(s).map(([k, v]) => [k.replace(/_(.)/g, (_, c) => c.toUpperCase()), v]));
     expect(DEFAULT_FOOT_SETTINGS).toEqual(camel(feet.settings));
     expect({ ANKLE_FLOOR, ANKLE_PLANTED, TOE_FLOOR, REACH_MARGIN, OVERREACH, KNEE_HINGE_WEIGHT }).toEqual(feet.constants);
   });
@@ -55,7 +56,7 @@ describe('the foot stage', () => {
     const frames = 30;
     const { local, root } = standing(frames);
     local.forEach((l, f) => { l[7] = axisRotation('Y', ((40 * Math.PI) / 180) * (f / (frames - 1))); });  // the pose's left foot turns 40°
-    const toes = (contact: number[]) => placeFeet(local, root, local.map(() => contact), { ...DEFAULT_FOOT_SETTINGS, followS: 0 })
+    const toes = (contact: number[]) => placeFeet(local, root, local.map(() => contact), { ...DEFAULT_FOOT_SETTINGS, followS: 0, warmupS: 0 })
       .map((l, f) => positions(l, root[f])[10]);
     const free = toes([0, 0, 0, 0]);
     expect(flat(free[frames - 1], free[0])).toBeGreaterThan(0.05);  // the pose's own toe swings round
@@ -77,12 +78,32 @@ describe('the foot stage', () => {
     expect(distance(p[frames - 1][4], own[frames - 1][4])).toBeLessThan(0.005);  // and the knee is the pose's again
   });
 
+  it('lets a stance guessed at a stream\'s start follow the pose over the warm-up, then holds it', () => {
+    // The body models' first poses are a guess (their window is padding): the pose's left foot goes 15 cm
+    // sideways over its first 0.5 s and stays there, planted throughout.
+    const frames = 4 * FPS;
+    const { local, root } = standing(frames);
+    root.forEach((r, f) => { r[0] = 0.15 * Math.min(1, f / (0.5 * FPS)); });
+    const planted = local.map(() => [1, 0, 1, 0]);
+    const own = local.map((l, f) => positions(l, root[f])[7]);
+    const s = DEFAULT_FOOT_SETTINGS;
+    const start = Math.ceil(s.warmupS * FPS);  // the warm-up's frames
+    const left = (settings: FootSettings) => placeFeet(local, root, planted, settings).map((l, f) => positions(l, root[f])[7]);
+    const warm = left(s);
+    const cold = left({ ...s, warmupS: 0 });
+    const expected = 0.15 * Math.exp(-(s.warmupS - 0.5) / s.warmupFollowS);  // followed over warmupFollowS, not followS …
+    expect(flat(warm[start - 1], own[start - 1])).toBeLessThan(expected + 0.01);
+    expect(flat(cold[start - 1], own[start - 1])).toBeGreaterThan(0.12);  // (10 s: 0.133)
+    const moved = Math.max(...warm.slice(start + 1).map((p, f) => flat(p, warm[start + f]))) * FPS;
+    expect(moved).toBeLessThan(flat(warm[start], own[start]) / s.followS + 1e-3);  // … then held, creeping over followS
+  });
+
   it('holds a planted foot while the body slides, and lets go without a jump', () => {
     const frames = 60;
     const { local, root } = standing(frames);
     root.forEach((r, f) => { r[0] = (0.15 * f) / (frames - 1); });  // the model's body slides 15 cm sideways, feet along
     const contact = Array.from({ length: frames }, (_, f) => (f < 40 ? [1, 0, 1, 0] : [0, 0, 0, 0]));  // the left foot planted 40 frames
-    const held = placeFeet(local, root, contact, { ...DEFAULT_FOOT_SETTINGS, followS: 0 }).map((l, f) => positions(l, root[f])[7]);
+    const held = placeFeet(local, root, contact, { ...DEFAULT_FOOT_SETTINGS, followS: 0, warmupS: 0 }).map((l, f) => positions(l, root[f])[7]);
     for (let f = 0; f < 40; f++) expect(Math.hypot(held[f][0] - held[0][0], held[f][2] - held[0][2])).toBeLessThan(0.01);  // held within 1 cm
     const out = placeFeet(local, root, contact);  // by default the anchor creeps after the pose's own ankle
     const left = out.map((l, f) => positions(l, root[f])[7]);
@@ -119,11 +140,11 @@ describe('the foot stage', () => {
     const planted = Array.from({ length: frames }, () => [1, 0, 1, 0]);
     const own = local.map((l, f) => positions(l, root[f])[7]);
     expect(flat(own[frames - 1], own[0])).toBeGreaterThan(0.3);
-    const leashed = placeFeet(local, root, planted, { ...DEFAULT_FOOT_SETTINGS, followS: 0 }).map((l, f) => positions(l, root[f])[7]);
+    const leashed = placeFeet(local, root, planted, { ...DEFAULT_FOOT_SETTINGS, followS: 0, warmupS: 0 }).map((l, f) => positions(l, root[f])[7]);
     const behind = leashed.map((p, f) => flat(p, own[f]));  // within 1 cm: the straight leg falls just short of its anchor
     expect(Math.max(...behind)).toBeLessThanOrEqual(DEFAULT_FOOT_SETTINGS.leashM + 0.01);
     expect(Math.abs(behind[frames - 1] - DEFAULT_FOOT_SETTINGS.leashM)).toBeLessThan(0.01);
-    const held = placeFeet(local, root, planted, { ...DEFAULT_FOOT_SETTINGS, followS: 0, leashM: 1 }).map((l, f) => positions(l, root[f])[7]);
+    const held = placeFeet(local, root, planted, { ...DEFAULT_FOOT_SETTINGS, followS: 0, warmupS: 0, leashM: 1 }).map((l, f) => positions(l, root[f])[7]);
     for (const p of held) expect(flat(p, held[0])).toBeLessThan(0.01);  // a long leash holds it
   });
 

@@ -14,12 +14,13 @@ its noise (fixed_noise) and one that does not, and the 1€ filter alone, with i
 defaults (which the page's DEFAULT_ONE_EURO must equal).
 feet.json: the foot stage (synthesis/feet.py) on the features clip's walk, slid, lowered into the
 floor and crouched, with contact probabilities that plant and lift each foot, at uneven display
-steps; its settings and floors (which web/lib/kinematics/feet.ts must equal).
+steps, through a lock whose stream's warm-up ends halfway (both creeps pinned); its default settings
+and floors (which web/lib/kinematics/feet.ts must equal).
 """
 from __future__ import annotations
 
 import json
-from dataclasses import asdict
+from dataclasses import asdict, replace
 from pathlib import Path
 
 import numpy as np
@@ -242,12 +243,14 @@ def feet_vectors(skeleton: Skeleton, local_rot: np.ndarray, root_pos: np.ndarray
     contact = np.clip(np.stack([np.sin(np.arange(frames) / 4 + k) for k in range(4)], axis=-1) + 0.5, 0, 1)
     contact = np.round(contact * rng.uniform(0.6, 1.0, contact.shape), 6)
     dt = np.round(rng.uniform(0.008, 0.04, frames), 6)
-    lock = feet.FootLock(skeleton)
+    settings = replace(feet.FootSettings(), warmup_s=float(dt.sum() / 2))
+    lock = feet.FootLock(skeleton, settings)
     out = [lock.step(local_rot[i], root[i], None if i == 7 else contact[i], float(dt[i])) for i in range(frames)]
     constants = {k: getattr(feet, k) for k in ("ANKLE_FLOOR", "ANKLE_PLANTED", "TOE_FLOOR", "REACH_MARGIN", "OVERREACH",
                                                     "KNEE_HINGE_WEIGHT")}
     return {"local_rot": _round(local_rot), "root_pos": _round(root), "contact": contact.tolist(), "no_contact_frame": 7,
-            "dt": dt.tolist(), "output": _round(out), "settings": asdict(feet.FootSettings()), "constants": constants}
+            "dt": dt.tolist(), "output": _round(out), "lock_settings": asdict(settings), "settings": asdict(feet.FootSettings()),
+            "constants": constants}
 
 
 def write_fixtures(mocap: str | Path, out: str | Path) -> list[Path]:

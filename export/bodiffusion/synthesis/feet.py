@@ -11,7 +11,9 @@ rate and evaluation at the model's 30 Hz. Per leg:
   planted height (between ANKLE_FLOOR and ANKLE_PLANTED); below `release_below` it lets go;
   meanwhile the anchor creeps towards the pose's own ankle over `follow_s` (the model's foot is
   often right about where the foot is, wrong in that it slides there; its height alike, within the
-  planted band) and is pulled along where the
+  planted band) — in a stream's first `warmup_s` over `warmup_follow_s` instead, since the body models'
+  window still holds the padding of its first frame there and their poses are a guess that moves onto
+  the tracking (a stance held where that guess put it stayed wrong for seconds) — and is pulled along where the
   pose's own ankle is more than `leash_m` from it (the estimate held a foot the model has moved, or
   planted it in the wrong place); the foot's world rotation is held with it (creeping alike), so
   that the toe does not pivot about a planted ankle;
@@ -89,7 +91,19 @@ class FootSettings:
     standing) bent the knees of near-straight legs by centimetres as the pelvis moved by millimetres
     (40 validation clips a source, as shown, on the ground truth's own labels: its knees 5.1 → 7.7 cm off,
     MPJPE 2.14 cm with the feet free → 2.36; creeping, 2.12; on the estimate 2.37 → 2.13), the other sources
-    within 0.02 cm and none skating more; a faster creep of the height alone (1 s) gained 0.03 cm more there."""
+    within 0.02 cm and none skating more; a faster creep of the height alone (1 s) gained 0.03 cm more there.
+    The warm-up (2026-12-25, the whole split as shown, BoDiffusion mirror-averaged as the page shows it): a
+    validation clip is a fresh stream, and in its first frames the models' feet are where a padded window
+    guessed them (HDM05 grabHighR_018: the left ankle 16 cm off, on the truth's by frame 18), where the stage
+    planted them and held them, creeping over 10 s: that clip's feet 16 cm off for all of its 4 s (MPJPE
+    4.6 → 6.4 cm with the feet placed). Creeping over 2 s for the stream's first 40 frames instead took the
+    stage's share of the shown MPJPE from +2.7 % to +0.6 % (Bandai 4.03 → 3.89 cm, CMU 6.95 → 6.93, HDM05
+    8.99 → 8.92) at skating 1.49 × → 1.62 × the truth's (HDM05 2.52 × → 2.62 ×: the foot slides where the
+    guess moves); over 1 s +(−0.4) % and 1.77 × (HDM05 2.74 ×), 1.5 s +0.1 % and 1.67 ×, 3 s +1.3 % and
+    1.57 ×, 4 s +1.7 % and 1.54 ×; 2 s over the first 1 s or 2 s +1.1 % / −0.1 %; a creep rising
+    geometrically from 0.3 s to 10 s over 1.3–3 s +1.0 … −0.7 % at 1.64–1.96 ×; creeping faster wherever
+    the pose's own ankle is still (under 0.1 m/s: over 1 s) −0.2 % at 1.89 × (ReActIdle 0.49 → 1.88 ×);
+    the leash pulling at most 0.3 or 0.6 m/s +6.6 % / +4.7 % at 1.43 × / 1.53 ×."""
 
     plant_above: float = 0.5  # contact probability that plants a free foot
     release_below: float = 0.15  # … under which a planted one lets go
@@ -97,10 +111,12 @@ class FootSettings:
     release_s: float = 0.2  # seconds over which a foot let go returns to the pose's own
     leash_m: float = 0.2  # a planted anchor is never further than this from the pose's own ankle (horizontally): pulled along
     follow_s: float = 10.0  # time constant (s) over which a planted anchor creeps towards the pose's own ankle; 0: held
+    warmup_s: float = 40 / 30  # a stream's first seconds, while the body models' window (40 frames at 30 Hz) holds padding …
+    warmup_follow_s: float = 2.0  # … over which the anchor creeps instead (the guessed first poses move onto the tracking)
 
     def __post_init__(self):
         if not (0 <= self.release_below <= self.plant_above <= 1 and self.plant_s >= 0 and self.release_s >= 0
-                and self.leash_m > 0 and self.follow_s >= 0):
+                and self.leash_m > 0 and self.follow_s >= 0 and self.warmup_s >= 0 and self.warmup_follow_s >= 0):
             raise ValueError(f"foot stage: need 0 ≤ release_below ≤ plant_above ≤ 1, non-negative times and a "
                              f"positive leash, got {self}")
 
@@ -152,6 +168,7 @@ class FootLock:
     def __init__(self, skeleton: Skeleton, settings: FootSettings = FootSettings()):
         self.skeleton, self.settings = skeleton, settings
         self.planted = [False, False]
+        self.age = 0.0  # seconds of the stream so far, this frame's included
         self.weight = [0.0, 0.0]
         self.anchor = [np.zeros(3), np.zeros(3)]
         self.anchor_turn = [np.array([0.0, 0.0, 0.0, 1.0]), np.array([0.0, 0.0, 0.0, 1.0])]  # each planted foot's world rotation
@@ -166,6 +183,8 @@ class FootLock:
         how far (2,) the leg is eased from the pose's own towards them; the state moves on to this frame."""
         s = self.settings
         out, turns, weights = np.empty((2, 3)), np.empty((2, 3, 3)), np.empty(2)
+        self.age += dt
+        follow = s.warmup_follow_s if self.age < s.warmup_s else s.follow_s
         for leg, (hip, knee, ankle, _, _) in enumerate(LEGS):
             p = 0.0 if contact is None else max(float(contact[leg]), float(contact[leg + 2]))
             longest = sum(_bone_lengths(self.skeleton, knee, ankle)) + OVERREACH
@@ -178,8 +197,8 @@ class FootLock:
                 self.planted[leg] = False
             own_turn = matrix_to_quat(glob[ankle])
             if self.planted[leg]:
-                if s.follow_s > 0:
-                    creep = 1 - np.exp(-dt / s.follow_s)
+                if follow > 0:
+                    creep = 1 - np.exp(-dt / follow)
                     # Its height too, within the planted band: a near-straight leg held at a height the pelvis
                     # has since left bends its knee by centimetres for each millimetre (standing, for minutes).
                     own = np.array([pos[ankle][0], min(max(pos[ankle][1], ANKLE_FLOOR), ANKLE_PLANTED), pos[ankle][2]])

@@ -36,10 +36,14 @@ export interface FootSettings {
   leashM: number;
   /** Seconds: the time constant over which a planted anchor creeps towards the pose's own ankle; 0: held. */
   followS: number;
+  /** Seconds: a stream's first, while the body models' window holds padding (their poses a guess moving onto the tracking) … */
+  warmupS: number;
+  /** … over which the anchor creeps instead. */
+  warmupFollowS: number;
 }
 
 /** Python's FootSettings() defaults; feet.test.ts holds them equal to tests/fixtures/feet.json's. */
-export const DEFAULT_FOOT_SETTINGS: FootSettings = { plantAbove: 0.5, releaseBelow: 0.15, plantS: 0, releaseS: 0.2, leashM: 0.2, followS: 10 };
+export const DEFAULT_FOOT_SETTINGS: FootSettings = { plantAbove: 0.5, releaseBelow: 0.15, plantS: 0, releaseS: 0.2, leashM: 0.2, followS: 10, warmupS: 40 / 30, warmupFollowS: 2 };
 
 /** A leg's state: whether its foot is planted, and how far (0 … 1) its ankle is carried to the anchor. */
 export interface LegState { planted: boolean; weight: number }
@@ -58,10 +62,12 @@ export class FootLock {
   private readonly anchorTurn: [Quat, Quat] = [[0, 0, 0, 1], [0, 0, 0, 1]];  // each planted foot's world rotation
   private readonly shown: [Vec3 | null, Vec3 | null] = [null, null];  // each ankle where it was last drawn
   private readonly shownTurn: [Quat, Quat] = [[0, 0, 0, 1], [0, 0, 0, 1]];  // … and turned
+  private age = 0;  // seconds of the stream so far, this frame's included
 
   constructor(private readonly skeleton: Skeleton, readonly settings: FootSettings = DEFAULT_FOOT_SETTINGS) {
-    const { plantAbove, releaseBelow, plantS, releaseS, leashM, followS } = settings;
-    if (!(releaseBelow >= 0 && releaseBelow <= plantAbove && plantAbove <= 1 && plantS >= 0 && releaseS >= 0 && leashM > 0 && followS >= 0)) {
+    const { plantAbove, releaseBelow, plantS, releaseS, leashM, followS, warmupS, warmupFollowS } = settings;
+    if (!(releaseBelow >= 0 && releaseBelow <= plantAbove && plantAbove <= 1 && plantS >= 0 && releaseS >= 0 && leashM > 0 && followS >= 0
+      && warmupS >= 0 && warmupFollowS >= 0)) {
       throw new Error(`foot stage: need 0 ≤ releaseBelow ≤ plantAbove ≤ 1, non-negative times and a positive leash, got ${JSON.stringify(settings)}`);
     }
   }
@@ -72,6 +78,7 @@ export class FootLock {
     this.anchor[0] = [0, 0, 0];
     this.anchor[1] = [0, 0, 0];
     this.shown[0] = this.shown[1] = null;
+    this.age = 0;
   }
 
   /**
@@ -94,6 +101,8 @@ export class FootLock {
     const s = this.settings;
     const turns: Mat3[] = [];
     const weights: number[] = [];
+    this.age += dt;
+    const follow = this.age < s.warmupS ? s.warmupFollowS : s.followS;
     const targets = LEGS.map(([hip, knee, ankle], leg) => {
       const state = this.legs[leg];
       const p = contact === null ? 0 : Math.max(contact[leg], contact[leg + 2]);
@@ -108,8 +117,8 @@ export class FootLock {
       }
       const ownTurn = matrixToQuat(glob[ankle]);
       if (state.planted) {
-        if (s.followS > 0) {  // the anchor creeps towards the pose's own ankle, its height within the planted band
-          const creep = 1 - Math.exp(-dt / s.followS);
+        if (follow > 0) {  // the anchor creeps towards the pose's own ankle, its height within the planted band
+          const creep = 1 - Math.exp(-dt / follow);
           const own: Vec3 = [pos[ankle][0], clamp(pos[ankle][1], ANKLE_FLOOR, ANKLE_PLANTED), pos[ankle][2]];
           for (const i of [0, 1, 2]) this.anchor[leg][i] += creep * (own[i] - this.anchor[leg][i]);
           this.anchorTurn[leg] = quatSlerp(this.anchorTurn[leg], ownTurn, creep);
