@@ -100,7 +100,8 @@ class FootSettings:
     stage's share of the shown MPJPE from +2.7 % to +0.6 % (Bandai 4.03 → 3.89 cm, CMU 6.95 → 6.93, HDM05
     8.99 → 8.92) at skating 1.49 × → 1.62 × the truth's (HDM05 2.52 × → 2.62 ×: the foot slides where the
     guess moves); over 1 s −0.4 % and 1.77 × (HDM05 2.74 ×), 1.5 s +0.1 % and 1.67 ×, 3 s +1.3 % and
-    1.57 ×, 4 s +1.7 % and 1.54 ×; 2 s over the first 1 s or 2 s +1.1 % / −0.1 %; a creep rising
+    1.57 ×, 4 s +1.7 % and 1.54 × (`evaluate --shown --foot-sweep` with these fields reproduces them); 2 s over
+    the first 1 s or 2 s +1.1 % / −0.1 %; on a copy of the stage, not kept: a creep rising
     geometrically from 0.3 s to 10 s over 1.3–3 s +1.0 … −0.7 % at 1.64–1.96 ×; creeping faster wherever
     the pose's own ankle is still (under 0.1 m/s: over 1 s) −0.2 % at 1.89 × (ReActIdle 0.49 → 1.88 ×);
     the leash pulling at most 0.3 or 0.6 m/s +6.6 % / +4.7 % at 1.43 × / 1.53 ×."""
