@@ -104,7 +104,12 @@ class FootSettings:
     the first 1 s or 2 s +1.1 % / −0.1 %; on a copy of the stage, not kept: a creep rising
     geometrically from 0.3 s to 10 s over 1.3–3 s +1.0 … −0.7 % at 1.64–1.96 ×; creeping faster wherever
     the pose's own ankle is still (under 0.1 m/s: over 1 s) −0.2 % at 1.89 × (ReActIdle 0.49 → 1.88 ×);
-    the leash pulling at most 0.3 or 0.6 m/s +6.6 % / +4.7 % at 1.43 × / 1.53 ×."""
+    the leash pulling at most 0.3 or 0.6 m/s +6.6 % / +4.7 % at 1.43 × / 1.53 ×; with the warm-up, letting go where
+    the pose's ankle is 25 or 30 cm from the anchor (a 40 cm leash) +0.1 % / +0.8 % at 1.60 × / 1.54 × but jitter
+    +7 % (HDM05 2.65 × / 2.53 ×), and so 0.3 s before planting again −0.6 % at 1.90 × (HDM05 3.40 ×). Where HDM05's
+    skating is left: 61 % of it on frames the pose's own ankle is over the leash from a true foot that is still (the
+    model's feet late or wrong on a new performer, as in depositFloorR, a step and a kneel the model's feet follow
+    seconds late), which holding harder trades for MPJPE (no leash: HDM05 1.59 × at +10 % pooled)."""
 
     plant_above: float = 0.5  # contact probability that plants a free foot
     release_below: float = 0.15  # … under which a planted one lets go
