@@ -68,48 +68,8 @@ KNEE_HINGE_WEIGHT = 0.26
 class FootSettings:
     """The defaults were chosen on the validation split (every clip, online, as shown, the shipped
     contact.onnx, BoDiffusion and the regression): of the settings tried, the least foot skating
-    whose MPJPE rises less than 2 % over the feet-free body's, with no source's much more. With
-    BoDiffusion's int8 graph made faithful to its float32 one (2026-12-18) the 15 cm leash chosen
-    before skated 2.22 × the ground truth (free 9.5 ×); 20 cm skates 1.84 × at +0.4 % MPJPE and
-    −1.1 % jitter over the feet-free body (HDM05 +12 %, against +6.7 % at 15 cm; 25 cm: 1.65 ×,
-    +0.9 %, HDM05 +17 %). Lower planting thresholds, a slower creep or a held anchor moved the
-    skating by under 0.1 ×. The contact estimate is under-confident on new performers, so a foot plants above 0.5
-    (per joint, 0.7 caught 67 % of the truly planted frames and 0.5 91 %, leaving 84 % of the others
-    free rather than 94 %). The leash is what keeps a wrong estimate from holding a foot where the
-    body no longer is (lying down, kneeling, a clip that starts mid-step): letting such a foot go
-    after 20 cm, only to plant it again where it was drawn, cost HDM05 +20 % MPJPE; letting it go at
-    30 cm rather than leashing it skated less (2.1 ×) at +2.3 % MPJPE (HDM05 +8 %), a 20 cm leash
-    with a 2 s creep 2.4 ×. A short release (0.2 s, from below 0.15) costs least: over 0.3 s from
-    below 0.3 with a 5 s creep it was 2.2 × at +1.7 % MPJPE, over 0.5 s +4 % MPJPE; the slower creep
-    (10 s) skates less for +0.6 % MPJPE. Where CMU's and HDM05's skating is (2026-12-21, the same split):
-    of the held feet's, on the frames the true foot is still — 88 % and 95 % of them are held —, most is
-    the leash pulling the anchor along (no leash: CMU 2.30 → 1.72 ×, HDM05 2.81 → 1.81 ×, at +16 % and
-    +30 % MPJPE); planting also where the pose's own ankle is under 12 cm and slower than 0.4 m/s
-    horizontally took CMU to 2.08 × at +0.5 % MPJPE and HDM05 hardly at all (2.74 ×); planting only while
-    the head is over 1 m lowered HDM05's MPJPE by 6 % and raised its skating to 4.2 ×. The creep moves the
-    anchor's height too (2026-12-24): held at the height it was put down at, a plant of minutes (ReActIdle's
-    standing) bent the knees of near-straight legs by centimetres as the pelvis moved by millimetres
-    (40 validation clips a source, as shown, on the ground truth's own labels: its knees 5.1 → 7.7 cm off,
-    MPJPE 2.14 cm with the feet free → 2.36; creeping, 2.12; on the estimate 2.37 → 2.13), the other sources
-    within 0.02 cm and none skating more; a faster creep of the height alone (1 s) gained 0.03 cm more there.
-    The warm-up (2026-12-25, the whole split as shown, BoDiffusion mirror-averaged as the page shows it): a
-    validation clip is a fresh stream, and in its first frames the models' feet are where a padded window
-    guessed them (HDM05 grabHighR_018: the left ankle 16 cm off, on the truth's by frame 18), where the stage
-    planted them and held them, creeping over 10 s: that clip's feet 16 cm off for all of its 4 s (MPJPE
-    4.6 → 6.4 cm with the feet placed). Creeping over 2 s for the stream's first 40 frames instead took the
-    stage's share of the shown MPJPE from +2.7 % to +0.6 % (Bandai 4.03 → 3.89 cm, CMU 6.95 → 6.93, HDM05
-    8.99 → 8.92) at skating 1.49 × → 1.62 × the truth's (HDM05 2.52 × → 2.62 ×: the foot slides where the
-    guess moves); over 1 s −0.4 % and 1.77 × (HDM05 2.74 ×), 1.5 s +0.1 % and 1.67 ×, 3 s +1.3 % and
-    1.57 ×, 4 s +1.7 % and 1.54 × (`evaluate --shown --foot-sweep` with these fields reproduces them); 2 s over
-    the first 1 s or 2 s +1.1 % / −0.1 %; on a copy of the stage, not kept: a creep rising
-    geometrically from 0.3 s to 10 s over 1.3–3 s +1.0 … −0.7 % at 1.64–1.96 ×; creeping faster wherever
-    the pose's own ankle is still (under 0.1 m/s: over 1 s) −0.2 % at 1.89 × (ReActIdle 0.49 → 1.88 ×);
-    the leash pulling at most 0.3 or 0.6 m/s +6.6 % / +4.7 % at 1.43 × / 1.53 ×; with the warm-up, letting go where
-    the pose's ankle is 25 or 30 cm from the anchor (a 40 cm leash) +0.1 % / +0.8 % at 1.60 × / 1.54 × but jitter
-    +7 % (HDM05 2.65 × / 2.53 ×), and so 0.3 s before planting again −0.6 % at 1.90 × (HDM05 3.40 ×). Where HDM05's
-    skating is left: 61 % of it on frames the pose's own ankle is over the leash from a true foot that is still (the
-    model's feet late or wrong on a new performer, as in depositFloorR, a step and a kneel the model's feet follow
-    seconds late), which holding harder trades for MPJPE (no leash: HDM05 1.59 × at +10 % pooled)."""
+    whose MPJPE rises less than 2 % over the feet-free body's, with no source's much more.
+    docs/feet.md says what each was measured against, and what else was tried."""
 
     plant_above: float = 0.5  # contact probability that plants a free foot
     release_below: float = 0.15  # … under which a planted one lets go
