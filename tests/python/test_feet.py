@@ -1,4 +1,5 @@
 import json
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -11,6 +12,7 @@ from conftest import FIXTURES
 SKELETON = Skeleton.load()
 FPS = 30.0
 LEG_JOINTS = [1, 2, 4, 5, 7, 8]
+HELD = FootSettings(follow_s=0.0, warmup_s=0.0)  # an anchor that never creeps, warm-up or not
 
 
 def real_clip():
@@ -33,7 +35,7 @@ def test_a_planted_foot_holds_while_the_body_slides_and_lets_go_without_a_jump()
     root[:, 0] = np.linspace(0.0, 0.15, frames)  # the model's body slides 15 cm sideways, feet along
     contact = np.zeros((frames, 4))
     contact[:40, [0, 2]] = 1.0  # the left foot planted for 40 frames, then lifted
-    held = positions(place_feet(SKELETON, local, root, contact, FPS, FootSettings(follow_s=0.0, warmup_s=0.0)), root)[:, 7]
+    held = positions(place_feet(SKELETON, local, root, contact, FPS, HELD), root)[:, 7]
     assert np.linalg.norm(held[:40, [0, 2]] - held[0, [0, 2]], axis=-1).max() < 0.01  # held within 1 cm
     out = place_feet(SKELETON, local, root, contact, FPS)  # by default the anchor creeps after the pose's ankle
     p = positions(out, root)
@@ -88,7 +90,7 @@ def test_a_nearly_straight_leg_bent_sideways_bends_further_about_its_knee_s_hing
     local[:, 4] = [[np.cos(side), -np.sin(side), 0], [np.sin(side), np.cos(side), 0], [0, 0, 1]]
     root[1:, 1] -= 0.04  # the pelvis 4 cm lower, the foot planted: the knee must bend
     planted = np.tile([1.0, 0.0, 1.0, 0.0], (frames, 1))
-    p, own = positions(place_feet(SKELETON, local, root, planted, FPS, FootSettings(follow_s=0.0, warmup_s=0.0)), root), positions(local, root)
+    p, own = positions(place_feet(SKELETON, local, root, planted, FPS, HELD), root), positions(local, root)
     moved = p[-1, 4] - own[-1, 4]
     # A leg bent about its hinge (-x in the knee's frame) brings its knee forward (+z), not out to the side.
     assert moved[2] > 0.05 and abs(moved[0]) < 0.25 * moved[2]
@@ -111,7 +113,7 @@ def test_a_planted_foot_keeps_its_turn_so_that_its_toe_does_not_pivot():
     yaw = np.deg2rad(np.linspace(0.0, 40.0, frames))  # the pose's left foot turns 40° about its planted ankle
     local[:, 7] = np.stack([[[np.cos(a), 0, np.sin(a)], [0, 1, 0], [-np.sin(a), 0, np.cos(a)]] for a in yaw])
     planted = np.tile([1.0, 0.0, 1.0, 0.0], (frames, 1))
-    held = positions(place_feet(SKELETON, local, root, planted, FPS, FootSettings(follow_s=0.0, warmup_s=0.0)), root)[:, 10]
+    held = positions(place_feet(SKELETON, local, root, planted, FPS, HELD), root)[:, 10]
     free = positions(place_feet(SKELETON, local, root, np.zeros((frames, 4)), FPS), root)[:, 10]
     assert np.linalg.norm(free[-1, [0, 2]] - free[0, [0, 2]]) > 0.05  # the pose's own toe swings round
     assert np.linalg.norm(held[:, [0, 2]] - held[0, [0, 2]], axis=-1).max() < 0.005  # the planted one stays
@@ -138,11 +140,11 @@ def test_a_planted_foot_the_pose_has_moved_away_is_pulled_along_on_its_leash():
     planted = np.tile([1.0, 0.0, 1.0, 0.0], (frames, 1))
     own = positions(local, root)[:, 7]
     assert np.linalg.norm(own[-1, [0, 2]] - own[0, [0, 2]]) > 0.3
-    leashed = positions(place_feet(SKELETON, local, root, planted, FPS, FootSettings(follow_s=0.0, warmup_s=0.0)), root)[:, 7]
+    leashed = positions(place_feet(SKELETON, local, root, planted, FPS, HELD), root)[:, 7]
     behind = np.linalg.norm(leashed[:, [0, 2]] - own[:, [0, 2]], axis=-1)
     # (within 1 cm: the straight leg falls just short of its anchor)
     assert behind.max() <= FootSettings().leash_m + 0.01 and behind[-1] == pytest.approx(FootSettings().leash_m, abs=0.01)
-    held = positions(place_feet(SKELETON, local, root, planted, FPS, FootSettings(follow_s=0.0, warmup_s=0.0, leash_m=1.0)), root)[:, 7]
+    held = positions(place_feet(SKELETON, local, root, planted, FPS, replace(HELD, leash_m=1.0)), root)[:, 7]
     assert np.linalg.norm(held[:, [0, 2]] - held[0, [0, 2]], axis=-1).max() < 0.01  # a long leash holds it
 
 

@@ -13,6 +13,7 @@ const FPS = 30;
 const ANKLES = [7, 8];
 const FEET = [7, 8, 10, 11];  // ankles and toes
 const LEFT_LEG = [1, 4, 7];  // hip, knee, ankle
+const HELD: FootSettings = { ...DEFAULT_FOOT_SETTINGS, followS: 0, warmupS: 0 };  // an anchor that never creeps, warm-up or not
 
 const positions = (local: Mat3[], root: Vec3) => skeleton.forwardKinematics(local, root).globalPos;
 const flat = (a: Vec3, b: Vec3) => Math.hypot(a[0] - b[0], a[2] - b[2]);  // horizontal distance
@@ -56,7 +57,7 @@ describe('the foot stage', () => {
     const frames = 30;
     const { local, root } = standing(frames);
     local.forEach((l, f) => { l[7] = axisRotation('Y', ((40 * Math.PI) / 180) * (f / (frames - 1))); });  // the pose's left foot turns 40°
-    const toes = (contact: number[]) => placeFeet(local, root, local.map(() => contact), { ...DEFAULT_FOOT_SETTINGS, followS: 0, warmupS: 0 })
+    const toes = (contact: number[]) => placeFeet(local, root, local.map(() => contact), HELD)
       .map((l, f) => positions(l, root[f])[10]);
     const free = toes([0, 0, 0, 0]);
     expect(flat(free[frames - 1], free[0])).toBeGreaterThan(0.05);  // the pose's own toe swings round
@@ -103,7 +104,7 @@ describe('the foot stage', () => {
     const { local, root } = standing(frames);
     root.forEach((r, f) => { r[0] = (0.15 * f) / (frames - 1); });  // the model's body slides 15 cm sideways, feet along
     const contact = Array.from({ length: frames }, (_, f) => (f < 40 ? [1, 0, 1, 0] : [0, 0, 0, 0]));  // the left foot planted 40 frames
-    const held = placeFeet(local, root, contact, { ...DEFAULT_FOOT_SETTINGS, followS: 0, warmupS: 0 }).map((l, f) => positions(l, root[f])[7]);
+    const held = placeFeet(local, root, contact, HELD).map((l, f) => positions(l, root[f])[7]);
     for (let f = 0; f < 40; f++) expect(Math.hypot(held[f][0] - held[0][0], held[f][2] - held[0][2])).toBeLessThan(0.01);  // held within 1 cm
     const out = placeFeet(local, root, contact);  // by default the anchor creeps after the pose's own ankle
     const left = out.map((l, f) => positions(l, root[f])[7]);
@@ -140,11 +141,11 @@ describe('the foot stage', () => {
     const planted = Array.from({ length: frames }, () => [1, 0, 1, 0]);
     const own = local.map((l, f) => positions(l, root[f])[7]);
     expect(flat(own[frames - 1], own[0])).toBeGreaterThan(0.3);
-    const leashed = placeFeet(local, root, planted, { ...DEFAULT_FOOT_SETTINGS, followS: 0, warmupS: 0 }).map((l, f) => positions(l, root[f])[7]);
+    const leashed = placeFeet(local, root, planted, HELD).map((l, f) => positions(l, root[f])[7]);
     const behind = leashed.map((p, f) => flat(p, own[f]));  // within 1 cm: the straight leg falls just short of its anchor
     expect(Math.max(...behind)).toBeLessThanOrEqual(DEFAULT_FOOT_SETTINGS.leashM + 0.01);
     expect(Math.abs(behind[frames - 1] - DEFAULT_FOOT_SETTINGS.leashM)).toBeLessThan(0.01);
-    const held = placeFeet(local, root, planted, { ...DEFAULT_FOOT_SETTINGS, followS: 0, warmupS: 0, leashM: 1 }).map((l, f) => positions(l, root[f])[7]);
+    const held = placeFeet(local, root, planted, { ...HELD, leashM: 1 }).map((l, f) => positions(l, root[f])[7]);
     for (const p of held) expect(flat(p, held[0])).toBeLessThan(0.01);  // a long leash holds it
   });
 

@@ -77,7 +77,7 @@ class FootSettings:
     release_s: float = 0.2  # seconds over which a foot let go returns to the pose's own
     leash_m: float = 0.2  # a planted anchor is never further than this from the pose's own ankle (horizontally): pulled along
     follow_s: float = 10.0  # time constant (s) over which a planted anchor creeps towards the pose's own ankle; 0: held
-    warmup_s: float = 40 / 30  # a stream's first seconds, while the body models' window (40 frames at 30 Hz) holds padding …
+    warmup_s: float = 40 / 30  # a stream's first 40 frames at 30 Hz, whose 41-frame windows hold padding …
     warmup_follow_s: float = 2.0  # … over which the anchor creeps instead (the guessed first poses move onto the tracking)
 
     def __post_init__(self):
